@@ -1,1 +1,234 @@
-//! model-description
+//! What an FMU is: its typed variable table, units, model structure and log categories, rendered
+//! as an FMI 2.0 `modelDescription.xml`, with a GUID derived from the content.
+//!
+//! Knows nothing of the C ABI or of any model: an FMU crate declares its variables once (with the
+//! [`variables!`] macro) and both its runtime and its XML come from that declaration.
+
+mod guid;
+mod units;
+mod variable;
+mod xml;
+
+pub use guid::content_guid;
+pub use units::{BaseUnit, unit_definition};
+pub use variable::{Causality, Initial, Kind, Variability, Variable};
+
+/// A named log category of `<LogCategories>`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LogCategory {
+    pub name: &'static str,
+    pub description: &'static str,
+}
+
+/// An enumeration type of `<TypeDefinitions>`; items are numbered from 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EnumerationType {
+    pub name: &'static str,
+    pub description: &'static str,
+    /// (name, description), item value = position + 1.
+    pub items: &'static [(&'static str, &'static str)],
+}
+
+/// `<DefaultExperiment>`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub tolerance: Option<f64>,
+    pub step_size: f64,
+}
+
+/// Co-simulation capability flags written into `<CoSimulation>`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CoSimulationCapabilities {
+    pub can_handle_variable_communication_step_size: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+}
+
+/// The complete description of one FMU.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelDescription {
+    pub model_name: &'static str,
+    pub model_identifier: &'static str,
+    pub description: &'static str,
+    pub author: &'static str,
+    pub version: &'static str,
+    pub generation_tool: &'static str,
+    pub capabilities: CoSimulationCapabilities,
+    pub enumerations: Vec<EnumerationType>,
+    pub log_categories: Vec<LogCategory>,
+    pub default_experiment: DefaultExperiment,
+    /// Index in this vector == value reference.
+    pub variables: Vec<Variable>,
+}
+
+/// Why a description cannot be rendered.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DescriptionError(pub String);
+
+impl std::fmt::Display for DescriptionError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for DescriptionError {}
+
+impl ModelDescription {
+    /// The variable with value reference `vr`, if any.
+    pub fn variable(&self, vr: u32) -> Option<&Variable> {
+        self.variables.get(vr as usize)
+    }
+
+    /// The variable named `name` and its value reference.
+    pub fn find(&self, name: &str) -> Option<(u32, &Variable)> {
+        self.variables
+            .iter()
+            .enumerate()
+            .find(|(_, v)| v.name == name)
+            .map(|(i, v)| (i as u32, v))
+    }
+
+    /// Value references of the outputs, in declaration order (the `<Outputs>` list).
+    pub fn outputs(&self) -> impl Iterator<Item = (u32, &Variable)> {
+        self.variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == Causality::Output)
+            .map(|(i, v)| (i as u32, v))
+    }
+
+    /// Checks the description for internal consistency: unique names, known units and
+    /// enumeration types, dependencies that name inputs, start values where FMI 2.0 needs them.
+    pub fn check(&self) -> Result<(), DescriptionError> {
+        let mut names = std::collections::HashSet::new();
+        for v in &self.variables {
+            if !names.insert(v.name) {
+                return Err(DescriptionError(format!(
+                    "duplicate variable name '{}'",
+                    v.name
+                )));
+            }
+            v.check()
+                .map_err(|e| DescriptionError(format!("variable '{}': {e}", v.name)))?;
+            if let Kind::Real { unit: Some(u) } = v.kind {
+                if unit_definition(u).is_none() {
+                    return Err(DescriptionError(format!(
+                        "variable '{}': unit '{u}' has no definition",
+                        v.name
+                    )));
+                }
+            }
+            if let Kind::Enumeration { type_name } = v.kind {
+                let Some(ty) = self.enumerations.iter().find(|e| e.name == type_name) else {
+                    return Err(DescriptionError(format!(
+                        "variable '{}': unknown enumeration type '{type_name}'",
+                        v.name
+                    )));
+                };
+                if let Some(s) = v.start {
+                    if s < 1.0 || s > ty.items.len() as f64 {
+                        return Err(DescriptionError(format!(
+                            "variable '{}': start {s} is not an item of '{type_name}'",
+                            v.name
+                        )));
+                    }
+                }
+            }
+            for dep in v.depends_on {
+                match self.find(dep) {
+                    Some((_, d)) if d.causality == Causality::Input => {}
+                    Some(_) => {
+                        return Err(DescriptionError(format!(
+                            "variable '{}': dependency '{dep}' is not an input",
+                            v.name
+                        )));
+                    }
+                    None => {
+                        return Err(DescriptionError(format!(
+                            "variable '{}': dependency '{dep}' does not exist",
+                            v.name
+                        )));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The GUID: a hash of the rendered description without its GUID, so that any change to the
+    /// variables, units, structure or capabilities changes it.
+    pub fn guid(&self) -> Result<String, DescriptionError> {
+        let body = xml::render(self, None)?;
+        Ok(content_guid(body.as_bytes()))
+    }
+
+    /// The complete `modelDescription.xml`, GUID included.
+    pub fn to_xml(&self) -> Result<String, DescriptionError> {
+        let guid = self.guid()?;
+        xml::render(self, Some(&guid))
+    }
+}
+
+/// Declares an FMU's variables once: an enum whose discriminants are the value references, and
+/// the table of [`Variable`]s that the runtime and the XML are built from.
+///
+/// ```
+/// model_description::variables! {
+///     /// Demo variables.
+///     pub enum DemoVar {
+///         U => model_description::Variable::input_real("u", 0.0, "N", "Thrust"),
+///         X => model_description::Variable::output_real("x", "m", "Position"),
+///     }
+/// }
+/// assert_eq!(DemoVar::X.vr(), 1);
+/// assert_eq!(DemoVar::table()[1].name, "x");
+/// ```
+#[macro_export]
+macro_rules! variables {
+    ($(#[$meta:meta])* $vis:vis enum $name:ident { $($var:ident => $spec:expr),+ $(,)? }) => {
+        $(#[$meta])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        #[repr(u32)]
+        $vis enum $name { $($var),+ }
+
+        impl $name {
+            /// Every variable, in value-reference order.
+            pub const ALL: &'static [$name] = &[$($name::$var),+];
+            /// Number of variables.
+            pub const COUNT: usize = Self::ALL.len();
+
+            /// The FMI value reference.
+            pub const fn vr(self) -> u32 {
+                self as u32
+            }
+
+            /// Index into a value array of length [`Self::COUNT`].
+            pub const fn index(self) -> usize {
+                self as usize
+            }
+
+            /// The declaration of this variable.
+            pub fn spec(self) -> $crate::Variable {
+                match self {
+                    $($name::$var => $spec),+
+                }
+            }
+
+            /// The variable table, index == value reference.
+            pub fn table() -> Vec<$crate::Variable> {
+                Self::ALL.iter().map(|v| v.spec()).collect()
+            }
+
+            /// The start values of every variable (0 where none is declared).
+            pub fn start_values() -> [f64; Self::COUNT] {
+                let mut values = [0.0; Self::COUNT];
+                for v in Self::ALL {
+                    values[v.index()] = v.spec().start.unwrap_or(0.0);
+                }
+                values
+            }
+        }
+    };
+}

@@ -1,0 +1,279 @@
+//! One scalar variable of an FMU and the FMI 2.0 rules on its attributes.
+
+/// FMI 2.0 causality.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+/// FMI 2.0 variability.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// FMI 2.0 `initial` attribute.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+/// The type of a variable. Every value is stored as f64 at run time: integers, enumerations
+/// and booleans are exact in it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Real { unit: Option<&'static str> },
+    Integer,
+    Boolean,
+    Enumeration { type_name: &'static str },
+}
+
+impl Kind {
+    /// The FMI 2.0 base type of a value of this kind (what fmi2Get/SetXxx function it takes).
+    pub fn base_type(self) -> &'static str {
+        match self {
+            Kind::Real { .. } => "Real",
+            Kind::Integer | Kind::Enumeration { .. } => "Integer",
+            Kind::Boolean => "Boolean",
+        }
+    }
+}
+
+/// One `<ScalarVariable>`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Variable {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    pub kind: Kind,
+    pub start: Option<f64>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// For outputs: the inputs this output depends on directly (the `<Outputs>` dependencies).
+    pub depends_on: &'static [&'static str],
+}
+
+impl Variable {
+    const fn base(
+        name: &'static str,
+        causality: Causality,
+        variability: Variability,
+        kind: Kind,
+        description: &'static str,
+    ) -> Self {
+        Variable {
+            name,
+            description,
+            causality,
+            variability,
+            initial: None,
+            kind,
+            start: None,
+            min: None,
+            max: None,
+            depends_on: &[],
+        }
+    }
+
+    /// A fixed Real parameter (`initial="exact"`).
+    pub const fn parameter_real(
+        name: &'static str,
+        start: f64,
+        unit: &'static str,
+        description: &'static str,
+    ) -> Self {
+        let mut v = Self::base(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Kind::Real {
+                unit: unit_or_none(unit),
+            },
+            description,
+        );
+        v.initial = Some(Initial::Exact);
+        v.start = Some(start);
+        v
+    }
+
+    /// A fixed Integer parameter.
+    pub const fn parameter_integer(
+        name: &'static str,
+        start: i32,
+        description: &'static str,
+    ) -> Self {
+        let mut v = Self::base(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Kind::Integer,
+            description,
+        );
+        v.initial = Some(Initial::Exact);
+        v.start = Some(start as f64);
+        v
+    }
+
+    /// A fixed Boolean parameter.
+    pub const fn parameter_boolean(
+        name: &'static str,
+        start: bool,
+        description: &'static str,
+    ) -> Self {
+        let mut v = Self::base(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Kind::Boolean,
+            description,
+        );
+        v.initial = Some(Initial::Exact);
+        v.start = Some(if start { 1.0 } else { 0.0 });
+        v
+    }
+
+    /// A fixed Enumeration parameter; `start` is the item value (1-based).
+    pub const fn parameter_enumeration(
+        name: &'static str,
+        type_name: &'static str,
+        start: i32,
+        description: &'static str,
+    ) -> Self {
+        let mut v = Self::base(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Kind::Enumeration { type_name },
+            description,
+        );
+        v.initial = Some(Initial::Exact);
+        v.start = Some(start as f64);
+        v
+    }
+
+    /// A continuous Real input with its start value.
+    pub const fn input_real(
+        name: &'static str,
+        start: f64,
+        unit: &'static str,
+        description: &'static str,
+    ) -> Self {
+        let mut v = Self::base(
+            name,
+            Causality::Input,
+            Variability::Continuous,
+            Kind::Real {
+                unit: unit_or_none(unit),
+            },
+            description,
+        );
+        v.start = Some(start);
+        v
+    }
+
+    /// A continuous Real output computed by the FMU (`initial="calculated"`), with no direct
+    /// dependency on any input unless [`Variable::depends`] says so.
+    pub const fn output_real(
+        name: &'static str,
+        unit: &'static str,
+        description: &'static str,
+    ) -> Self {
+        let mut v = Self::base(
+            name,
+            Causality::Output,
+            Variability::Continuous,
+            Kind::Real {
+                unit: unit_or_none(unit),
+            },
+            description,
+        );
+        v.initial = Some(Initial::Calculated);
+        v
+    }
+
+    /// The inputs an output depends on directly (direct feedthrough).
+    pub const fn depends(mut self, inputs: &'static [&'static str]) -> Self {
+        self.depends_on = inputs;
+        self
+    }
+
+    /// Bounds declared in the XML (`min`, `max`); the runtime refuses values outside them.
+    pub const fn bounds(mut self, min: Option<f64>, max: Option<f64>) -> Self {
+        self.min = min;
+        self.max = max;
+        self
+    }
+
+    /// Whether FMI 2.0 lets a master set this variable at all (outside any call-order rule).
+    pub fn is_settable(&self) -> bool {
+        self.variability != Variability::Constant
+            && matches!(self.causality, Causality::Parameter | Causality::Input)
+    }
+
+    /// FMI 2.0 table of valid causality/variability/initial combinations, restricted to what
+    /// this project declares, plus the start-value rules.
+    pub(crate) fn check(&self) -> Result<(), String> {
+        use Causality as C;
+        use Variability as V;
+        match (self.causality, self.variability) {
+            (C::Parameter, V::Fixed | V::Tunable) => {
+                if self.initial != Some(Initial::Exact) || self.start.is_none() {
+                    return Err("a parameter needs initial=\"exact\" and a start value".into());
+                }
+            }
+            (C::Input, V::Continuous | V::Discrete) => {
+                if self.initial.is_some() || self.start.is_none() {
+                    return Err("an input needs a start value and no initial attribute".into());
+                }
+            }
+            (C::Output, V::Continuous | V::Discrete) => {
+                if self.initial == Some(Initial::Calculated) && self.start.is_some() {
+                    return Err("a calculated output must not have a start value".into());
+                }
+            }
+            (C::Local, _) | (C::CalculatedParameter, V::Fixed | V::Tunable) => {}
+            (c, v) => {
+                return Err(format!(
+                    "causality {c:?} with variability {v:?} is not used here"
+                ));
+            }
+        }
+        if self.description.is_empty() {
+            return Err("every variable needs a description".into());
+        }
+        if let (Some(lo), Some(hi)) = (self.min, self.max) {
+            if lo > hi {
+                return Err(format!("min {lo} > max {hi}"));
+            }
+        }
+        if let Some(s) = self.start {
+            if !s.is_finite() {
+                return Err(format!("start value {s} is not finite"));
+            }
+            if self.min.is_some_and(|lo| s < lo) || self.max.is_some_and(|hi| s > hi) {
+                return Err(format!("start value {s} is outside [min, max]"));
+            }
+            if matches!(self.kind, Kind::Integer | Kind::Enumeration { .. }) && s.fract() != 0.0 {
+                return Err(format!("start value {s} is not an integer"));
+            }
+        }
+        Ok(())
+    }
+}
+
+const fn unit_or_none(unit: &'static str) -> Option<&'static str> {
+    if unit.is_empty() { None } else { Some(unit) }
+}

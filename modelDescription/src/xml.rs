@@ -1,0 +1,278 @@
+//! Rendering a [`ModelDescription`] as FMI 2.0 XML with quick-xml.
+
+use crate::{
+    Causality, DescriptionError, Initial, Kind, ModelDescription, Variability, unit_definition,
+};
+use quick_xml::Writer;
+use quick_xml::events::{BytesDecl, Event};
+use std::io;
+
+/// Shortest text that reads back as the same f64 (Rust's `{:?}` is round-trip exact).
+fn real(x: f64) -> String {
+    format!("{x:?}")
+}
+
+fn causality(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+        Causality::Independent => "independent",
+    }
+}
+
+fn variability(v: Variability) -> &'static str {
+    match v {
+        Variability::Constant => "constant",
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+fn initial(i: Initial) -> &'static str {
+    match i {
+        Initial::Exact => "exact",
+        Initial::Approx => "approx",
+        Initial::Calculated => "calculated",
+    }
+}
+
+fn flag(b: bool) -> &'static str {
+    if b { "true" } else { "false" }
+}
+
+/// Renders the description; `guid = None` renders the body the GUID is hashed from.
+pub(crate) fn render(
+    md: &ModelDescription,
+    guid: Option<&str>,
+) -> Result<String, DescriptionError> {
+    md.check()?;
+    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    write_all(md, guid, &mut w).map_err(|e| DescriptionError(format!("XML writer: {e}")))?;
+    let mut xml = String::from_utf8(w.into_inner()).map_err(|e| DescriptionError(e.to_string()))?;
+    xml.push('\n');
+    Ok(xml)
+}
+
+fn write_all(md: &ModelDescription, guid: Option<&str>, w: &mut Writer<Vec<u8>>) -> io::Result<()> {
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+    w.create_element("fmiModelDescription")
+        .with_attribute(("fmiVersion", "2.0"))
+        .with_attribute(("modelName", md.model_name))
+        .with_attribute(("guid", guid.unwrap_or("")))
+        .with_attribute(("description", md.description))
+        .with_attribute(("author", md.author))
+        .with_attribute(("version", md.version))
+        .with_attribute(("generationTool", md.generation_tool))
+        .with_attribute(("variableNamingConvention", "flat"))
+        .with_attribute(("numberOfEventIndicators", "0"))
+        .write_inner_content(|w| {
+            let caps = &md.capabilities;
+            w.create_element("CoSimulation")
+                .with_attribute(("modelIdentifier", md.model_identifier))
+                .with_attribute(("needsExecutionTool", "false"))
+                .with_attribute((
+                    "canHandleVariableCommunicationStepSize",
+                    flag(caps.can_handle_variable_communication_step_size),
+                ))
+                .with_attribute(("canInterpolateInputs", "false"))
+                .with_attribute(("maxOutputDerivativeOrder", "0"))
+                .with_attribute(("canRunAsynchronuously", "false"))
+                .with_attribute(("canBeInstantiatedOnlyOncePerProcess", "false"))
+                .with_attribute(("canNotUseMemoryManagementFunctions", "true"))
+                .with_attribute(("canGetAndSetFMUstate", flag(caps.can_get_and_set_fmu_state)))
+                .with_attribute(("canSerializeFMUstate", flag(caps.can_serialize_fmu_state)))
+                .with_attribute(("providesDirectionalDerivative", "false"))
+                .write_empty()?;
+            write_units(md, w)?;
+            write_types(md, w)?;
+            w.create_element("LogCategories").write_inner_content(|w| {
+                for c in &md.log_categories {
+                    w.create_element("Category")
+                        .with_attribute(("name", c.name))
+                        .with_attribute(("description", c.description))
+                        .write_empty()?;
+                }
+                Ok(())
+            })?;
+            let de = &md.default_experiment;
+            let mut el = w
+                .create_element("DefaultExperiment")
+                .with_attribute(("startTime", real(de.start_time).as_str()))
+                .with_attribute(("stopTime", real(de.stop_time).as_str()));
+            if let Some(tol) = de.tolerance {
+                el = el.with_attribute(("tolerance", real(tol).as_str()));
+            }
+            el.with_attribute(("stepSize", real(de.step_size).as_str()))
+                .write_empty()?;
+            write_variables(md, w)?;
+            write_structure(md, w)
+        })?;
+    Ok(())
+}
+
+fn write_units(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result<()> {
+    let mut used: Vec<&str> = Vec::new();
+    for v in &md.variables {
+        if let Kind::Real { unit: Some(u) } = v.kind {
+            if !used.contains(&u) {
+                used.push(u);
+            }
+        }
+    }
+    if used.is_empty() {
+        return Ok(());
+    }
+    w.create_element("UnitDefinitions")
+        .write_inner_content(|w| {
+            for u in used {
+                let b = unit_definition(u).expect("checked by ModelDescription::check");
+                w.create_element("Unit")
+                    .with_attribute(("name", u))
+                    .write_inner_content(|w| {
+                        let mut el = w.create_element("BaseUnit");
+                        let (kg, m, s) = (b.kg.to_string(), b.m.to_string(), b.s.to_string());
+                        if b.kg != 0 {
+                            el = el.with_attribute(("kg", kg.as_str()));
+                        }
+                        if b.m != 0 {
+                            el = el.with_attribute(("m", m.as_str()));
+                        }
+                        if b.s != 0 {
+                            el = el.with_attribute(("s", s.as_str()));
+                        }
+                        el.write_empty()?;
+                        Ok(())
+                    })?;
+            }
+            Ok(())
+        })?;
+    Ok(())
+}
+
+fn write_types(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result<()> {
+    if md.enumerations.is_empty() {
+        return Ok(());
+    }
+    w.create_element("TypeDefinitions")
+        .write_inner_content(|w| {
+            for e in &md.enumerations {
+                w.create_element("SimpleType")
+                    .with_attribute(("name", e.name))
+                    .with_attribute(("description", e.description))
+                    .write_inner_content(|w| {
+                        w.create_element("Enumeration").write_inner_content(|w| {
+                            for (i, (name, description)) in e.items.iter().enumerate() {
+                                w.create_element("Item")
+                                    .with_attribute(("name", *name))
+                                    .with_attribute(("value", (i + 1).to_string().as_str()))
+                                    .with_attribute(("description", *description))
+                                    .write_empty()?;
+                            }
+                            Ok(())
+                        })?;
+                        Ok(())
+                    })?;
+            }
+            Ok(())
+        })?;
+    Ok(())
+}
+
+fn write_variables(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result<()> {
+    w.create_element("ModelVariables")
+        .write_inner_content(|w| {
+            for (vr, v) in md.variables.iter().enumerate() {
+                // One-based index of the variable in this list, as ModelStructure refers to it.
+                w.write_event(Event::Comment(quick_xml::events::BytesText::new(&format!(
+                    " index {} ",
+                    vr + 1
+                ))))?;
+                let mut el = w
+                    .create_element("ScalarVariable")
+                    .with_attribute(("name", v.name))
+                    .with_attribute(("valueReference", vr.to_string().as_str()))
+                    .with_attribute(("description", v.description))
+                    .with_attribute(("causality", causality(v.causality)))
+                    .with_attribute(("variability", variability(v.variability)));
+                if let Some(i) = v.initial {
+                    el = el.with_attribute(("initial", initial(i)));
+                }
+                el.write_inner_content(|w| {
+                    let start = v.start.map(|s| match v.kind {
+                        Kind::Real { .. } => real(s),
+                        Kind::Integer | Kind::Enumeration { .. } => format!("{}", s as i64),
+                        Kind::Boolean => flag(s != 0.0).to_string(),
+                    });
+                    let tag = match v.kind {
+                        Kind::Real { .. } => "Real",
+                        Kind::Integer => "Integer",
+                        Kind::Boolean => "Boolean",
+                        Kind::Enumeration { .. } => "Enumeration",
+                    };
+                    let mut el = w.create_element(tag);
+                    if let Kind::Enumeration { type_name } = v.kind {
+                        el = el.with_attribute(("declaredType", type_name));
+                    }
+                    if let Kind::Real { unit: Some(u) } = v.kind {
+                        el = el.with_attribute(("unit", u));
+                    }
+                    let (lo, hi) = (v.min.map(real), v.max.map(real));
+                    if let Some(lo) = &lo {
+                        el = el.with_attribute(("min", lo.as_str()));
+                    }
+                    if let Some(hi) = &hi {
+                        el = el.with_attribute(("max", hi.as_str()));
+                    }
+                    if let Some(s) = &start {
+                        el = el.with_attribute(("start", s.as_str()));
+                    }
+                    el.write_empty()?;
+                    Ok(())
+                })?;
+            }
+            Ok(())
+        })?;
+    Ok(())
+}
+
+fn write_structure(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result<()> {
+    let deps = |names: &[&str]| -> String {
+        names
+            .iter()
+            .map(|n| (md.find(n).expect("checked").0 + 1).to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    w.create_element("ModelStructure")
+        .write_inner_content(|w| {
+            w.create_element("Outputs").write_inner_content(|w| {
+                for (vr, v) in md.outputs() {
+                    w.create_element("Unknown")
+                        .with_attribute(("index", (vr + 1).to_string().as_str()))
+                        .with_attribute(("dependencies", deps(v.depends_on).as_str()))
+                        .write_empty()?;
+                }
+                Ok(())
+            })?;
+            // Initial values of calculated outputs may depend on any parameter and input: leaving
+            // out `dependencies` says exactly that.
+            w.create_element("InitialUnknowns")
+                .write_inner_content(|w| {
+                    for (vr, v) in md.outputs() {
+                        if v.initial == Some(Initial::Calculated) {
+                            w.create_element("Unknown")
+                                .with_attribute(("index", (vr + 1).to_string().as_str()))
+                                .write_empty()?;
+                        }
+                    }
+                    Ok(())
+                })?;
+            Ok(())
+        })?;
+    Ok(())
+}

@@ -1,0 +1,174 @@
+//! The rendered XML against what FMI 2.0 requires, read back with quick-xml's reader.
+
+use model_description::*;
+use quick_xml::Reader;
+use quick_xml::events::Event;
+
+variables! {
+    enum DemoVar {
+        U => Variable::input_real("u", 0.0, "N", "Thrust force"),
+        Mass => Variable::parameter_real("M0", 1.0, "kg", "Initial mass").bounds(Some(0.0), None),
+        X => Variable::output_real("x", "m", "Position"),
+        A => Variable::output_real("a", "m/s2", "Acceleration").depends(&["u"]),
+        Case => Variable::parameter_enumeration("case", "Case", 2, "Control case"),
+    }
+}
+
+fn demo() -> ModelDescription {
+    ModelDescription {
+        model_name: "Demo",
+        model_identifier: "Demo",
+        description: "demo <&> model",
+        author: "t",
+        version: "1",
+        generation_tool: "test",
+        capabilities: CoSimulationCapabilities {
+            can_handle_variable_communication_step_size: true,
+            can_get_and_set_fmu_state: false,
+            can_serialize_fmu_state: false,
+        },
+        enumerations: vec![EnumerationType {
+            name: "Case",
+            description: "cases",
+            items: &[("I", "one"), ("II", "two")],
+        }],
+        log_categories: vec![LogCategory {
+            name: "logAll",
+            description: "all",
+        }],
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 30.0,
+            tolerance: None,
+            step_size: 1e-3,
+        },
+        variables: DemoVar::table(),
+    }
+}
+
+/// (element name, attributes) of every start/empty element, in document order.
+fn elements(xml: &str) -> Vec<(String, Vec<(String, String)>)> {
+    let mut r = Reader::from_str(xml);
+    let mut out = Vec::new();
+    loop {
+        match r.read_event().unwrap() {
+            Event::Start(e) | Event::Empty(e) => {
+                let attrs = e
+                    .attributes()
+                    .map(|a| {
+                        let a = a.unwrap();
+                        (
+                            a.key.as_ref().to_string(),
+                            a.normalized_value(quick_xml::XmlVersion::Implicit1_0)
+                                .unwrap()
+                                .into_owned(),
+                        )
+                    })
+                    .collect();
+                out.push((e.name().as_ref().to_string(), attrs));
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    out
+}
+
+fn attr<'a>(el: &'a (String, Vec<(String, String)>), key: &str) -> Option<&'a str> {
+    el.1.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+}
+
+#[test]
+fn value_references_follow_declaration_order() {
+    assert_eq!(DemoVar::U.vr(), 0);
+    assert_eq!(DemoVar::A.vr(), 3);
+    assert_eq!(DemoVar::COUNT, 5);
+    assert_eq!(DemoVar::start_values(), [0.0, 1.0, 0.0, 0.0, 2.0]);
+}
+
+#[test]
+fn xml_has_the_guid_structure_and_escaped_text() {
+    let md = demo();
+    let xml = md.to_xml().unwrap();
+    let els = elements(&xml);
+    let root = &els[0];
+    assert_eq!(root.0, "fmiModelDescription");
+    assert_eq!(attr(root, "guid"), Some(md.guid().unwrap().as_str()));
+    assert_eq!(attr(root, "description"), Some("demo <&> model"));
+    let svs: Vec<_> = els.iter().filter(|e| e.0 == "ScalarVariable").collect();
+    assert_eq!(svs.len(), 5);
+    assert_eq!(attr(svs[3], "name"), Some("a"));
+    assert_eq!(attr(svs[3], "valueReference"), Some("3"));
+    assert_eq!(attr(svs[3], "initial"), Some("calculated"));
+    // Outputs x (index 3) with no dependencies, a (index 4) on u (index 1).
+    let unknowns: Vec<_> = els.iter().filter(|e| e.0 == "Unknown").collect();
+    assert_eq!(attr(unknowns[0], "index"), Some("3"));
+    assert_eq!(attr(unknowns[0], "dependencies"), Some(""));
+    assert_eq!(attr(unknowns[1], "index"), Some("4"));
+    assert_eq!(attr(unknowns[1], "dependencies"), Some("1"));
+    // InitialUnknowns list both calculated outputs.
+    assert_eq!(unknowns.len(), 4);
+    let units: Vec<_> = els
+        .iter()
+        .filter(|e| e.0 == "Unit")
+        .map(|e| attr(e, "name").unwrap())
+        .collect();
+    assert_eq!(units, ["N", "kg", "m", "m/s2"]);
+    let n = els
+        .iter()
+        .position(|e| e.0 == "Unit" && attr(e, "name") == Some("N"))
+        .unwrap();
+    assert_eq!(attr(&els[n + 1], "kg"), Some("1"));
+    assert_eq!(attr(&els[n + 1], "s"), Some("-2"));
+    let item = els
+        .iter()
+        .find(|e| e.0 == "Item" && attr(e, "name") == Some("II"))
+        .unwrap();
+    assert_eq!(attr(item, "value"), Some("2"));
+}
+
+#[test]
+fn reals_round_trip_exactly() {
+    let mut md = demo();
+    md.variables[1].start = Some(316.22776601683796);
+    let xml = md.to_xml().unwrap();
+    let els = elements(&xml);
+    let real = els.iter().filter(|e| e.0 == "Real").nth(1).unwrap();
+    assert_eq!(
+        attr(real, "start").unwrap().parse::<f64>().unwrap(),
+        316.22776601683796
+    );
+}
+
+#[test]
+fn any_change_changes_the_guid() {
+    let base = demo().guid().unwrap();
+    let mut md = demo();
+    md.variables[1].start = Some(1.5);
+    assert_ne!(md.guid().unwrap(), base);
+    let mut md = demo();
+    md.variables[3].depends_on = &[];
+    assert_ne!(md.guid().unwrap(), base);
+    assert_eq!(demo().guid().unwrap(), base, "the GUID is deterministic");
+}
+
+#[test]
+fn inconsistent_descriptions_are_refused() {
+    let mut md = demo();
+    md.variables[3].depends_on = &["x"];
+    assert!(md.to_xml().unwrap_err().0.contains("not an input"));
+    let mut md = demo();
+    md.variables[0].kind = Kind::Real {
+        unit: Some("furlong"),
+    };
+    assert!(md.to_xml().unwrap_err().0.contains("furlong"));
+    let mut md = demo();
+    md.variables[4].start = Some(3.0);
+    assert!(md.to_xml().unwrap_err().0.contains("not an item"));
+    let mut md = demo();
+    md.variables[1].start = Some(-1.0);
+    assert!(md.to_xml().unwrap_err().0.contains("outside"));
+    let mut md = demo();
+    md.variables.push(Variable::output_real("x", "m", "again"));
+    assert!(md.to_xml().unwrap_err().0.contains("duplicate"));
+}
