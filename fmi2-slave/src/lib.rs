@@ -1,1 +1,44 @@
-//! fmi2-slave
+//! How an FMI 2.0 co-simulation slave behaves at the C ABI, written once for every FMU of the
+//! project: the exported functions, the call-order state machine, argument guards, logging
+//! through the master's callback, and the panic boundary.
+//!
+//! It knows nothing of any physics: an FMU implements [`Model`] (plain Rust, no `unsafe`) and
+//! expands [`export_fmi2!`] once in its cdylib.
+
+#[doc(hidden)]
+pub mod abi;
+mod export;
+mod instance;
+mod logger;
+mod model;
+mod state;
+
+#[doc(hidden)]
+pub use abi as __abi;
+pub use fmi_sys::fmi2 as sys;
+pub use instance::Instance;
+pub use logger::{Category, Log};
+pub use model::{FmuInfo, Model};
+pub use state::{Call, SlaveState};
+
+/// The status a safe-Rust FMI operation ends with; mapped 1:1 onto `fmi2Status`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    Ok,
+    Warning,
+    Discard,
+    Error,
+    Fatal,
+}
+
+impl Status {
+    pub fn to_sys(self) -> sys::fmi2Status {
+        match self {
+            Status::Ok => sys::fmi2Status_fmi2OK,
+            Status::Warning => sys::fmi2Status_fmi2Warning,
+            Status::Discard => sys::fmi2Status_fmi2Discard,
+            Status::Error => sys::fmi2Status_fmi2Error,
+            Status::Fatal => sys::fmi2Status_fmi2Fatal,
+        }
+    }
+}

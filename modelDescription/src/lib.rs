@@ -112,13 +112,13 @@ impl ModelDescription {
             }
             v.check()
                 .map_err(|e| DescriptionError(format!("variable '{}': {e}", v.name)))?;
-            if let Kind::Real { unit: Some(u) } = v.kind {
-                if unit_definition(u).is_none() {
-                    return Err(DescriptionError(format!(
-                        "variable '{}': unit '{u}' has no definition",
-                        v.name
-                    )));
-                }
+            if let Kind::Real { unit: Some(u) } = v.kind
+                && unit_definition(u).is_none()
+            {
+                return Err(DescriptionError(format!(
+                    "variable '{}': unit '{u}' has no definition",
+                    v.name
+                )));
             }
             if let Kind::Enumeration { type_name } = v.kind {
                 let Some(ty) = self.enumerations.iter().find(|e| e.name == type_name) else {
@@ -127,13 +127,13 @@ impl ModelDescription {
                         v.name
                     )));
                 };
-                if let Some(s) = v.start {
-                    if s < 1.0 || s > ty.items.len() as f64 {
-                        return Err(DescriptionError(format!(
-                            "variable '{}': start {s} is not an item of '{type_name}'",
-                            v.name
-                        )));
-                    }
+                if let Some(s) = v.start
+                    && (s < 1.0 || s > ty.items.len() as f64)
+                {
+                    return Err(DescriptionError(format!(
+                        "variable '{}': start {s} is not an item of '{type_name}'",
+                        v.name
+                    )));
                 }
             }
             for dep in v.depends_on {

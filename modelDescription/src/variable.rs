@@ -254,10 +254,10 @@ impl Variable {
         if self.description.is_empty() {
             return Err("every variable needs a description".into());
         }
-        if let (Some(lo), Some(hi)) = (self.min, self.max) {
-            if lo > hi {
-                return Err(format!("min {lo} > max {hi}"));
-            }
+        if let (Some(lo), Some(hi)) = (self.min, self.max)
+            && lo > hi
+        {
+            return Err(format!("min {lo} > max {hi}"));
         }
         if let Some(s) = self.start {
             if !s.is_finite() {

@@ -118,10 +118,10 @@ fn write_all(md: &ModelDescription, guid: Option<&str>, w: &mut Writer<Vec<u8>>)
 fn write_units(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result<()> {
     let mut used: Vec<&str> = Vec::new();
     for v in &md.variables {
-        if let Kind::Real { unit: Some(u) } = v.kind {
-            if !used.contains(&u) {
-                used.push(u);
-            }
+        if let Kind::Real { unit: Some(u) } = v.kind
+            && !used.contains(&u)
+        {
+            used.push(u);
         }
     }
     if used.is_empty() {
