@@ -1,13 +1,35 @@
 //! Allocation-free integrators for small stiff ODE systems, used inside the FMUs' doStep.
 //!
 //! API contract (shared by fmu-plant and fmu-controller; keep these signatures).
+//!
+//! - [`Rosenbrock`]: RODAS4 (Hairer & Wanner), a 6-stage, order 4(3), L-stable and stiffly
+//!   accurate Rosenbrock method with error control. Linear algebra on nalgebra static matrices,
+//!   so `integrate` never touches the heap.
+//! - [`reference::dopri5`]: an explicit Dormand-Prince 5(4) integrator for tests: a different
+//!   method family, so agreement between the two is evidence, not a tautology.
 
 use nalgebra::{SMatrix, SVector};
+use std::fmt;
+
+mod linalg;
+pub mod reference;
+mod rodas4;
+mod rosenbrock;
 
 /// A system dy/dt = f(t, y) of fixed dimension N with an analytic Jacobian.
 pub trait OdeSystem<const N: usize> {
     fn rhs(&self, t: f64, y: &SVector<f64, N>) -> SVector<f64, N>;
     fn jacobian(&self, t: f64, y: &SVector<f64, N>) -> SMatrix<f64, N, N>;
+
+    /// df/dt at (t, y), needed by Rosenbrock methods for non-autonomous systems.
+    ///
+    /// The default is a forward difference (one extra rhs evaluation per step). Override it with
+    /// the analytic value, or with zeros when f does not depend on t (inputs held over a step),
+    /// which saves that evaluation and its rounding.
+    fn time_derivative(&self, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
+        let dt = f64::EPSILON.sqrt() * t.abs().max(1.0);
+        (self.rhs(t + dt, y) - self.rhs(t, y)) / dt
+    }
 }
 
 /// Mixed error test: |err_i| <= atol_i + rtol * |y_i|.
@@ -15,6 +37,16 @@ pub trait OdeSystem<const N: usize> {
 pub struct Tolerance<const N: usize> {
     pub rtol: f64,
     pub atol: [f64; N],
+}
+
+impl<const N: usize> Tolerance<N> {
+    /// The same absolute tolerance for every component.
+    pub fn uniform(rtol: f64, atol: f64) -> Self {
+        Self {
+            rtol,
+            atol: [atol; N],
+        }
+    }
 }
 
 /// Bounds on the work of one `integrate` call.
@@ -26,12 +58,37 @@ pub struct Limits {
     pub h_min: f64,
 }
 
+impl Default for Limits {
+    /// 100 000 steps; `h_min = 0` leaves only the rounding guard (a step that does not move t).
+    fn default() -> Self {
+        Self {
+            max_steps: 100_000,
+            h_min: 0.0,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Stats {
     pub accepted: u32,
     pub rejected: u32,
     pub rhs_evals: u32,
     pub jac_evals: u32,
+}
+
+impl Stats {
+    /// Accepted + rejected steps.
+    pub fn steps(&self) -> u32 {
+        self.accepted.saturating_add(self.rejected)
+    }
+
+    /// Adds the counts of another call (saturating, counters never wrap).
+    pub fn accumulate(&mut self, other: &Stats) {
+        self.accepted = self.accepted.saturating_add(other.accepted);
+        self.rejected = self.rejected.saturating_add(other.rejected);
+        self.rhs_evals = self.rhs_evals.saturating_add(other.rhs_evals);
+        self.jac_evals = self.jac_evals.saturating_add(other.jac_evals);
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -41,6 +98,23 @@ pub enum OdeError {
     NonFinite { t: f64 },
     Singular { t: f64 },
 }
+
+impl fmt::Display for OdeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            OdeError::TooManySteps { t_reached, steps } => {
+                write!(f, "step limit of {steps} steps reached at t = {t_reached}")
+            }
+            OdeError::StepTooSmall { t, h } => {
+                write!(f, "step size {h:e} below the minimum at t = {t}")
+            }
+            OdeError::NonFinite { t } => write!(f, "non-finite value (NaN or inf) at t = {t}"),
+            OdeError::Singular { t } => write!(f, "singular iteration matrix at t = {t}"),
+        }
+    }
+}
+
+impl std::error::Error for OdeError {}
 
 /// Error-controlled, L-stable Rosenbrock integrator. Holds the step-size suggestion carried
 /// from one call to the next (part of the FMU state: Clone it for rollback).
