@@ -1,1 +1,19 @@
-//! fmu-plant
+//! The LuGre mover plant (paper eq. 1-6) as an FMI 2.0 co-simulation FMU, modelIdentifier
+//! `LuGreMover`.
+//!
+//! The physics ([`lugre`], [`load`], [`model`]) is plain Rust with no FFI; [`variables`] declares
+//! the FMU's variables once; [`fmu`] maps them onto the model; the C symbols come from
+//! `fmi2_slave::export_fmi2!`.
+
+pub mod fmu;
+pub mod load;
+pub mod lugre;
+pub mod model;
+pub mod variables;
+
+pub use fmu::{PlantFmu, description, fmu_info};
+
+/// The hand-written part of the FMU's `documentation/index.html`.
+pub const DOCUMENTATION_HTML: &str = include_str!("../documentation/model.html");
+
+fmi2_slave::export_fmi2!(PlantFmu);

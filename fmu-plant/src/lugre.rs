@@ -1,0 +1,288 @@
+//! LuGre friction with the paper's normal-force scale theta (eq 2-7).
+//!
+//! ```text
+//! F     = sigma0 z + sigma1 dz/dt + sigma2 v                  (2)
+//! dz/dt = v - theta sigma0 |v| / g(v) z                       (5)
+//! g(v)  = Fc + (Fs - Fc) exp(-(v/vs)^2)                       (4)
+//! ```
+
+/// LuGre parameters; `Default` is the paper's Table 1 (sigma1 = sqrt(1e5), see DESIGN.md 2.1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LugreParams {
+    /// Bristle stiffness sigma0 [N/m].
+    pub sigma0: f64,
+    /// Bristle damping sigma1 [N s/m].
+    pub sigma1: f64,
+    /// Viscous coefficient sigma2 [N s/m].
+    pub sigma2: f64,
+    /// Coulomb friction level Fc [N].
+    pub fc: f64,
+    /// Stiction level Fs [N].
+    pub fs: f64,
+    /// Stribeck velocity vs [m/s].
+    pub vs: f64,
+}
+
+impl Default for LugreParams {
+    fn default() -> Self {
+        Self {
+            sigma0: 1e5,
+            sigma1: 1e5f64.sqrt(),
+            sigma2: 0.4,
+            fc: 1.0,
+            fs: 1.5,
+            vs: 0.001,
+        }
+    }
+}
+
+/// sgn with sgn(0) = 0 (`f64::signum` gives 1 for +0, which would put a Coulomb force at rest).
+pub fn sgn(v: f64) -> f64 {
+    if v > 0.0 {
+        1.0
+    } else if v < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+impl LugreParams {
+    /// Checks the ranges the model needs (g > 0 everywhere, a dissipative bristle).
+    pub fn validate(&self) -> Result<(), String> {
+        let checks: [(&str, f64, bool, &str); 6] = [
+            ("sigma0", self.sigma0, self.sigma0 > 0.0, "> 0"),
+            ("sigma1", self.sigma1, self.sigma1 >= 0.0, ">= 0"),
+            ("sigma2", self.sigma2, self.sigma2 >= 0.0, ">= 0"),
+            ("Fc", self.fc, self.fc > 0.0, "> 0"),
+            ("Fs", self.fs, self.fs >= self.fc, ">= Fc"),
+            ("vs", self.vs, self.vs > 0.0, "> 0"),
+        ];
+        for (name, value, ok, rule) in checks {
+            if !value.is_finite() {
+                return Err(format!("{name} = {value}: must be finite"));
+            }
+            if !ok {
+                return Err(format!("{name} = {value}: must be {rule}"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Stribeck curve g(v) (eq 4), between Fc and Fs.
+    pub fn g(&self, v: f64) -> f64 {
+        self.fc + (self.fs - self.fc) * (-(v / self.vs).powi(2)).exp()
+    }
+
+    /// dg/dv = -2 v / vs^2 (Fs - Fc) exp(-(v/vs)^2).
+    pub fn dg_dv(&self, v: f64) -> f64 {
+        let r = v / self.vs;
+        -2.0 * r / self.vs * (self.fs - self.fc) * (-r * r).exp()
+    }
+
+    /// Bristle relaxation rate r = theta sigma0 |v| / g(v) [1/s]: dz/dt = v - r z.
+    /// This is the stiff eigenvalue of the plant (about 1e5 |v| 1/s with Table 1).
+    pub fn bristle_rate(&self, theta: f64, v: f64) -> f64 {
+        theta * self.sigma0 * v.abs() / self.g(v)
+    }
+
+    /// dr/dv = theta sigma0 (sgn(v) g - |v| g') / g^2 (d|v|/dv = sgn v, 0 at v = 0).
+    pub fn dbristle_rate_dv(&self, theta: f64, v: f64) -> f64 {
+        let g = self.g(v);
+        theta * self.sigma0 * (sgn(v) * g - v.abs() * self.dg_dv(v)) / (g * g)
+    }
+
+    /// dz/dt (eq 5).
+    pub fn z_dot(&self, theta: f64, v: f64, z: f64) -> f64 {
+        v - self.bristle_rate(theta, v) * z
+    }
+
+    /// (d z_dot / dv, d z_dot / dz).
+    pub fn z_dot_partials(&self, theta: f64, v: f64, z: f64) -> (f64, f64) {
+        (
+            1.0 - self.dbristle_rate_dv(theta, v) * z,
+            -self.bristle_rate(theta, v),
+        )
+    }
+
+    /// Friction force F (eq 2).
+    pub fn friction(&self, theta: f64, v: f64, z: f64) -> f64 {
+        self.sigma0 * z + self.sigma1 * self.z_dot(theta, v, z) + self.sigma2 * v
+    }
+
+    /// (dF/dv, dF/dz).
+    pub fn friction_partials(&self, theta: f64, v: f64, z: f64) -> (f64, f64) {
+        let (dzd_dv, dzd_dz) = self.z_dot_partials(theta, v, z);
+        (
+            self.sigma1 * dzd_dv + self.sigma2,
+            self.sigma0 + self.sigma1 * dzd_dz,
+        )
+    }
+
+    /// Bristle deflection at steady sliding (dz/dt = 0): z_ss = sgn(v) g(v) / (theta sigma0).
+    pub fn steady_state_z(&self, theta: f64, v: f64) -> f64 {
+        sgn(v) * self.g(v) / (theta * self.sigma0)
+    }
+
+    /// Steady-state friction as printed, eq 7: Fss(v) = g(v) sgn(v) + sigma2 v (theta = 1).
+    pub fn steady_state_friction(&self, v: f64) -> f64 {
+        self.steady_state_friction_scaled(1.0, v)
+    }
+
+    /// Steady state of eq 5 for any theta: Fss = g(v) sgn(v) / theta + sigma2 v.
+    ///
+    /// Eq 7 is the theta = 1 case. With theta = M0/M the Coulomb and Stribeck levels scale with
+    /// the mass, i.e. with the normal force, which is the paper's point (its Fig. 2).
+    pub fn steady_state_friction_scaled(&self, theta: f64, v: f64) -> f64 {
+        self.sigma0 * self.steady_state_z(theta, v) + self.sigma2 * v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_table_1() {
+        let p = LugreParams::default();
+        assert_eq!(p.sigma0, 1e5);
+        assert!((p.sigma1 - 316.227_766_016_837_9).abs() < 1e-12);
+        assert_eq!((p.sigma2, p.fc, p.fs, p.vs), (0.4, 1.0, 1.5, 0.001));
+        assert!(p.validate().is_ok());
+    }
+
+    #[test]
+    fn validate_names_parameter_and_value() {
+        let bad = [
+            (
+                LugreParams {
+                    sigma0: 0.0,
+                    ..Default::default()
+                },
+                "sigma0 = 0",
+            ),
+            (
+                LugreParams {
+                    sigma1: -1.0,
+                    ..Default::default()
+                },
+                "sigma1 = -1",
+            ),
+            (
+                LugreParams {
+                    sigma2: -0.5,
+                    ..Default::default()
+                },
+                "sigma2 = -0.5",
+            ),
+            (
+                LugreParams {
+                    fc: 0.0,
+                    ..Default::default()
+                },
+                "Fc = 0",
+            ),
+            (
+                LugreParams {
+                    fs: 0.5,
+                    ..Default::default()
+                },
+                "Fs = 0.5",
+            ),
+            (
+                LugreParams {
+                    vs: -1e-3,
+                    ..Default::default()
+                },
+                "vs = -0.001",
+            ),
+            (
+                LugreParams {
+                    sigma0: f64::NAN,
+                    ..Default::default()
+                },
+                "sigma0 = NaN",
+            ),
+            (
+                LugreParams {
+                    fs: f64::INFINITY,
+                    ..Default::default()
+                },
+                "Fs = inf",
+            ),
+        ];
+        for (p, expected) in bad {
+            let msg = p.validate().unwrap_err();
+            assert!(
+                msg.starts_with(expected),
+                "{msg:?} should start with {expected:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn stribeck_curve_limits() {
+        let p = LugreParams::default();
+        assert_eq!(p.g(0.0), p.fs);
+        assert!((p.g(0.1) - p.fc).abs() < 1e-12);
+        assert_eq!(p.g(-0.002), p.g(0.002));
+    }
+
+    #[test]
+    fn partial_derivatives_match_finite_differences() {
+        let p = LugreParams::default();
+        for theta in [1.0, 0.5, 1.0 / 3.0] {
+            for v in [-0.3f64, -2e-3, -5e-4, 1e-4, 8e-4, 1.5e-3, 0.05, 1.2] {
+                for z in [-1.2e-5, 3e-6, 1.4e-5] {
+                    let dv = 1e-7 * v.abs().max(1e-6);
+                    let dz = 1e-13;
+                    let fd = |f: &dyn Fn(f64, f64) -> f64| {
+                        (
+                            (f(v + dv, z) - f(v - dv, z)) / (2.0 * dv),
+                            (f(v, z + dz) - f(v, z - dz)) / (2.0 * dz),
+                        )
+                    };
+                    let (a_v, a_z) = p.z_dot_partials(theta, v, z);
+                    let (n_v, n_z) = fd(&|v, z| p.z_dot(theta, v, z));
+                    assert!(
+                        (a_v - n_v).abs() <= 1e-5 * (1.0 + n_v.abs()),
+                        "{v} {z}: {a_v} {n_v}"
+                    );
+                    assert!(
+                        (a_z - n_z).abs() <= 1e-5 * (1.0 + n_z.abs()),
+                        "{v} {z}: {a_z} {n_z}"
+                    );
+                    let (a_v, a_z) = p.friction_partials(theta, v, z);
+                    let (n_v, n_z) = fd(&|v, z| p.friction(theta, v, z));
+                    assert!(
+                        (a_v - n_v).abs() <= 1e-5 * (1.0 + n_v.abs()),
+                        "{v} {z}: {a_v} {n_v}"
+                    );
+                    assert!(
+                        (a_z - n_z).abs() <= 1e-5 * (1.0 + n_z.abs()),
+                        "{v} {z}: {a_z} {n_z}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn steady_state_is_a_fixed_point_of_eq_5() {
+        let p = LugreParams::default();
+        for theta in [1.0, 0.5] {
+            for v in [-0.2, -1e-3, 3e-4, 0.01, 1.0] {
+                let z = p.steady_state_z(theta, v);
+                assert!(p.z_dot(theta, v, z).abs() < 1e-15, "{theta} {v}");
+                let f = p.friction(theta, v, z);
+                assert!((f - p.steady_state_friction_scaled(theta, v)).abs() < 1e-12);
+            }
+        }
+        // Eq 7 as printed: at high speed Fc + sigma2 v, at low speed towards Fs.
+        assert!((p.steady_state_friction(1.0) - 1.4).abs() < 1e-12);
+        assert!((p.steady_state_friction(-1e-6) + 1.5).abs() < 1e-5);
+        assert_eq!(p.steady_state_friction(0.0), 0.0);
+        assert_eq!(sgn(0.0), 0.0);
+        assert_eq!(sgn(-0.0), 0.0);
+    }
+}

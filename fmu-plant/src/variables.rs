@@ -1,0 +1,53 @@
+//! The plant FMU's variables, declared once: the runtime's value table and the
+//! modelDescription.xml both come from here.
+
+use model_description::{Variable as V, variables};
+
+variables! {
+    /// Value references of the LuGreMover FMU.
+    pub enum PlantVar {
+        // Inputs
+        U => V::input_real("u", 0.0, "N", "Thrust force applied to the mover"),
+        MLoad => V::input_real("m_load", 0.0, "kg",
+            "Extra load mass set by the master, added to M0 and the load schedule (may be negative for unloading)"),
+        // Outputs
+        X => V::output_real("x", "m", "Mover position"),
+        Vel => V::output_real("v", "m/s", "Mover velocity"),
+        A => V::output_real("a", "m/s2", "Mover acceleration (u - F)/M, as an accelerometer measures it")
+            .depends(&["u", "m_load"]),
+        F => V::output_real("F", "N", "LuGre friction force sigma0 z + sigma1 dz/dt + sigma2 v")
+            .depends(&["m_load"]),
+        Z => V::output_real("z", "m", "Average bristle deflection"),
+        M => V::output_real("M", "kg", "Current mover mass M(t)").depends(&["m_load"]),
+        Theta => V::output_real("theta", "1", "Normal-force scale of the friction, theta = M0/M(t)")
+            .depends(&["m_load"]),
+        // LuGre friction parameters (paper Table 1)
+        Sigma0 => V::parameter_real("sigma0", 1.0e5, "N/m", "Bristle stiffness sigma0 (> 0)")
+            .bounds(Some(0.0), None),
+        Sigma1 => V::parameter_real("sigma1", 316.22776601683796, "N.s/m",
+            "Bristle damping sigma1 (>= 0); default sqrt(1e5) as in Canudas de Wit et al. 1995 (Table 1 prints sqrt(1000,000))")
+            .bounds(Some(0.0), None),
+        Sigma2 => V::parameter_real("sigma2", 0.4, "N.s/m", "Viscous friction coefficient sigma2 (>= 0)")
+            .bounds(Some(0.0), None),
+        Fc => V::parameter_real("Fc", 1.0, "N", "Coulomb friction level Fc (> 0)").bounds(Some(0.0), None),
+        Fs => V::parameter_real("Fs", 1.5, "N", "Stiction force level Fs (>= Fc)").bounds(Some(0.0), None),
+        Vs => V::parameter_real("vs", 0.001, "m/s", "Stribeck velocity vs (> 0)").bounds(Some(0.0), None),
+        // Mass and load schedule
+        M0 => V::parameter_real("M0", 1.0, "kg", "Initial mover mass M(0) (> 0)").bounds(Some(0.0), None),
+        Load1Time => V::parameter_real("load1_time", 10.0, "s", "Time of the first load step"),
+        Load1Mass => V::parameter_real("load1_mass", 1.0, "kg", "Mass added at load1_time (0: no step; negative: unloading)"),
+        Load2Time => V::parameter_real("load2_time", 20.0, "s", "Time of the second load step"),
+        Load2Mass => V::parameter_real("load2_mass", 1.0, "kg", "Mass added at load2_time (0: no step; negative: unloading)"),
+        // Initial state
+        X0 => V::parameter_real("x0", 0.0, "m", "Initial position"),
+        V0 => V::parameter_real("v0", 0.0, "m/s", "Initial velocity"),
+        Z0 => V::parameter_real("z0", 0.0, "m", "Initial bristle deflection"),
+        // Integrator
+        Rtol => V::parameter_real("rtol", crate::model::DEFAULT_RTOL, "1",
+            "Relative tolerance of the error-controlled stiff integrator inside doStep")
+            .bounds(Some(1.0e-14), Some(1.0e-2)),
+        MaxSubsteps => V::parameter_integer("max_substeps", 100_000,
+            "Most integrator substeps in one doStep; beyond it doStep returns fmi2Discard")
+            .bounds(Some(1.0), Some(1.0e7)),
+    }
+}
