@@ -1,1 +1,103 @@
-fn main() { println!("todo"); }
+//! `lugre-servo`: package the FMUs and run them.
+
+use lugre_servo::{open_loop, package, profiles::Profile};
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+const USAGE: &str = "usage: lugre-servo <command> [options]
+
+commands:
+  package      build both FMU cdylibs and write <out>/<modelIdentifier>.fmu
+               options: --out DIR (default target/fmu)
+  open-loop    step the packaged plant FMU alone under a force profile, write CSV
+               options: --profile ramp|sine|loaded (default sine), --h SECONDS (default 1e-3),
+                        --t-end SECONDS (default 6), --fmu PATH (default target/fmu/LuGreMover.fmu),
+                        --out FILE (default: standard output)";
+
+/// `--name value` pairs after the command.
+fn parse(args: &[String]) -> Result<(String, HashMap<String, String>), String> {
+    let mut it = args.iter();
+    let command = it.next().ok_or_else(|| USAGE.to_owned())?.clone();
+    if command == "-h" || command == "--help" {
+        return Ok(("help".into(), HashMap::new()));
+    }
+    let mut options = HashMap::new();
+    while let Some(flag) = it.next() {
+        let Some(name) = flag.strip_prefix("--") else {
+            return Err(format!("unexpected argument '{flag}'\n{USAGE}"));
+        };
+        let value = it
+            .next()
+            .ok_or_else(|| format!("--{name} needs a value\n{USAGE}"))?;
+        options.insert(name.to_owned(), value.clone());
+    }
+    Ok((command, options))
+}
+
+fn number(options: &HashMap<String, String>, name: &str, default: f64) -> Result<f64, String> {
+    match options.get(name) {
+        None => Ok(default),
+        Some(s) => s
+            .parse()
+            .map_err(|_| format!("--{name}: '{s}' is not a number")),
+    }
+}
+
+fn run(args: &[String]) -> Result<(), String> {
+    let (command, options) = parse(args)?;
+    let known: &[&str] = match command.as_str() {
+        "help" => {
+            println!("{USAGE}");
+            return Ok(());
+        }
+        "package" => &["out"],
+        "open-loop" => &["profile", "h", "t-end", "fmu", "out"],
+        other => return Err(format!("unknown command '{other}'\n{USAGE}")),
+    };
+    if let Some(bad) = options.keys().find(|k| !known.contains(&k.as_str())) {
+        return Err(format!("{command} has no option --{bad}\n{USAGE}"));
+    }
+    let out = options.get("out").map(PathBuf::from);
+    match command.as_str() {
+        "package" => {
+            let dir = out.unwrap_or_else(package::default_fmu_dir);
+            for path in package::package_all(&dir)? {
+                println!("wrote {}", path.display());
+            }
+        }
+        "open-loop" => {
+            let name = options.get("profile").map_or("sine", String::as_str);
+            let profile =
+                Profile::from_name(name).ok_or_else(|| format!("unknown profile '{name}'"))?;
+            let fmu = options
+                .get("fmu")
+                .map(PathBuf::from)
+                .unwrap_or_else(|| package::default_fmu_dir().join("LuGreMover.fmu"));
+            let csv = open_loop::run(
+                &fmu,
+                profile,
+                number(&options, "h", 1e-3)?,
+                number(&options, "t-end", 6.0)?,
+            )?;
+            match out {
+                Some(path) => std::fs::write(&path, csv)
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?,
+                None => print!("{csv}"),
+            }
+        }
+        _ => unreachable!("checked above"),
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,106 @@
+//! `documentation/index.html` of an FMU: the model's own text (equations, reference) and a
+//! table of every variable generated from the same declaration as modelDescription.xml.
+
+use model_description::{Causality, Kind, ModelDescription};
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn causality(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculated parameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+        Causality::Independent => "independent",
+    }
+}
+
+/// The whole page. `body_html` is the model's hand-written part (trusted HTML from the FMU
+/// crate); everything from the description is escaped.
+pub fn index_html(md: &ModelDescription, guid: &str, body_html: &str) -> String {
+    let mut rows = String::new();
+    for (vr, v) in md.variables.iter().enumerate() {
+        let (ty, unit) = match v.kind {
+            Kind::Real { unit } => ("Real", unit.unwrap_or("")),
+            Kind::Integer => ("Integer", ""),
+            Kind::Boolean => ("Boolean", ""),
+            Kind::Enumeration { type_name } => (type_name, ""),
+        };
+        let start = match (v.start, v.kind) {
+            (None, _) => "(calculated)".to_owned(),
+            (Some(s), Kind::Boolean) => (s != 0.0).to_string(),
+            (Some(s), Kind::Integer | Kind::Enumeration { .. }) => format!("{}", s as i64),
+            (Some(s), _) => format!("{s:?}"),
+        };
+        let bounds = match (v.min, v.max) {
+            (None, None) => String::new(),
+            (lo, hi) => format!(
+                "[{}, {}]",
+                lo.map_or("-inf".into(), |x| format!("{x:?}")),
+                hi.map_or("inf".into(), |x| format!("{x:?}"))
+            ),
+        };
+        rows.push_str(&format!(
+            "<tr><td><code>{}</code></td><td>{vr}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            escape(v.name),
+            causality(v.causality),
+            escape(ty),
+            escape(unit),
+            escape(&start),
+            escape(&bounds),
+            escape(v.description)
+        ));
+    }
+    let mut enums = String::new();
+    for e in &md.enumerations {
+        enums.push_str(&format!(
+            "<h3>{}</h3><p>{}</p><ol>",
+            escape(e.name),
+            escape(e.description)
+        ));
+        for (name, d) in e.items {
+            enums.push_str(&format!(
+                "<li><code>{}</code>: {}</li>",
+                escape(name),
+                escape(d)
+            ));
+        }
+        enums.push_str("</ol>\n");
+    }
+    let de = &md.default_experiment;
+    format!(
+        r#"<!DOCTYPE html>
+<html lang="en">
+<head><meta charset="utf-8"><title>{name}</title>
+<style>body{{font-family:sans-serif;max-width:60em;margin:auto}} table{{border-collapse:collapse}} td,th{{border:1px solid #999;padding:2px 6px;text-align:left}} pre{{background:#f4f4f4;padding:6px}}</style>
+</head>
+<body>
+<h1>{name}</h1>
+<p>{description}</p>
+<p>FMI 2.0 co-simulation, modelIdentifier <code>{id}</code>, GUID <code>{guid}</code>, version {version}.
+Default experiment: {start:?} s to {stop:?} s, communication step {step:?} s.</p>
+{body_html}
+<h2>Variables</h2>
+<table>
+<tr><th>name</th><th>value reference</th><th>causality</th><th>type</th><th>unit</th><th>default</th><th>bounds</th><th>description</th></tr>
+{rows}</table>
+{enums}
+</body>
+</html>
+"#,
+        name = escape(md.model_name),
+        description = escape(md.description),
+        id = escape(md.model_identifier),
+        guid = escape(guid),
+        version = escape(md.version),
+        start = de.start_time,
+        stop = de.stop_time,
+        step = de.step_size,
+    )
+}

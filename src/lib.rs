@@ -1,0 +1,7 @@
+//! The user-facing side of the LuGre servo FMUs: packaging the cdylibs into .fmu archives, and
+//! (through the `fmi` importer) running them.
+
+pub mod docs;
+pub mod open_loop;
+pub mod package;
+pub mod profiles;

@@ -1,0 +1,189 @@
+//! The raw C ABI of LuGreMover.so, loaded with fmi-sys's bindings: the cases an importer
+//! library never sends (NULL pointers, wrong GUID, model exchange, NULL arrays).
+
+mod common;
+
+use common::*;
+use fmi_sys::fmi2::*;
+use std::ffi::CString;
+use std::ptr::{null, null_mut};
+
+/// The library, extracted and loaded once per test process (a second copy written over the
+/// first while it is mapped would crash the process).
+fn binding() -> &'static Fmi2Binding {
+    static BINDING: std::sync::OnceLock<Fmi2Binding> = std::sync::OnceLock::new();
+    BINDING.get_or_init(load)
+}
+
+fn load() -> Fmi2Binding {
+    let fmu = fmu_path("LuGreMover");
+    let dir = lugre_servo::package::target_dir().join("fmu-test-abi");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
+    let mut so = zip.by_name("binaries/linux64/LuGreMover.so").unwrap();
+    let path = dir.join(format!("LuGreMover-{}.so", std::process::id()));
+    let mut out = std::fs::File::create(&path).unwrap();
+    std::io::copy(&mut so, &mut out).unwrap();
+    init_log_capture();
+    // SAFETY: the library is our own FMU, whose initialisers have no preconditions.
+    unsafe { Fmi2Binding::new(&path) }.expect("load LuGreMover.so")
+}
+
+fn callbacks() -> fmi2CallbackFunctions {
+    fmi2CallbackFunctions {
+        logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: null_mut(),
+    }
+}
+
+fn instantiate(b: &Fmi2Binding, name: &str, ty: fmi2Type, guid: &str) -> fmi2Component {
+    let name = CString::new(name).unwrap();
+    let guid = CString::new(guid).unwrap();
+    let cb = callbacks();
+    // SAFETY: valid C strings and callbacks for the duration of the call.
+    unsafe { b.fmi2Instantiate(name.as_ptr(), ty, guid.as_ptr(), null(), &cb, 0, 1) }
+}
+
+#[test]
+fn instantiate_refuses_wrong_guid_model_exchange_and_null_name() {
+    let b = binding();
+    let guid = &fmu_plant::fmu_info().guid;
+    let name = unique_name("guid");
+    assert!(
+        instantiate(
+            b,
+            &name,
+            fmi2Type_fmi2CoSimulation,
+            "{00000000-0000-0000-0000-000000000000}"
+        )
+        .is_null()
+    );
+    assert_logged(&name, "GUID mismatch");
+    let name = unique_name("me");
+    assert!(instantiate(b, &name, fmi2Type_fmi2ModelExchange, guid).is_null());
+    assert_logged(&name, "model exchange");
+    let cb = callbacks();
+    let g = CString::new(guid.as_str()).unwrap();
+    // SAFETY: a NULL instance name is what is being tested; everything else is valid.
+    let c = unsafe {
+        b.fmi2Instantiate(
+            null(),
+            fmi2Type_fmi2CoSimulation,
+            g.as_ptr(),
+            null(),
+            &cb,
+            0,
+            1,
+        )
+    };
+    assert!(c.is_null());
+    assert_logged("", "instanceName is NULL");
+    // SAFETY: NULL callbacks must give NULL, not a crash.
+    let c = unsafe {
+        b.fmi2Instantiate(
+            g.as_ptr(),
+            fmi2Type_fmi2CoSimulation,
+            g.as_ptr(),
+            null(),
+            null(),
+            0,
+            1,
+        )
+    };
+    assert!(c.is_null());
+}
+
+#[test]
+fn null_pointers_and_arrays_get_errors_not_crashes() {
+    let b = binding();
+    let guid = &fmu_plant::fmu_info().guid;
+    let name = unique_name("null");
+    // SAFETY (whole test): every pointer passed is valid or deliberately NULL, which the FMU
+    // must refuse.
+    unsafe {
+        assert_eq!(b.fmi2DoStep(null_mut(), 0.0, 1e-3, 1), fmi2Status_fmi2Error);
+        assert_eq!(
+            b.fmi2EnterInitializationMode(null_mut()),
+            fmi2Status_fmi2Error
+        );
+        b.fmi2FreeInstance(null_mut());
+        let c = instantiate(b, &name, fmi2Type_fmi2CoSimulation, guid);
+        assert!(!c.is_null());
+        assert_eq!(
+            b.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
+            fmi2Status_fmi2OK
+        );
+        assert_eq!(b.fmi2EnterInitializationMode(c), fmi2Status_fmi2OK);
+        assert_eq!(b.fmi2ExitInitializationMode(c), fmi2Status_fmi2OK);
+        // nvr = 0 with NULL arrays is legal.
+        assert_eq!(b.fmi2GetReal(c, null(), 0, null_mut()), fmi2Status_fmi2OK);
+        assert_eq!(b.fmi2SetReal(c, null(), 0, null()), fmi2Status_fmi2OK);
+        assert_eq!(b.fmi2SetDebugLogging(c, 1, 0, null()), fmi2Status_fmi2OK);
+        // nvr > 0 with NULL arrays is not.
+        let vr = [0u32];
+        assert_eq!(
+            b.fmi2GetReal(c, vr.as_ptr(), 1, null_mut()),
+            fmi2Status_fmi2Error
+        );
+        assert_logged(&name, "fmi2GetReal: NULL array with nvr > 0");
+        assert_eq!(
+            b.fmi2SetReal(c, null(), 1, [1.0].as_ptr()),
+            fmi2Status_fmi2Error
+        );
+        assert_eq!(
+            b.fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, null_mut()),
+            fmi2Status_fmi2Error
+        );
+        let mut t = -1.0;
+        assert_eq!(
+            b.fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t),
+            fmi2Status_fmi2OK
+        );
+        assert_eq!(t, 0.0);
+        let mut s = 0;
+        assert_eq!(
+            b.fmi2GetStatus(c, fmi2StatusKind_fmi2DoStepStatus, &mut s),
+            fmi2Status_fmi2Discard
+        );
+        assert_logged(&name, "never returns fmi2Pending");
+        let cats = [null()];
+        assert_eq!(
+            b.fmi2SetDebugLogging(c, 1, 1, cats.as_ptr()),
+            fmi2Status_fmi2Error
+        );
+        assert_logged(&name, "a category name is NULL");
+        assert_eq!(
+            b.fmi2GetString(c, vr.as_ptr(), 1, [null()].as_mut_ptr()),
+            fmi2Status_fmi2Error
+        );
+        assert_logged(&name, "is of type Real, not String");
+        assert_eq!(b.fmi2CancelStep(c), fmi2Status_fmi2Error);
+        assert_logged(&name, "canRunAsynchronuously");
+        let status = b.fmi2DoStep(c, 0.0, 1e-3, 1);
+        assert_eq!(status, fmi2Status_fmi2OK, "{:?}", log_lines(&name));
+        b.fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn version_and_platform() {
+    let b = binding();
+    // SAFETY: both return static C strings.
+    unsafe {
+        assert_eq!(
+            std::ffi::CStr::from_ptr(b.fmi2GetVersion())
+                .to_str()
+                .unwrap(),
+            "2.0"
+        );
+        assert_eq!(
+            std::ffi::CStr::from_ptr(b.fmi2GetTypesPlatform())
+                .to_str()
+                .unwrap(),
+            "default"
+        );
+    }
+}

@@ -1,0 +1,211 @@
+//! The packaged LuGreMover.fmu through the `fmi` importer: archive layout, accuracy against an
+//! independent reference, and the FMI behaviour on bad input.
+
+mod common;
+
+use common::*;
+use fmi::fmi2::instance::Common;
+use nalgebra::{SMatrix, SVector};
+use ode::OdeSystem;
+use std::io::Read;
+
+/// The paper's eq. 1-6, written again here from the paper so the reference does not share code
+/// with the FMU: y = [x, v, z], u and the extra load held.
+struct Reference {
+    u: f64,
+    mass: f64,
+}
+
+const SIGMA0: f64 = 1.0e5;
+const SIGMA1: f64 = 316.22776601683796;
+const SIGMA2: f64 = 0.4;
+const FC: f64 = 1.0;
+const FS: f64 = 1.5;
+const VS: f64 = 0.001;
+const M0: f64 = 1.0;
+
+impl OdeSystem<3> for Reference {
+    fn rhs(&self, _t: f64, y: &SVector<f64, 3>) -> SVector<f64, 3> {
+        let (v, z) = (y[1], y[2]);
+        let g = FC + (FS - FC) * (-(v / VS).powi(2)).exp();
+        let theta = M0 / self.mass;
+        let z_dot = v - theta * SIGMA0 * v.abs() / g * z;
+        let friction = SIGMA0 * z + SIGMA1 * z_dot + SIGMA2 * v;
+        SVector::from([v, (self.u - friction) / self.mass, z_dot])
+    }
+    fn jacobian(&self, _t: f64, _y: &SVector<f64, 3>) -> SMatrix<f64, 3, 3> {
+        unreachable!("the explicit reference needs no Jacobian")
+    }
+}
+
+/// The paper's load schedule (1 kg, 2 kg from 10 s, 3 kg from 20 s), or none.
+#[derive(Clone, Copy)]
+enum Load {
+    Paper,
+    None,
+}
+
+impl Load {
+    fn mass_at(self, t: f64) -> f64 {
+        match self {
+            Load::Paper => {
+                M0 + if t >= 10.0 { 1.0 } else { 0.0 } + if t >= 20.0 { 1.0 } else { 0.0 }
+            }
+            Load::None => M0,
+        }
+    }
+
+    fn fmu_params(self) -> &'static [(&'static str, f64)] {
+        match self {
+            Load::Paper => &[],
+            Load::None => &[("load1_mass", 0.0), ("load2_mass", 0.0)],
+        }
+    }
+}
+
+/// Integrates the reference over [t, t+h] with u held, split at the load steps.
+fn reference_step(y: &mut SVector<f64, 3>, t: f64, h: f64, u: f64, load: Load) {
+    let mut a = t;
+    for b in [10.0, 20.0, t + h] {
+        if b <= a || b > t + h {
+            continue;
+        }
+        let sys = Reference {
+            u,
+            mass: load.mass_at(a),
+        };
+        ode::reference::dopri5(&sys, a, b, y, 1e-12, &[1e-13, 1e-13, 1e-16], 50_000_000)
+            .expect("reference integration");
+        a = b;
+    }
+}
+
+/// Runs the FMU and the reference side by side with u = force(t_k) held over each step;
+/// returns (max |x error|, max |v error|, final x).
+fn compare(force: impl Fn(f64) -> f64, load: Load, t_end: f64, h: f64) -> (f64, f64, f64) {
+    let import = import("LuGreMover");
+    let mut inst = start(&import, &unique_name("cmp"), load.fmu_params());
+    let (vu, vx, vv) = (vr(&import, "u"), vr(&import, "x"), vr(&import, "v"));
+    let mut y = SVector::<f64, 3>::zeros();
+    let n = (t_end / h).round() as usize;
+    let (mut ex, mut ev) = (0.0f64, 0.0f64);
+    for k in 0..n {
+        let t = k as f64 * h;
+        let u = force(t);
+        inst.set_real(&[vu], &[u]).unwrap();
+        step(&inst, t, h);
+        reference_step(&mut y, t, h, u, load);
+        ex = ex.max((get(&mut inst, vx) - y[0]).abs());
+        ev = ev.max((get(&mut inst, vv) - y[1]).abs());
+    }
+    (ex, ev, y[0])
+}
+
+fn check_accuracy(label: &str, force: impl Fn(f64) -> f64 + Copy, load: Load, t_end: f64) {
+    for h in [1e-4, 1e-3, 1e-2] {
+        let (ex, ev, x_end) = compare(force, load, t_end, h);
+        println!(
+            "{label}: h = {h:e}: max |x err| = {ex:.3e} m, max |v err| = {ev:.3e} m/s (x_end = {x_end:.6})"
+        );
+        assert!(
+            ex < 1e-6 && ev < 1e-6,
+            "{label} at h = {h}: x err {ex:e}, v err {ev:e}"
+        );
+    }
+}
+
+#[test]
+fn slow_ramp_presliding_then_breakaway_near_fs() {
+    // Constant mass: presliding (x of order u/sigma0) until the force nears Fs = 1.5 N at
+    // about 15 s, then break-away and sliding.
+    check_accuracy("ramp", |t| 0.1 * t, Load::None, 17.0);
+}
+
+#[test]
+fn slow_ramp_stays_stuck_across_the_load_steps() {
+    // With the paper's load the break-away force grows to Fs M/M0 (3 N from 10 s), so the
+    // same ramp stays in presliding through both load steps.
+    check_accuracy("ramp+load", |t| 0.1 * t, Load::Paper, 22.0);
+}
+
+#[test]
+fn reversals_and_sticking_under_a_sine_force() {
+    // 2 N amplitude: sliding both ways, sticking near each reversal.
+    check_accuracy(
+        "sine",
+        |t| 2.0 * (2.0 * std::f64::consts::PI * 0.25 * t).sin(),
+        Load::None,
+        6.0,
+    );
+}
+
+#[test]
+fn sliding_through_both_load_steps() {
+    // A 4 N sine from 8 s: sliding and reversing across the 10 s and 20 s load steps.
+    let force = |t: f64| {
+        if t < 8.0 {
+            0.0
+        } else {
+            4.0 * (1.5 * (t - 8.0)).sin()
+        }
+    };
+    check_accuracy("load steps", force, Load::Paper, 22.0);
+}
+
+#[test]
+fn archive_has_the_standard_layout_and_the_binary_guid() {
+    let path = fmu_path("LuGreMover");
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
+    let names: Vec<String> = (0..zip.len())
+        .map(|i| zip.by_index(i).unwrap().name().unwrap().into_owned())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "modelDescription.xml",
+            "binaries/linux64/LuGreMover.so",
+            "documentation/index.html"
+        ]
+    );
+    let mut xml = String::new();
+    zip.by_name("modelDescription.xml")
+        .unwrap()
+        .read_to_string(&mut xml)
+        .unwrap();
+    let info = fmu_plant::fmu_info();
+    assert_eq!(xml, info.xml);
+    assert!(xml.contains(&format!("guid=\"{}\"", info.guid)));
+    let mut doc = String::new();
+    zip.by_name("documentation/index.html")
+        .unwrap()
+        .read_to_string(&mut doc)
+        .unwrap();
+    for name in [
+        "sigma0",
+        "sigma1",
+        "Fs",
+        "vs",
+        "M0",
+        "load1_time",
+        "m_load",
+        "theta",
+    ] {
+        assert!(
+            doc.contains(&format!("<code>{name}</code>")),
+            "documentation lists {name}"
+        );
+    }
+}
+
+#[test]
+fn packaging_is_reproducible() {
+    let dir = fmu_dir();
+    let again = lugre_servo::package::target_dir().join("fmu-test-again");
+    lugre_servo::package::package_all(&again).unwrap();
+    for spec in lugre_servo::package::fmus() {
+        let id = spec.model_identifier();
+        let a = std::fs::read(dir.join(format!("{id}.fmu"))).unwrap();
+        let b = std::fs::read(again.join(format!("{id}.fmu"))).unwrap();
+        assert!(a == b, "{id}.fmu differs between two packaging runs");
+    }
+}
