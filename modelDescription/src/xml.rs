@@ -203,11 +203,13 @@ fn write_variables(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
                     el = el.with_attribute(("initial", initial(i)));
                 }
                 el.write_inner_content(|w| {
-                    let start = v.start.map(|s| match v.kind {
+                    // Integers and enumerations are stored as f64 but written as xs:int.
+                    let value = |s: f64| match v.kind {
                         Kind::Real { .. } => real(s),
                         Kind::Integer | Kind::Enumeration { .. } => format!("{}", s as i64),
                         Kind::Boolean => flag(s != 0.0).to_string(),
-                    });
+                    };
+                    let start = v.start.map(value);
                     let tag = match v.kind {
                         Kind::Real { .. } => "Real",
                         Kind::Integer => "Integer",
@@ -221,7 +223,7 @@ fn write_variables(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
                     if let Kind::Real { unit: Some(u) } = v.kind {
                         el = el.with_attribute(("unit", u));
                     }
-                    let (lo, hi) = (v.min.map(real), v.max.map(real));
+                    let (lo, hi) = (v.min.map(value), v.max.map(value));
                     if let Some(lo) = &lo {
                         el = el.with_attribute(("min", lo.as_str()));
                     }

@@ -11,6 +11,7 @@ variables! {
         X => Variable::output_real("x", "m", "Position"),
         A => Variable::output_real("a", "m/s2", "Acceleration").depends(&["u"]),
         Case => Variable::parameter_enumeration("case", "Case", 2, "Control case"),
+        Steps => Variable::parameter_integer("steps", 10, "Step bound").bounds(Some(1.0), Some(1e6)),
     }
 }
 
@@ -82,8 +83,8 @@ fn attr<'a>(el: &'a (String, Vec<(String, String)>), key: &str) -> Option<&'a st
 fn value_references_follow_declaration_order() {
     assert_eq!(DemoVar::U.vr(), 0);
     assert_eq!(DemoVar::A.vr(), 3);
-    assert_eq!(DemoVar::COUNT, 5);
-    assert_eq!(DemoVar::start_values(), [0.0, 1.0, 0.0, 0.0, 2.0]);
+    assert_eq!(DemoVar::COUNT, 6);
+    assert_eq!(DemoVar::start_values(), [0.0, 1.0, 0.0, 0.0, 2.0, 10.0]);
 }
 
 #[test]
@@ -96,7 +97,12 @@ fn xml_has_the_guid_structure_and_escaped_text() {
     assert_eq!(attr(root, "guid"), Some(md.guid().unwrap().as_str()));
     assert_eq!(attr(root, "description"), Some("demo <&> model"));
     let svs: Vec<_> = els.iter().filter(|e| e.0 == "ScalarVariable").collect();
-    assert_eq!(svs.len(), 5);
+    assert_eq!(svs.len(), 6);
+    let int = els.iter().find(|e| e.0 == "Integer").unwrap();
+    assert_eq!(
+        (attr(int, "min"), attr(int, "max"), attr(int, "start")),
+        (Some("1"), Some("1000000"), Some("10"))
+    );
     assert_eq!(attr(svs[3], "name"), Some("a"));
     assert_eq!(attr(svs[3], "valueReference"), Some("3"));
     assert_eq!(attr(svs[3], "initial"), Some("calculated"));
