@@ -1,1 +1,25 @@
-//! fmu-controller
+//! The adaptive position controller of the paper's sec. 3 (cases I-V, with its mass
+//! estimator) as an FMI 2.0 co-simulation FMU, modelIdentifier `AdaptiveController`.
+//!
+//! The control law is plain Rust with no FFI (modules below [`variables`]); [`variables`]
+//! declares the FMU's variables once; [`fmu`] maps them onto the [`controller::Controller`];
+//! the C symbols are exported by the `cdylib/` crate beside it.
+
+pub mod controller;
+pub mod dynamics;
+pub mod filters;
+pub mod fmu;
+pub mod hold;
+pub mod law;
+pub mod mass_estimator;
+pub mod observer;
+pub mod params;
+pub mod projection;
+pub mod reference;
+pub mod spr;
+pub mod variables;
+
+pub use fmu::{ControllerFmu, description, fmu_info};
+
+/// The hand-written part of the FMU's `documentation/index.html`.
+pub const DOCUMENTATION_HTML: &str = include_str!("../documentation/model.html");

@@ -1,0 +1,340 @@
+//! The controller of sec. 3 for all five cases: outputs at a communication point and the
+//! integration of its states over a communication step.
+//!
+//! # Sampled-data semantics
+//! At a communication point t_k the master sets x, v, a (and, with an external reference,
+//! x_ref, v_ref, a_ref) and reads `u(t_k)`, computed from the states at t_k and the inputs at t_k
+//! (direct feedthrough from x and v). The plant then receives u(t_k) held over [t_k, t_k + h]
+//! (zero-order hold). Over that step [`Controller::step`] integrates the controller states with
+//! the held u_k driving the u_f filter and the mass estimator's regressor (u_k is what the plant
+//! actually receives), the reference xd(t) evaluated continuously, a held, and x, v extended by
+//! their measured derivatives, x(t) = x_k + v_k dt + a_k dt^2/2, v(t) = v_k + a_k dt
+//! ([`crate::params::MeasurementHold::Extrapolated`], default) or held
+//! ([`crate::params::MeasurementHold::Held`]).
+//! As h -> 0 both are the continuous closed loop of the paper.
+//!
+//! Why extrapolate: the observer's output F_hat = ... + sigma1 dz_hat/dt contains sigma1 k e
+//! (316 N/m with Table 1). The stiff z_hat settles inside each step to the e the states were
+//! given; if that is x_k - xd(t), the e measured at t_{k+1} differs from it by v h, and u jumps by
+//! sigma1 k v h (~0.1 N at 0.3 m/s, h = 1 ms, against a friction of ~1 N). Measured on the
+//! paper's 30 s scenario with a LuGre test plant (tests/common), RMS tracking error against the
+//! h = 10 us loop: with x, v held, h = 1 ms is 25% (III), 12% (IV), 24% (V) low; extrapolated,
+//! h = 1 ms is within 0.5% and h = 5 ms within 3.5% in every case.
+
+use crate::dynamics::{self, ControllerOde, Held, N, Q, THETA1_HAT, THETA2_HAT, U_F, W, Z_HAT};
+use crate::filters;
+use crate::hold::Measured;
+use crate::law;
+use crate::observer::NominalFriction;
+use crate::params::{ControlCase, ControllerParams};
+use crate::projection;
+use crate::reference::{RefSample, Reference};
+use nalgebra::SVector;
+use ode::{Limits, OdeError, Rosenbrock, Stats, Tolerance};
+use std::fmt;
+
+/// Inputs of the controller at a communication point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControllerInputs {
+    /// Measured position (m).
+    pub x: f64,
+    /// Measured velocity (m/s).
+    pub v: f64,
+    /// Measured acceleration (m/s^2), used by the mass estimator only.
+    pub a: f64,
+    /// External reference, used when `external_reference` is set.
+    pub x_ref: f64,
+    pub v_ref: f64,
+    pub a_ref: f64,
+}
+
+/// Outputs of the controller at a communication point.
+#[allow(non_snake_case)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControllerOutputs {
+    /// Control input (thrust) u (N).
+    pub u: f64,
+    /// Position error e = x - xd (m).
+    pub e: f64,
+    /// The reference position xd in use (m).
+    pub x_ref: f64,
+    /// Friction estimate (N); 0 in case I, which runs no observer.
+    pub F_hat: f64,
+    pub z_hat: f64,
+    pub theta1_hat: f64,
+    pub theta2_hat: f64,
+    /// The mass that scales H(s): M0 (I-III), M0/theta1_hat (IV), 1/theta2_hat (V).
+    pub M_hat: f64,
+    /// Filtered model of the bristle deflection, z_m = u_f - a_f.
+    pub z_m: f64,
+}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepReport {
+    pub stats: Stats,
+    /// theta1_hat ended the step on a projection bound.
+    pub theta1_at_bound: bool,
+    /// theta2_hat ended the step on a projection bound.
+    pub theta2_at_bound: bool,
+}
+
+/// Why a step was refused or failed; the controller state is unchanged in every case.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ControllerError {
+    InvalidStep {
+        t: f64,
+        h: f64,
+    },
+    NonFiniteInput {
+        name: &'static str,
+        value: f64,
+    },
+    Integration {
+        t: f64,
+        h: f64,
+        source: OdeError,
+    },
+    /// The estimate that scales H(s) left (0, inf): the mass estimate has lost its meaning.
+    NonPositiveEstimate {
+        name: &'static str,
+        value: f64,
+        t: f64,
+    },
+}
+
+impl fmt::Display for ControllerError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ControllerError::InvalidStep { t, h } => {
+                write!(
+                    f,
+                    "invalid step at t = {t}: h = {h} (expected finite h > 0)"
+                )
+            }
+            ControllerError::NonFiniteInput { name, value } => {
+                write!(f, "input {name} = {value} is not finite")
+            }
+            ControllerError::Integration { t, h, source } => {
+                write!(
+                    f,
+                    "controller integration over [{t}, {t} + {h}] failed: {source}"
+                )
+            }
+            ControllerError::NonPositiveEstimate { name, value, t } => write!(
+                f,
+                "{name} = {value} at t = {t}: the mass estimate that scales H(s) must stay positive"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ControllerError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ControllerError::Integration { source, .. } => Some(source),
+            _ => None,
+        }
+    }
+}
+
+/// The adaptive position controller. `Clone` is a complete snapshot (FMU state).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Controller {
+    params: ControllerParams,
+    friction: NominalFriction,
+    y: SVector<f64, N>,
+    solver: Rosenbrock<N>,
+    tol: Tolerance<N>,
+    limits: Limits,
+}
+
+impl Controller {
+    pub fn new(params: ControllerParams) -> Result<Self, String> {
+        params.validate()?;
+        let tol = dynamics::tolerance(&params);
+        let limits = Limits {
+            max_steps: params.max_substeps,
+            h_min: 0.0,
+        };
+        Ok(Controller {
+            friction: NominalFriction::from_params(&params),
+            y: initial_state(&params),
+            solver: Rosenbrock::new(),
+            tol,
+            limits,
+            params,
+        })
+    }
+
+    /// Back to the initial state (as after `new`).
+    pub fn reset(&mut self) {
+        self.y = initial_state(&self.params);
+        self.solver.reset();
+    }
+
+    pub fn params(&self) -> &ControllerParams {
+        &self.params
+    }
+
+    /// The states in the order of [`dynamics`]: w, z_hat, theta1_hat, u_f, q, theta2_hat.
+    pub fn states(&self) -> [f64; N] {
+        self.y.into()
+    }
+
+    /// A copy with the states replaced (order of [`Controller::states`]), so that the loop can
+    /// also be integrated as one continuous system.
+    pub fn with_states(&self, y: [f64; N]) -> Controller {
+        Controller {
+            y: SVector::from(y),
+            ..self.clone()
+        }
+    }
+
+    /// The outputs at time `t` for the inputs at `t`.
+    pub fn outputs(&self, t: f64, inputs: &ControllerInputs) -> ControllerOutputs {
+        let (p, f, y) = (&self.params, &self.friction, &self.y);
+        let rs = self.reference_sample(t, inputs);
+        let e = inputs.x - rs.xd;
+        let e_dot = inputs.v - rs.xd_dot;
+        let r = f.rate(inputs.v);
+        let z_hat_dot = f.z_hat_dot(inputs.v, r, y[THETA1_HAT], y[Z_HAT], p.k, e);
+        let f_hat = if p.case.compensates_friction() {
+            f.f_hat(y[Z_HAT], z_hat_dot, inputs.v)
+        } else {
+            0.0
+        };
+        let m = law::masses(p.case, p.M0, y[THETA1_HAT], y[THETA2_HAT]);
+        let h_e = law::h_of_e(p, e, e_dot, y[W]);
+        ControllerOutputs {
+            u: law::control(p.case, &m, h_e, rs.xd_ddot, f_hat),
+            e,
+            x_ref: rs.xd,
+            F_hat: f_hat,
+            z_hat: y[Z_HAT],
+            theta1_hat: y[THETA1_HAT],
+            theta2_hat: y[THETA2_HAT],
+            M_hat: m.gain,
+            z_m: y[U_F] - filters::a_f(f, m.filter, inputs.v, y[Q]),
+        }
+    }
+
+    /// Integrates the states over [t, t + h] with the inputs and the applied control `u_held`
+    /// held (see the module docs). Normally `u_held = self.outputs(t, inputs).u`.
+    /// Allocation-free; on `Err` the state is unchanged.
+    pub fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        inputs: &ControllerInputs,
+        u_held: f64,
+    ) -> Result<StepReport, ControllerError> {
+        if !(t.is_finite() && h.is_finite() && h > 0.0) {
+            return Err(ControllerError::InvalidStep { t, h });
+        }
+        check_inputs(inputs, u_held)?;
+        let held = Held {
+            measured: Measured {
+                t_k: t,
+                x: inputs.x,
+                v: inputs.v,
+                a: inputs.a,
+                mode: self.params.measurement_hold,
+            },
+            u: u_held,
+            reference: self.reference(t, inputs),
+        };
+        let p = &self.params;
+        let sys = ControllerOde::new(p, held);
+        let mut y = self.y;
+        let mut solver = self.solver.clone();
+        let stats = solver
+            .integrate(&sys, t, t + h, &mut y, &self.tol, &self.limits)
+            .map_err(|source| ControllerError::Integration { t, h, source })?;
+        y[THETA1_HAT] = projection::clamp(&p.theta1_projection, y[THETA1_HAT]);
+        y[THETA2_HAT] = projection::clamp(&p.theta2_projection, y[THETA2_HAT]);
+        let t1 = t + h;
+        match p.case {
+            ControlCase::AdaptiveScaledGain if y[THETA1_HAT] <= 0.0 => {
+                return Err(ControllerError::NonPositiveEstimate {
+                    name: "theta1_hat",
+                    value: y[THETA1_HAT],
+                    t: t1,
+                });
+            }
+            ControlCase::MassEstimator if y[THETA2_HAT] <= 0.0 => {
+                return Err(ControllerError::NonPositiveEstimate {
+                    name: "theta2_hat",
+                    value: y[THETA2_HAT],
+                    t: t1,
+                });
+            }
+            _ => {}
+        }
+        let at_bound =
+            |pr: &crate::params::Projection, v: f64| pr.enabled && (v <= pr.min || v >= pr.max);
+        let report = StepReport {
+            stats,
+            theta1_at_bound: at_bound(&p.theta1_projection, y[THETA1_HAT]),
+            theta2_at_bound: at_bound(&p.theta2_projection, y[THETA2_HAT]),
+        };
+        self.y = y;
+        self.solver = solver;
+        Ok(report)
+    }
+
+    /// The reference over a step starting at `t_k`.
+    fn reference(&self, t_k: f64, inputs: &ControllerInputs) -> Reference {
+        let p = &self.params;
+        if p.external_reference {
+            Reference::External {
+                t_k,
+                x_ref: inputs.x_ref,
+                v_ref: inputs.v_ref,
+                a_ref: inputs.a_ref,
+            }
+        } else {
+            Reference::Sinusoid {
+                offset: p.ref_offset,
+                amplitude: p.ref_amplitude,
+                omega: p.ref_omega,
+                phase: p.ref_phase,
+            }
+        }
+    }
+
+    fn reference_sample(&self, t: f64, inputs: &ControllerInputs) -> RefSample {
+        self.reference(t, inputs).at(t)
+    }
+}
+
+fn initial_state(p: &ControllerParams) -> SVector<f64, N> {
+    let mut y = SVector::<f64, N>::zeros();
+    y[Z_HAT] = p.z_hat0;
+    y[THETA1_HAT] = p.theta1_hat0;
+    y[THETA2_HAT] = p.theta2_hat0;
+    // w, u_f and q start at rest, matching a plant at rest with u = 0.
+    y
+}
+
+fn check_inputs(i: &ControllerInputs, u_held: f64) -> Result<(), ControllerError> {
+    let named = [
+        ("x", i.x),
+        ("v", i.v),
+        ("a", i.a),
+        ("x_ref", i.x_ref),
+        ("v_ref", i.v_ref),
+        ("a_ref", i.a_ref),
+        ("u_held", u_held),
+    ];
+    for (name, value) in named {
+        if !value.is_finite() {
+            return Err(ControllerError::NonFiniteInput { name, value });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+#[path = "controller_tests.rs"]
+mod tests;

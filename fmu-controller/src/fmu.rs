@@ -1,0 +1,204 @@
+//! The controller as an FMI 2.0 model: maps the value table onto the plain-Rust [`Controller`].
+
+use crate::controller::{Controller, ControllerInputs};
+use crate::params::{ControlCase, ControllerParams, MassRegressor, MeasurementHold, Projection};
+use crate::spr;
+use crate::variables::{CASE_TYPE, ControllerVar as C, HOLD_TYPE, REGRESSOR_TYPE};
+use fmi2_slave::{FmuInfo, Log, Model};
+use model_description::{CoSimulationCapabilities, DefaultExperiment, ModelDescription};
+use std::sync::OnceLock;
+
+/// The AdaptiveController description, built from [`C`] alone.
+pub fn description() -> ModelDescription {
+    ModelDescription {
+        model_name: "AdaptiveController",
+        model_identifier: "AdaptiveController",
+        description: "Adaptive position controller with LuGre friction observer, normal-force \
+                      adaptation and mass estimator, cases I-V of 'A Design of Adaptive \
+                      Controller for Transportation System with Dynamic Friction'",
+        author: "lugre-servo project",
+        version: env!("CARGO_PKG_VERSION"),
+        generation_tool: concat!("lugre-servo ", env!("CARGO_PKG_VERSION")),
+        capabilities: CoSimulationCapabilities {
+            can_handle_variable_communication_step_size: true,
+            can_get_and_set_fmu_state: false,
+            can_serialize_fmu_state: false,
+        },
+        enumerations: vec![CASE_TYPE, REGRESSOR_TYPE, HOLD_TYPE],
+        log_categories: fmi2_slave::Category::declarations(),
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 30.0,
+            tolerance: None,
+            step_size: 1e-3,
+        },
+        variables: C::table(),
+    }
+}
+
+/// The description with its XML and GUID, built once per process.
+pub fn fmu_info() -> &'static FmuInfo {
+    static INFO: OnceLock<FmuInfo> = OnceLock::new();
+    INFO.get_or_init(|| FmuInfo::new(description()))
+}
+
+/// The FMU's values and, once configured, its controller.
+pub struct ControllerFmu {
+    values: [f64; C::COUNT],
+    controller: Option<Controller>,
+}
+
+impl ControllerFmu {
+    fn get(&self, v: C) -> f64 {
+        self.values[v.index()]
+    }
+
+    fn flag(&self, v: C) -> bool {
+        self.get(v) != 0.0
+    }
+
+    /// The controller parameters from the value table.
+    pub fn params(&self) -> Result<ControllerParams, String> {
+        let case = ControlCase::from_index(self.get(C::Case) as i64)?;
+        let mass_regressor = match self.get(C::MassRegressor) as i64 {
+            1 => MassRegressor::NetForce,
+            2 => MassRegressor::ControlInput,
+            other => return Err(format!("mass_regressor = {other}: expected 1 or 2")),
+        };
+        let measurement_hold = match self.get(C::MeasurementHold) as i64 {
+            1 => MeasurementHold::Extrapolated,
+            2 => MeasurementHold::Held,
+            other => return Err(format!("measurement_hold = {other}: expected 1 or 2")),
+        };
+        Ok(ControllerParams {
+            case,
+            Kp: self.get(C::Kp),
+            Kd: self.get(C::Kd),
+            Ki: self.get(C::Ki),
+            tau: self.get(C::Tau),
+            E: self.get(C::EGain),
+            ref_offset: self.get(C::RefOffset),
+            ref_amplitude: self.get(C::RefAmplitude),
+            ref_omega: self.get(C::RefOmega),
+            ref_phase: self.get(C::RefPhase),
+            external_reference: self.flag(C::ExternalReference),
+            measurement_hold,
+            M0: self.get(C::M0),
+            sigma0: self.get(C::Sigma0),
+            sigma1: self.get(C::Sigma1),
+            sigma2: self.get(C::Sigma2),
+            Fc: self.get(C::Fc),
+            Fs: self.get(C::Fs),
+            vs: self.get(C::Vs),
+            k: self.get(C::K),
+            gamma1: self.get(C::Gamma1),
+            gamma2: self.get(C::Gamma2),
+            z_m_includes_sigma2: self.flag(C::ZmIncludesSigma2),
+            mass_regressor,
+            theta1_projection: Projection {
+                enabled: self.flag(C::Theta1Projection),
+                min: self.get(C::Theta1Min),
+                max: self.get(C::Theta1Max),
+            },
+            theta2_projection: Projection {
+                enabled: self.flag(C::Theta2Projection),
+                min: self.get(C::Theta2Min),
+                max: self.get(C::Theta2Max),
+            },
+            z_hat0: self.get(C::ZHat0),
+            theta1_hat0: self.get(C::Theta1Hat0),
+            theta2_hat0: self.get(C::Theta2Hat0),
+            rtol: self.get(C::Rtol),
+            max_substeps: self.get(C::MaxSubsteps) as u32,
+        })
+    }
+
+    fn inputs(&self) -> ControllerInputs {
+        ControllerInputs {
+            x: self.get(C::X),
+            v: self.get(C::Vel),
+            a: self.get(C::A),
+            x_ref: self.get(C::XRef),
+            v_ref: self.get(C::VRef),
+            a_ref: self.get(C::ARef),
+        }
+    }
+}
+
+impl Model for ControllerFmu {
+    fn info() -> &'static FmuInfo {
+        fmu_info()
+    }
+
+    fn new() -> Self {
+        ControllerFmu {
+            values: C::start_values(),
+            controller: None,
+        }
+    }
+
+    fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    fn values_mut(&mut self) -> &mut [f64] {
+        &mut self.values
+    }
+
+    fn configure(&mut self, _start_time: f64, log: &mut Log) -> Result<(), String> {
+        let params = self.params()?;
+        let controller = Controller::new(params)?;
+        let p = controller.params();
+        // The paper's Lyapunov argument needs G(s) (eq 11-15) strictly positive real: say so
+        // when the gains in use do not give that, which is the case for Table 1's.
+        let report = spr::check_spr(p);
+        if !report.is_spr {
+            log.warning(format_args!(
+                "the stability condition of the paper (G(s) of eq 11-15 strictly positive real) is not met by these gains, so its Lyapunov proof does not cover this loop: {report}"
+            ));
+        }
+        if p.case == ControlCase::MassEstimator && (p.theta2_hat0 * p.M0 - 1.0).abs() > 1e-12 {
+            log.warning(format_args!(
+                "theta2_hat0 = {} differs from 1/M0 = {}: the paper starts the mass estimator at 1/M(0)",
+                p.theta2_hat0,
+                1.0 / p.M0
+            ));
+        }
+        log.event(format_args!(
+            "AdaptiveController configured: case {}",
+            p.case
+        ));
+        self.controller = Some(controller);
+        Ok(())
+    }
+
+    fn update_outputs(&mut self, t: f64) {
+        let Some(controller) = &self.controller else {
+            return;
+        };
+        let out = controller.outputs(t, &self.inputs());
+        let v = &mut self.values;
+        v[C::U.index()] = out.u;
+        v[C::E.index()] = out.e;
+        v[C::Xd.index()] = out.x_ref;
+        v[C::FHat.index()] = out.F_hat;
+        v[C::ZHat.index()] = out.z_hat;
+        v[C::Theta1Hat.index()] = out.theta1_hat;
+        v[C::Theta2Hat.index()] = out.theta2_hat;
+        v[C::MHat.index()] = out.M_hat;
+        v[C::ZM.index()] = out.z_m;
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, _log: &mut Log) -> Result<(), String> {
+        let inputs = self.inputs();
+        let Some(controller) = &mut self.controller else {
+            return Err("the controller is not initialized".into());
+        };
+        // The u the master read at t_k, held by the plant over the step.
+        let u_held = controller.outputs(t, &inputs).u;
+        controller
+            .step(t, h, &inputs, u_held)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
+}

@@ -1,0 +1,129 @@
+//! The controller FMU's variables, declared once: the runtime's value table and the
+//! modelDescription.xml both come from here.
+
+use model_description::{EnumerationType, Variable as V, variables};
+
+/// `case`: the five schemes of the paper's sec. 4.
+pub const CASE_TYPE: EnumerationType = EnumerationType {
+    name: "ControlCase",
+    description: "Control scheme, numbered as in the paper's sec. 4",
+    items: &[
+        ("I", "PID-type: u = -M0 H(s) e + M0 xd''"),
+        ("II", "I + fixed LuGre friction observer (eq 8, 10)"),
+        (
+            "III",
+            "II with the normal-force adaptive observer (eq 16-19)",
+        ),
+        ("IV", "III with H(s) scaled by M_hat = M0/theta1_hat"),
+        (
+            "V",
+            "Adaptive controller with mass estimator (eq 23-28), M_hat = 1/theta2_hat",
+        ),
+    ],
+};
+
+/// `mass_regressor`: phi of the mass estimator (eq 28).
+pub const REGRESSOR_TYPE: EnumerationType = EnumerationType {
+    name: "MassRegressor",
+    description: "Regressor phi of dtheta2_hat/dt = gamma2 (a - theta2_hat phi) phi",
+    items: &[
+        (
+            "net_force",
+            "phi = u - F_hat: the net force of eq 24's ideal-compensator assumption (default)",
+        ),
+        ("control_input", "phi = u, as eq 28 is printed"),
+    ],
+};
+
+/// `measurement_hold`: how x and v are seen inside a communication step.
+pub const HOLD_TYPE: EnumerationType = EnumerationType {
+    name: "MeasurementHold",
+    description: "How the measured x and v are seen between communication points",
+    items: &[
+        (
+            "extrapolated",
+            "x_k + v_k dt + a_k dt^2/2 and v_k + a_k dt (default)",
+        ),
+        (
+            "held",
+            "x_k and v_k held (plain zero-order hold of the inputs)",
+        ),
+    ],
+};
+
+variables! {
+    /// Value references of the AdaptiveController FMU.
+    pub enum ControllerVar {
+        // Inputs from the plant
+        X => V::input_real("x", 0.0, "m", "Measured mover position"),
+        Vel => V::input_real("v", 0.0, "m/s", "Measured mover velocity"),
+        A => V::input_real("a", 0.0, "m/s2", "Measured mover acceleration (mass estimator only)"),
+        // External reference (used when external_reference = true)
+        XRef => V::input_real("x_ref", 0.0, "m", "External reference position (external_reference = true)"),
+        VRef => V::input_real("v_ref", 0.0, "m/s", "External reference velocity (external_reference = true)"),
+        ARef => V::input_real("a_ref", 0.0, "m/s2", "External reference acceleration (external_reference = true)"),
+        // Outputs
+        U => V::output_real("u", "N", "Control input (thrust) u")
+            .depends(&["x", "v", "x_ref", "v_ref", "a_ref"]),
+        E => V::output_real("e", "m", "Position error e = x - xd").depends(&["x", "x_ref"]),
+        Xd => V::output_real("xd", "m", "Reference position xd in use (internal sinusoid or x_ref)")
+            .depends(&["x_ref"]),
+        FHat => V::output_real("F_hat", "N", "Friction estimate sigma0 z_hat + sigma1 dz_hat/dt + sigma2 v (0 in case I)")
+            .depends(&["x", "v", "x_ref"]),
+        ZHat => V::output_real("z_hat", "m", "Observed bristle deflection"),
+        Theta1Hat => V::output_real("theta1_hat", "1", "Normal-force scale estimate (eq 17)"),
+        Theta2Hat => V::output_real("theta2_hat", "1/kg", "Inverse-mass estimate (eq 28)"),
+        MHat => V::output_real("M_hat", "kg", "Mass that scales H(s): M0 (I-III), M0/theta1_hat (IV), 1/theta2_hat (V)"),
+        ZM => V::output_real("z_m", "m", "Filtered bristle model z_m = u_f - a_f (eq 18-19)").depends(&["v"]),
+        // Scheme
+        Case => V::parameter_enumeration("case", "ControlCase", 5, "Control scheme I-V"),
+        // H(s) = E (Kp + Kd s + Ki/(tau s + 1)), eq 31
+        Kp => V::parameter_real("Kp", 3.0, "1/s2", "Proportional gain of H(s) (u = -M_hat H(s) e)"),
+        Kd => V::parameter_real("Kd", 6.0, "1/s", "Derivative gain of H(s)"),
+        Ki => V::parameter_real("Ki", 4.0, "1/s2", "Gain of the lag term Ki/(tau s + 1), as printed (not a pure integrator)"),
+        Tau => V::parameter_real("tau", 0.1, "s", "Time constant of the lag term (> 0)"),
+        EGain => V::parameter_real("E", 1.0, "", "E(s) of eq 31, never given in the paper: a constant gain"),
+        // Reference xd(t) = offset + amplitude sin(omega t + phase)
+        RefOffset => V::parameter_real("ref_offset", 1.0, "m", "Offset of the internal reference"),
+        RefAmplitude => V::parameter_real("ref_amplitude", 1.0, "m", "Amplitude of the internal reference"),
+        RefOmega => V::parameter_real("ref_omega", 0.3141592653589793, "1/s", "Angular frequency of the internal reference (0.1 pi)"),
+        RefPhase => V::parameter_real("ref_phase", 4.71238898038469, "1", "Phase of the internal reference (1.5 pi rad)"),
+        ExternalReference => V::parameter_boolean("external_reference", false,
+            "Take xd, xd', xd'' from the inputs x_ref, v_ref, a_ref instead of the internal sinusoid"),
+        MeasurementHold => V::parameter_enumeration("measurement_hold", "MeasurementHold", 1,
+            "How x and v are seen inside a communication step"),
+        // Nominal plant
+        M0 => V::parameter_real("M0", 1.0, "kg", "Nominal (initial) mover mass M(0) (> 0)").bounds(Some(0.0), None),
+        Sigma0 => V::parameter_real("sigma0", 1.0e5, "N/m", "Nominal bristle stiffness (> 0)").bounds(Some(0.0), None),
+        Sigma1 => V::parameter_real("sigma1", 316.22776601683796, "N.s/m",
+            "Nominal bristle damping; default sqrt(1e5) (Table 1 prints sqrt(1000,000))").bounds(Some(0.0), None),
+        Sigma2 => V::parameter_real("sigma2", 0.4, "N.s/m", "Nominal viscous coefficient").bounds(Some(0.0), None),
+        Fc => V::parameter_real("Fc", 1.0, "N", "Nominal Coulomb level").bounds(Some(0.0), None),
+        Fs => V::parameter_real("Fs", 1.5, "N", "Nominal stiction level (>= Fc)").bounds(Some(0.0), None),
+        Vs => V::parameter_real("vs", 0.001, "m/s", "Nominal Stribeck velocity (> 0)").bounds(Some(0.0), None),
+        // Observer and adaptation
+        K => V::parameter_real("k", 1.0, "1/s", "Observer gain k > 0 of eq 8/16, never given in the paper; results depend strongly on it")
+            .bounds(Some(0.0), None),
+        Gamma1 => V::parameter_real("gamma1", 5.0e5, "1/m2", "Adaptation gain of eq 17").bounds(Some(0.0), None),
+        Gamma2 => V::parameter_real("gamma2", 1.038, "", "Adaptation gain of eq 28 (unit s3/(kg2 m2) with the net-force regressor)").bounds(Some(0.0), None),
+        ZmIncludesSigma2 => V::parameter_boolean("z_m_includes_sigma2", false,
+            "Include the viscous term in the filtered model (eq 18-19 leave it out)"),
+        MassRegressor => V::parameter_enumeration("mass_regressor", "MassRegressor", 1, "Regressor phi of the mass estimator"),
+        Theta1Projection => V::parameter_boolean("theta1_projection", false, "Project theta1_hat onto [theta1_min, theta1_max]"),
+        Theta1Min => V::parameter_real("theta1_min", 0.1, "1", "Lower projection bound of theta1_hat"),
+        Theta1Max => V::parameter_real("theta1_max", 10.0, "1", "Upper projection bound of theta1_hat"),
+        Theta2Projection => V::parameter_boolean("theta2_projection", false, "Project theta2_hat onto [theta2_min, theta2_max]"),
+        Theta2Min => V::parameter_real("theta2_min", 0.1, "1/kg", "Lower projection bound of theta2_hat"),
+        Theta2Max => V::parameter_real("theta2_max", 10.0, "1/kg", "Upper projection bound of theta2_hat"),
+        // Initial estimates
+        ZHat0 => V::parameter_real("z_hat0", 0.0, "m", "Initial z_hat"),
+        Theta1Hat0 => V::parameter_real("theta1_hat0", 1.0, "1", "Initial theta1_hat"),
+        Theta2Hat0 => V::parameter_real("theta2_hat0", 1.0, "1/kg", "Initial theta2_hat; the paper uses 1/M0"),
+        // Integrator
+        Rtol => V::parameter_real("rtol", 1.0e-6, "1", "Relative tolerance of the stiff integrator inside doStep")
+            .bounds(Some(1.0e-14), Some(1.0e-2)),
+        MaxSubsteps => V::parameter_integer("max_substeps", 100_000,
+            "Most integrator substeps in one doStep; beyond it doStep returns fmi2Discard")
+            .bounds(Some(1.0), Some(1.0e7)),
+    }
+}
