@@ -2,8 +2,8 @@
 //! `LuGreMover`.
 //!
 //! The physics ([`lugre`], [`load`], [`model`]) is plain Rust with no FFI; [`variables`] declares
-//! the FMU's variables once; [`fmu`] maps them onto the model; the C symbols come from
-//! `fmi2_slave::export_fmi2!`.
+//! the FMU's variables once; [`fmu`] maps them onto the model; the C symbols are exported by the
+//! `cdylib/` crate beside it (`fmi2_slave::export_fmi2!`).
 
 pub mod fmu;
 pub mod load;
@@ -15,5 +15,3 @@ pub use fmu::{PlantFmu, description, fmu_info};
 
 /// The hand-written part of the FMU's `documentation/index.html`.
 pub const DOCUMENTATION_HTML: &str = include_str!("../documentation/model.html");
-
-fmi2_slave::export_fmi2!(PlantFmu);
