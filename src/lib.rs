@@ -1,7 +1,11 @@
 //! The user-facing side of the LuGre servo FMUs: packaging the cdylibs into .fmu archives, and
 //! (through the `fmi` importer) running them.
 
+pub mod closed_loop;
+pub mod continuous;
 pub mod docs;
 pub mod open_loop;
 pub mod package;
+pub mod paper;
 pub mod profiles;
+pub mod slave;

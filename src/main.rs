@@ -13,7 +13,11 @@ commands:
   open-loop    step the packaged plant FMU alone under a force profile, write CSV
                options: --profile ramp|sine|loaded (default sine), --h SECONDS (default 1e-3),
                         --t-end SECONDS (default 6), --fmu PATH (default target/fmu/LuGreMover.fmu),
-                        --out FILE (default: standard output)";
+                        --out FILE (default: standard output)
+  paper        package both FMUs, co-simulate the paper's scenario (all five cases, 30 s),
+               integrate the continuous loop for comparison, write results
+               options: --out DIR (default target/paper), --h SECONDS (default 1e-3),
+                        --cases LIST (default 1,2,3,4,5)";
 
 /// `--name value` pairs after the command.
 fn parse(args: &[String]) -> Result<(String, HashMap<String, String>), String> {
@@ -53,6 +57,7 @@ fn run(args: &[String]) -> Result<(), String> {
         }
         "package" => &["out"],
         "open-loop" => &["profile", "h", "t-end", "fmu", "out"],
+        "paper" => &["out", "h", "cases"],
         other => return Err(format!("unknown command '{other}'\n{USAGE}")),
     };
     if let Some(bad) = options.keys().find(|k| !known.contains(&k.as_str())) {
@@ -84,6 +89,28 @@ fn run(args: &[String]) -> Result<(), String> {
                 Some(path) => std::fs::write(&path, csv)
                     .map_err(|e| format!("cannot write {}: {e}", path.display()))?,
                 None => print!("{csv}"),
+            }
+        }
+        "paper" => {
+            let dir = out.unwrap_or_else(|| package::target_dir().join("paper"));
+            let h = number(&options, "h", 1e-3)?;
+            let cases = match options.get("cases") {
+                None => vec![1, 2, 3, 4, 5],
+                Some(list) => list
+                    .split(',')
+                    .map(|c| match c.trim().parse::<i32>() {
+                        Ok(n @ 1..=5) => Ok(n),
+                        _ => Err(format!("--cases: '{c}' is not a case 1-5")),
+                    })
+                    .collect::<Result<_, _>>()?,
+            };
+            let fmu_dir = package::default_fmu_dir();
+            eprintln!("packaging the FMUs into {}", fmu_dir.display());
+            package::package_all(&fmu_dir)?;
+            eprintln!("co-simulating {} case(s), 30 s at h = {h} s", cases.len());
+            let results = lugre_servo::paper::run(&fmu_dir, &cases, h)?;
+            for f in lugre_servo::paper::write_tables(&dir, &results)? {
+                println!("wrote {}", f.display());
             }
         }
         _ => unreachable!("checked above"),

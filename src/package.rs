@@ -31,12 +31,20 @@ impl FmuSpec {
 
 /// Every FMU of the project.
 pub fn fmus() -> Vec<FmuSpec> {
-    vec![FmuSpec {
-        package: "fmu-plant",
-        lib_name: "fmu_plant",
-        info: fmu_plant::fmu_info(),
-        documentation_html: fmu_plant::DOCUMENTATION_HTML,
-    }]
+    vec![
+        FmuSpec {
+            package: "lugre-mover-fmu",
+            lib_name: "lugre_mover",
+            info: fmu_plant::fmu_info(),
+            documentation_html: fmu_plant::DOCUMENTATION_HTML,
+        },
+        FmuSpec {
+            package: "adaptive-controller-fmu",
+            lib_name: "adaptive_controller",
+            info: fmu_controller::fmu_info(),
+            documentation_html: fmu_controller::DOCUMENTATION_HTML,
+        },
+    ]
 }
 
 /// The workspace this binary was built from.

@@ -1,0 +1,305 @@
+//! The paper's closed loop co-simulated from the two packaged FMUs (DESIGN.md sec. 4), and the
+//! figures of merit computed from its trace.
+//!
+//! At each communication point t_k (Gauss-Seidel): read x, v from the plant (states, no direct
+//! feedthrough), set them into the controller, read u(t_k) (direct feedthrough from x and v), set
+//! u into the plant, read the plant's a(t_k) (direct feedthrough from u) and set it into the
+//! controller, record, then step both FMUs over [t_k, t_k + h].
+
+use crate::slave::{Fmu, Value};
+
+/// The signals recorded at every communication point (one CSV column each).
+pub const COLUMNS: [&str; 19] = [
+    "t",
+    "xd",
+    "x",
+    "e",
+    "v",
+    "a",
+    "u",
+    "F",
+    "F_hat",
+    "F_err",
+    "z",
+    "z_hat",
+    "z_m",
+    "theta",
+    "theta1_hat",
+    "theta2_hat",
+    "M",
+    "M_hat",
+    "irms",
+];
+
+/// Index of a column in [`COLUMNS`].
+pub fn col(name: &str) -> usize {
+    COLUMNS
+        .iter()
+        .position(|c| *c == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+/// One run: step, length and parameters of both FMUs (by variable name).
+#[derive(Clone, Debug)]
+pub struct Setup {
+    pub h: f64,
+    pub t_end: f64,
+    pub plant: Vec<(String, Value)>,
+    pub controller: Vec<(String, Value)>,
+}
+
+impl Setup {
+    /// The paper's scenario for `case` (1-5) at step `h`: 30 s, all defaults.
+    pub fn paper(case: i32, h: f64) -> Setup {
+        Setup {
+            h,
+            t_end: 30.0,
+            plant: Vec::new(),
+            controller: vec![("case".into(), Value::Integer(case))],
+        }
+    }
+}
+
+/// Rows of [`COLUMNS`], one per communication point from t = 0.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trace {
+    pub rows: Vec<[f64; COLUMNS.len()]>,
+}
+
+impl Trace {
+    pub fn column(&self, name: &str) -> impl Iterator<Item = f64> + '_ {
+        let i = col(name);
+        self.rows.iter().map(move |r| r[i])
+    }
+
+    pub fn to_csv(&self) -> String {
+        use std::fmt::Write as _;
+        let mut s = COLUMNS.join(",");
+        s.push('\n');
+        for r in &self.rows {
+            for (i, x) in r.iter().enumerate() {
+                if i > 0 {
+                    s.push(',');
+                }
+                write!(s, "{x:?}").expect("String");
+            }
+            s.push('\n');
+        }
+        s
+    }
+}
+
+const PLANT_OUT: [&str; 7] = ["x", "v", "a", "F", "z", "theta", "M"];
+const CTRL_OUT: [&str; 9] = [
+    "u",
+    "e",
+    "xd",
+    "F_hat",
+    "z_hat",
+    "z_m",
+    "theta1_hat",
+    "theta2_hat",
+    "M_hat",
+];
+
+/// Co-simulates the closed loop; `progress` gets the simulated time now and then.
+pub fn cosimulate(
+    plant_fmu: &Fmu,
+    controller_fmu: &Fmu,
+    setup: &Setup,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Trace, String> {
+    let (h, t_end) = (setup.h, setup.t_end);
+    if !(h > 0.0 && t_end > 0.0 && h.is_finite() && t_end.is_finite()) {
+        return Err(format!(
+            "need h > 0 and t_end > 0, got h = {h}, t_end = {t_end}"
+        ));
+    }
+    let mut plant = plant_fmu.start("plant", &setup.plant)?;
+    let mut ctrl = controller_fmu.start("controller", &setup.controller)?;
+    let p_out = plant_fmu.reals(&PLANT_OUT)?;
+    let c_out = controller_fmu.reals(&CTRL_OUT)?;
+    let p_u = plant_fmu.reals(&["u"])?;
+    let c_xv = controller_fmu.reals(&["x", "v"])?;
+    let c_a = controller_fmu.reals(&["a"])?;
+    let n = (t_end / h).round() as usize;
+    let mut trace = Trace {
+        rows: Vec::with_capacity(n + 1),
+    };
+    let (mut p, mut c) = ([0.0; PLANT_OUT.len()], [0.0; CTRL_OUT.len()]);
+    let mut e2_integral = 0.0;
+    let mut e_prev = 0.0;
+    let report_every = (n / 20).max(1);
+    for k in 0..=n {
+        // t_k = k h, as fmpy computes it, so every master passes the same points.
+        let t = k as f64 * h;
+        plant.get(&p_out[..2], &mut p[..2])?;
+        ctrl.set(&c_xv, &p[..2])?;
+        ctrl.get(&c_out[..1], &mut c[..1])?;
+        plant.set(&p_u, &c[..1])?;
+        plant.get(&p_out, &mut p)?;
+        ctrl.set(&c_a, &p[2..3])?;
+        ctrl.get(&c_out, &mut c)?;
+        let e = c[1];
+        if k > 0 {
+            e2_integral += 0.5 * (e * e + e_prev * e_prev) * h;
+        }
+        e_prev = e;
+        let irms = if k > 0 {
+            (e2_integral / t).sqrt()
+        } else {
+            e.abs()
+        };
+        let [x, v, a, friction, z, theta, mass] = p;
+        let [u, e, xd, f_hat, z_hat, z_m, theta1_hat, theta2_hat, m_hat] = c;
+        trace.rows.push([
+            t,
+            xd,
+            x,
+            e,
+            v,
+            a,
+            u,
+            friction,
+            f_hat,
+            friction - f_hat,
+            z,
+            z_hat,
+            z_m,
+            theta,
+            theta1_hat,
+            theta2_hat,
+            mass,
+            m_hat,
+            irms,
+        ]);
+        if k % report_every == 0 {
+            progress(t);
+        }
+        if k < n {
+            let dt = (k + 1) as f64 * h - t;
+            plant.step(t, dt)?;
+            ctrl.step(t, dt)?;
+        }
+    }
+    Ok(trace)
+}
+
+/// The figures of merit of one run (the columns of summary.csv).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    pub irms10: f64,
+    pub irms20: f64,
+    pub irms30: f64,
+    pub max_abs_e: f64,
+    pub m_hat_final: f64,
+    pub theta1_hat_final: f64,
+    pub theta2_hat_final: f64,
+    pub friction_err_rms: f64,
+}
+
+impl Summary {
+    pub const HEADER: &str = "irms10,irms20,irms30,max_abs_e,M_hat_final,theta1_hat_final,theta2_hat_final,friction_err_rms";
+
+    /// irmsT = sqrt((1/T) integral_0^T e^2 dt) by the trapezoid rule on the trace (NaN if the
+    /// run is shorter than T); friction_err_rms the same over the whole run for F - F_hat.
+    pub fn of(trace: &Trace) -> Summary {
+        let t: Vec<f64> = trace.column("t").collect();
+        let rms_until = |name: &str, t_end: f64| -> f64 {
+            let y: Vec<f64> = trace.column(name).collect();
+            let mut integral = 0.0;
+            let mut reached = false;
+            for k in 1..t.len() {
+                if t[k] > t_end * (1.0 + 1e-12) {
+                    break;
+                }
+                integral += 0.5 * (y[k] * y[k] + y[k - 1] * y[k - 1]) * (t[k] - t[k - 1]);
+                reached = (t[k] - t_end).abs() <= 1e-9 * t_end.max(1.0);
+            }
+            if reached {
+                (integral / t_end).sqrt()
+            } else {
+                f64::NAN
+            }
+        };
+        let last = trace
+            .rows
+            .last()
+            .copied()
+            .unwrap_or([f64::NAN; COLUMNS.len()]);
+        let t_final = t.last().copied().unwrap_or(0.0);
+        Summary {
+            irms10: rms_until("e", 10.0),
+            irms20: rms_until("e", 20.0),
+            irms30: rms_until("e", 30.0),
+            max_abs_e: trace.column("e").fold(0.0, |m, e| m.max(e.abs())),
+            m_hat_final: last[col("M_hat")],
+            theta1_hat_final: last[col("theta1_hat")],
+            theta2_hat_final: last[col("theta2_hat")],
+            friction_err_rms: rms_until("F_err", t_final),
+        }
+    }
+
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
+            self.irms10,
+            self.irms20,
+            self.irms30,
+            self.max_abs_e,
+            self.m_hat_final,
+            self.theta1_hat_final,
+            self.theta2_hat_final,
+            self.friction_err_rms
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trace_of(e: impl Fn(f64) -> f64, h: f64, t_end: f64) -> Trace {
+        let n = (t_end / h).round() as usize;
+        let mut trace = Trace::default();
+        for k in 0..=n {
+            let t = k as f64 * h;
+            let mut row = [0.0; COLUMNS.len()];
+            row[col("t")] = t;
+            row[col("e")] = e(t);
+            row[col("F_err")] = 2.0;
+            trace.rows.push(row);
+        }
+        trace
+    }
+
+    #[test]
+    fn irms_of_a_sine_is_its_amplitude_over_sqrt2() {
+        // Over whole periods, sqrt(mean(sin^2)) = 1/sqrt(2).
+        let s = Summary::of(&trace_of(
+            |t| 0.3 * (std::f64::consts::PI * t).sin(),
+            1e-3,
+            30.0,
+        ));
+        for irms in [s.irms10, s.irms20, s.irms30] {
+            assert!((irms - 0.3 / 2f64.sqrt()).abs() < 1e-6, "{irms}");
+        }
+        assert!((s.max_abs_e - 0.3).abs() < 1e-6);
+        assert!((s.friction_err_rms - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn irms_of_a_ramp_is_analytic() {
+        // e = t: sqrt((1/T) T^3/3) = T/sqrt(3); trapezoid error O(h^2).
+        let s = Summary::of(&trace_of(|t| t, 1e-3, 30.0));
+        assert!((s.irms10 - 10.0 / 3f64.sqrt()).abs() < 1e-5);
+        assert!((s.irms30 - 30.0 / 3f64.sqrt()).abs() < 1e-5);
+    }
+
+    #[test]
+    fn a_short_run_has_no_late_irms() {
+        let s = Summary::of(&trace_of(|t| t, 1e-2, 12.0));
+        assert!(s.irms10.is_finite());
+        assert!(s.irms20.is_nan() && s.irms30.is_nan());
+    }
+}

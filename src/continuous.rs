@@ -1,0 +1,146 @@
+//! The paper's closed loop as one continuous system (plant and controller states together, u
+//! and a evaluated continuously, no sampling), integrated at tight tolerance: the reference
+//! that every co-simulation result is reported against.
+//!
+//! It reuses the plant's and the controller's plain-Rust equations (not their integrators):
+//! what it checks is the sampled-data co-simulation, not the physics.
+
+use fmu_controller::controller::{Controller, ControllerInputs};
+use fmu_controller::dynamics::{self, ControllerOde, Held};
+use fmu_controller::hold::Measured;
+use fmu_controller::params::{ControllerParams, MeasurementHold};
+use fmu_controller::reference::Reference;
+use fmu_plant::model::{MoverDynamics, Plant, PlantParams};
+use nalgebra::{SMatrix, SVector};
+use ode::OdeSystem;
+
+/// Plant states x, v, z then the controller's six.
+pub const N: usize = 3 + dynamics::N;
+
+/// The closed loop between two load events (mass constant).
+struct Loop<'a> {
+    plant: &'a Plant,
+    controller: &'a Controller,
+    m_ext: f64,
+    /// A time strictly inside the current stretch, for the mass and theta.
+    t_mass: f64,
+}
+
+/// What the loop computes at one (t, y): the plant's dynamics and the controller's inputs.
+struct Signals {
+    plant: MoverDynamics,
+    inputs: ControllerInputs,
+    u: f64,
+    controller: Controller,
+}
+
+impl Loop<'_> {
+    fn signals(&self, t: f64, y: &SVector<f64, N>) -> Signals {
+        let (x, v) = (y[0], y[1]);
+        let controller = self
+            .controller
+            .with_states(std::array::from_fn(|i| y[3 + i]));
+        let mut inputs = ControllerInputs {
+            x,
+            v,
+            ..Default::default()
+        };
+        let u = controller.outputs(t, &inputs).u;
+        let plant = self.plant.dynamics(self.t_mass, u, self.m_ext);
+        let dp = plant.rhs(t, &SVector::from([y[0], y[1], y[2]]));
+        inputs.a = dp[1];
+        Signals {
+            plant,
+            inputs,
+            u,
+            controller,
+        }
+    }
+}
+
+impl OdeSystem<N> for Loop<'_> {
+    fn rhs(&self, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
+        let s = self.signals(t, y);
+        let dp = s.plant.rhs(t, &SVector::from([y[0], y[1], y[2]]));
+        let p: &ControllerParams = s.controller.params();
+        let held = Held {
+            // Sampled at t itself, so the extension is exact: x(t), v(t) as they are.
+            measured: Measured {
+                t_k: t,
+                x: s.inputs.x,
+                v: s.inputs.v,
+                a: s.inputs.a,
+                mode: MeasurementHold::Held,
+            },
+            u: s.u,
+            reference: Reference::Sinusoid {
+                offset: p.ref_offset,
+                amplitude: p.ref_amplitude,
+                omega: p.ref_omega,
+                phase: p.ref_phase,
+            },
+        };
+        let yc = SVector::<f64, { dynamics::N }>::from(std::array::from_fn(|i| y[3 + i]));
+        let dc = ControllerOde::new(p, held).rhs(t, &yc);
+        SVector::from(std::array::from_fn(
+            |i| if i < 3 { dp[i] } else { dc[i - 3] },
+        ))
+    }
+
+    fn jacobian(&self, _t: f64, _y: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+        unreachable!("integrated with the explicit reference method")
+    }
+}
+
+/// Integrates the continuous loop with the plant and controller parameters given, sampling
+/// every state at t_k = k h; returns for each t_k (x, v, z, controller states).
+pub fn integrate(
+    plant_params: &PlantParams,
+    controller_params: &ControllerParams,
+    h: f64,
+    t_end: f64,
+    rtol: f64,
+) -> Result<Vec<[f64; N]>, String> {
+    if controller_params.external_reference {
+        return Err("the continuous reference uses the internal reference trajectory".into());
+    }
+    let plant = Plant::new(*plant_params, 0.0, 0.0)?;
+    let controller = Controller::new(controller_params.clone())?;
+    let mut y = SVector::<f64, N>::zeros();
+    let ps = plant.state();
+    let cs = controller.states();
+    for i in 0..3 {
+        y[i] = ps[i];
+    }
+    for i in 0..dynamics::N {
+        y[3 + i] = cs[i];
+    }
+    // Absolute tolerances at rtol times each state's scale (x, v ~ 1; z, z_hat ~ Fs/sigma0).
+    let z_scale = plant_params.lugre.fs / plant_params.lugre.sigma0;
+    let mut atol = [rtol * 1e-2; N];
+    atol[2] = rtol * z_scale;
+    atol[3 + dynamics::Z_HAT] = rtol * z_scale;
+    atol[3 + dynamics::U_F] = rtol * z_scale;
+    let n = (t_end / h).round() as usize;
+    let mut out = Vec::with_capacity(n + 1);
+    out.push(y.into());
+    for k in 0..n {
+        let (t0, t1) = (k as f64 * h, (k + 1) as f64 * h);
+        let mut a = t0;
+        // Split at load events so the mass is constant on each piece.
+        while a < t1 {
+            let b = plant.params().load.next_event(a, t1).unwrap_or(t1);
+            let sys = Loop {
+                plant: &plant,
+                controller: &controller,
+                m_ext: 0.0,
+                t_mass: 0.5 * (a + b),
+            };
+            ode::reference::dopri5(&sys, a, b, &mut y, rtol, &atol, 10_000_000)
+                .map_err(|e| format!("continuous loop at t = {a}: {e}"))?;
+            a = b;
+        }
+        out.push(y.into());
+    }
+    Ok(out)
+}

@@ -1,0 +1,131 @@
+//! One FMU instance driven through the `fmi` importer, with variables addressed by name.
+
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
+use fmi::fmi2::schema::ScalarVariableElement;
+use fmi::traits::FmiImport;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// The FMI base type of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+/// A parameter value to set before initialization.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+/// An imported FMU (archive unpacked once), from which instances are made.
+pub struct Fmu {
+    import: Fmi2Import,
+    variables: HashMap<String, (u32, BaseType)>,
+}
+
+impl Fmu {
+    pub fn load(path: &Path) -> Result<Fmu, String> {
+        let import = fmi::import::from_path::<Fmi2Import>(path)
+            .map_err(|e| format!("cannot import {}: {e}", path.display()))?;
+        let variables = import
+            .model_description()
+            .model_variables
+            .variables
+            .iter()
+            .filter_map(|v| {
+                let ty = match v.elem {
+                    ScalarVariableElement::Real(_) => BaseType::Real,
+                    ScalarVariableElement::Integer(_) | ScalarVariableElement::Enumeration => {
+                        BaseType::Integer
+                    }
+                    ScalarVariableElement::Boolean(_) => BaseType::Boolean,
+                    ScalarVariableElement::String => return None,
+                };
+                Some((v.name.clone(), (v.value_reference, ty)))
+            })
+            .collect();
+        Ok(Fmu { import, variables })
+    }
+
+    /// The value reference and type of the variable `name`.
+    pub fn variable(&self, name: &str) -> Result<(u32, BaseType), String> {
+        self.variables
+            .get(name)
+            .copied()
+            .ok_or_else(|| format!("the FMU has no variable '{name}'"))
+    }
+
+    /// The value references of Real variables, in order.
+    pub fn reals(&self, names: &[&str]) -> Result<Vec<u32>, String> {
+        names
+            .iter()
+            .map(|n| match self.variable(n)? {
+                (vr, BaseType::Real) => Ok(vr),
+                _ => Err(format!("'{n}' is not a Real")),
+            })
+            .collect()
+    }
+
+    /// A new instance, initialized at t = 0 with `params` set before initialization.
+    pub fn start(&self, name: &str, params: &[(String, Value)]) -> Result<Slave, String> {
+        let mut inst = self
+            .import
+            .instantiate_cs(name, false, false)
+            .map_err(|e| format!("{name}: instantiate: {e}"))?;
+        inst.setup_experiment(None, 0.0, None)
+            .map_err(|e| format!("{name}: setupExperiment: {e}"))?;
+        for (pname, value) in params {
+            let (vr, ty) = self.variable(pname)?;
+            let r = match (value, ty) {
+                (Value::Real(x), BaseType::Real) => inst.set_real(&[vr], &[*x]),
+                (Value::Integer(i), BaseType::Integer) => inst.set_integer(&[vr], &[*i]),
+                (Value::Boolean(b), BaseType::Boolean) => inst.set_boolean(&[vr], &[i32::from(*b)]),
+                (v, t) => return Err(format!("{name}: '{pname}' is a {t:?}, not {v:?}")),
+            };
+            r.map_err(|e| format!("{name}: setting {pname} = {value:?}: {e}"))?;
+        }
+        inst.enter_initialization_mode()
+            .map_err(|e| format!("{name}: enterInitializationMode: {e}"))?;
+        inst.exit_initialization_mode()
+            .map_err(|e| format!("{name}: exitInitializationMode: {e}"))?;
+        Ok(Slave {
+            name: name.to_owned(),
+            inst,
+        })
+    }
+}
+
+/// A running instance.
+pub struct Slave {
+    name: String,
+    inst: InstanceCS,
+}
+
+impl Slave {
+    pub fn get(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), String> {
+        self.inst
+            .get_real(vrs, out)
+            .map(|_| ())
+            .map_err(|e| format!("{}: getReal: {e}", self.name))
+    }
+
+    pub fn set(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
+        self.inst
+            .set_real(vrs, values)
+            .map(|_| ())
+            .map_err(|e| format!("{}: setReal: {e}", self.name))
+    }
+
+    pub fn step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        self.inst
+            .do_step(t, h, true)
+            .map(|_| ())
+            .map_err(|e| format!("{}: doStep at t = {t}: {e}", self.name))
+    }
+}
