@@ -4,8 +4,10 @@
 pub mod closed_loop;
 pub mod continuous;
 pub mod docs;
+pub mod fmu_log;
 pub mod open_loop;
 pub mod package;
 pub mod paper;
 pub mod profiles;
 pub mod slave;
+pub mod sweep;

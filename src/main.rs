@@ -17,7 +17,10 @@ commands:
   paper        package both FMUs, co-simulate the paper's scenario (all five cases, 30 s),
                integrate the continuous loop for comparison, write results
                options: --out DIR (default target/paper), --h SECONDS (default 1e-3),
-                        --cases LIST (default 1,2,3,4,5)";
+                        --cases LIST (default 1,2,3,4,5)
+  sweep        co-simulate all five cases for variations of the paper's ambiguous choices
+               (observer gain k, initial estimates, regressor, z_m, measurement hold, step h)
+               options: --out DIR (default target/sweep), --threads N (default 2)";
 
 /// `--name value` pairs after the command.
 fn parse(args: &[String]) -> Result<(String, HashMap<String, String>), String> {
@@ -58,6 +61,7 @@ fn run(args: &[String]) -> Result<(), String> {
         "package" => &["out"],
         "open-loop" => &["profile", "h", "t-end", "fmu", "out"],
         "paper" => &["out", "h", "cases"],
+        "sweep" => &["out", "threads"],
         other => return Err(format!("unknown command '{other}'\n{USAGE}")),
     };
     if let Some(bad) = options.keys().find(|k| !known.contains(&k.as_str())) {
@@ -113,6 +117,36 @@ fn run(args: &[String]) -> Result<(), String> {
                 println!("wrote {}", f.display());
             }
         }
+        "sweep" => {
+            let dir = out.unwrap_or_else(|| package::target_dir().join("sweep"));
+            let threads = number(&options, "threads", 2.0)? as usize;
+            let fmu_dir = package::default_fmu_dir();
+            eprintln!("packaging the FMUs into {}", fmu_dir.display());
+            package::package_all(&fmu_dir)?;
+            let variants = lugre_servo::sweep::default_variants();
+            eprintln!(
+                "sweeping {} variants x 5 cases on {threads} threads",
+                variants.len()
+            );
+            let outcomes = lugre_servo::sweep::run(&fmu_dir, &variants, threads)?;
+            std::fs::create_dir_all(&dir)
+                .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+            for (name, text) in [
+                (
+                    "sweep.csv",
+                    lugre_servo::sweep::to_csv(&variants, &outcomes),
+                ),
+                (
+                    "sweep.md",
+                    lugre_servo::sweep::to_markdown(&variants, &outcomes),
+                ),
+            ] {
+                let path = dir.join(name);
+                std::fs::write(&path, text)
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                println!("wrote {}", path.display());
+            }
+        }
         _ => unreachable!("checked above"),
     }
     Ok(())
@@ -120,6 +154,7 @@ fn run(args: &[String]) -> Result<(), String> {
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    lugre_servo::fmu_log::init();
     match run(&args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -154,7 +154,8 @@ impl Model for ControllerFmu {
         let report = spr::check_spr(p);
         if !report.is_spr {
             log.warning(format_args!(
-                "the stability condition of the paper (G(s) of eq 11-15 strictly positive real) is not met by these gains, so its Lyapunov proof does not cover this loop: {report}"
+                "stability condition of the paper not met by Kp = {}, Kd = {}, Ki = {}, tau = {}, E = {}: {report}",
+                p.Kp, p.Kd, p.Ki, p.tau, p.E
             ));
         }
         if p.case == ControlCase::MassEstimator && (p.theta2_hat0 * p.M0 - 1.0).abs() > 1e-12 {
