@@ -144,3 +144,30 @@ pub fn integrate(
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmu_controller::params::ControlCase;
+
+    #[test]
+    fn the_reference_is_converged_at_its_tolerance() {
+        // Tightening the tolerance 100x moves the trajectory by far less than the co-simulation
+        // deviations it is used to measure (1e-5 m and up).
+        let cp = ControllerParams {
+            case: ControlCase::MassEstimator,
+            ..Default::default()
+        };
+        let pp = PlantParams::default();
+        let a = integrate(&pp, &cp, 1e-2, 2.0, 1e-10).unwrap();
+        let b = integrate(&pp, &cp, 1e-2, 2.0, 1e-12).unwrap();
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(p, q)| (p[0] - q[0]).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-9, "x moved by {worst:e} m");
+        // It does move: the loop is being tracked, not stuck at rest.
+        assert!(a.last().unwrap()[0] > 1e-3);
+    }
+}

@@ -9,11 +9,12 @@ use fmu_controller::reference::Reference;
 use fmu_plant::model::PlantParams;
 use std::path::{Path, PathBuf};
 
-/// How far a co-simulation lies from the continuous loop it approximates.
+/// How far a co-simulation lies from the continuous loop it approximates. The IRMS values are
+/// over the whole run: [0, 30 s] in the paper's scenario.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Deviation {
     pub irms30_continuous: f64,
-    /// (irms30 co-simulated - continuous) / continuous.
+    /// (IRMS co-simulated - continuous) / continuous.
     pub irms30_rel: f64,
     pub max_abs_dx: f64,
     pub max_abs_de: f64,
@@ -49,23 +50,27 @@ pub fn deviation(trace: &Trace, case: i32, h: f64) -> Result<Deviation, String> 
         omega: cp.ref_omega,
         phase: cp.ref_phase,
     };
-    let (mut dx, mut de, mut e2, mut e2_prev) = (0.0f64, 0.0f64, 0.0, 0.0);
+    let (mut dx, mut de) = (0.0f64, 0.0f64);
+    // Integrals of e^2 over the run, co-simulated and continuous, by the same trapezoid rule.
+    let (mut e2_cosim, mut e2_cont, mut prev) = (0.0, 0.0, (0.0, 0.0));
     let (ix, ie) = (closed_loop::col("x"), closed_loop::col("e"));
     for (k, (row, y)) in trace.rows.iter().zip(&states).enumerate() {
         let t = k as f64 * h;
         let e = y[0] - reference.at(t).xd;
         dx = dx.max((row[ix] - y[0]).abs());
         de = de.max((row[ie] - e).abs());
+        let sq = (row[ie] * row[ie], e * e);
         if k > 0 {
-            e2 += 0.5 * (e * e + e2_prev) * h;
+            e2_cosim += 0.5 * (sq.0 + prev.0) * h;
+            e2_cont += 0.5 * (sq.1 + prev.1) * h;
         }
-        e2_prev = e * e;
+        prev = sq;
     }
-    let irms30_continuous = (e2 / t_end).sqrt();
-    let summary = Summary::of(trace);
+    let irms30_continuous = (e2_cont / t_end).sqrt();
+    let irms_cosim = (e2_cosim / t_end).sqrt();
     Ok(Deviation {
         irms30_continuous,
-        irms30_rel: (summary.irms30 - irms30_continuous) / irms30_continuous,
+        irms30_rel: (irms_cosim - irms30_continuous) / irms30_continuous,
         max_abs_dx: dx,
         max_abs_de: de,
     })

@@ -1,0 +1,213 @@
+//! The packaged AdaptiveController.fmu through the `fmi` importer, and the closed loop of both
+//! packaged FMUs against the continuous loop they approximate.
+
+mod common;
+
+use common::*;
+use fmi::fmi2::instance::{CoSimulation, Common};
+use fmi::fmi2::{Fmi2Error, Fmi2Res};
+use lugre_servo::closed_loop::{Setup, Summary, cosimulate};
+use lugre_servo::slave::{Fmu, Value};
+
+fn is_error<T: std::fmt::Debug>(r: Result<T, Fmi2Error>) -> bool {
+    matches!(r, Err(Fmi2Error::Error))
+}
+
+#[test]
+fn initialization_warns_that_table_1_gains_do_not_meet_the_spr_condition() {
+    let import = import("AdaptiveController");
+    let name = unique_name("spr");
+    let mut inst = import.instantiate_cs(&name, false, true).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    assert!(matches!(
+        inst.exit_initialization_mode(),
+        Ok(Fmi2Res::Warning)
+    ));
+    assert_logged(
+        &name,
+        "stability condition of the paper not met by Kp = 3, Kd = 6",
+    );
+    assert_logged(&name, "lim w^2 Re G(jw) = -9.81");
+
+    // With a derivative gain large enough (E Kd > sigma0/sigma1) the condition holds: no warning.
+    let name = unique_name("spr-ok");
+    let mut inst = import.instantiate_cs(&name, false, true).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.set_real(&[vr(&import, "Kd")], &[400.0]).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    assert!(matches!(inst.exit_initialization_mode(), Ok(Fmi2Res::OK)));
+    assert!(
+        !log_lines(&name)
+            .iter()
+            .any(|l| l.contains("stability condition"))
+    );
+}
+
+#[test]
+fn nonsense_parameters_are_refused_with_their_name() {
+    let import = import("AdaptiveController");
+    let cases: [(&str, f64, &str); 4] = [
+        ("tau", 0.0, "tau = 0"),
+        ("M0", 0.0, "M0 = 0"),
+        ("Fs", 0.5, "Fs"),
+        ("theta2_hat0", 0.0, "theta2_hat0"),
+    ];
+    for (param, value, needle) in cases {
+        let name = unique_name("cparam");
+        let mut inst = import.instantiate_cs(&name, false, true).unwrap();
+        inst.setup_experiment(None, 0.0, None).unwrap();
+        inst.set_real(&[vr(&import, param)], &[value]).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        assert!(
+            is_error(inst.exit_initialization_mode()),
+            "{param} = {value} accepted"
+        );
+        assert_logged(&name, needle);
+    }
+    let name = unique_name("cset");
+    let mut inst = import.instantiate_cs(&name, false, true).unwrap();
+    let case = vr(&import, "case");
+    assert!(is_error(inst.set_integer(&[case], &[6])));
+    assert_logged(
+        &name,
+        "refused 'case' = 6: not an item of ControlCase (1 to 5)",
+    );
+    assert!(is_error(inst.set_real(&[vr(&import, "gamma1")], &[-1.0])));
+    assert_logged(&name, "refused 'gamma1' = -1: below min = 0");
+    assert!(is_error(inst.set_real(&[vr(&import, "k")], &[f64::NAN])));
+    // Projection bounds the wrong way round are caught at initialization.
+    inst.set_boolean(&[vr(&import, "theta1_projection")], &[1])
+        .unwrap();
+    inst.set_real(&[vr(&import, "theta1_min")], &[2.0]).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    assert!(is_error(inst.exit_initialization_mode()));
+    assert_logged(&name, "theta1");
+}
+
+#[test]
+fn u_has_direct_feedthrough_from_x_and_v() {
+    let import = import("AdaptiveController");
+    let mut inst = start(&import, &unique_name("feed"), &[]);
+    let (x, v, u) = (vr(&import, "x"), vr(&import, "v"), vr(&import, "u"));
+    inst.set_real(&[x, v], &[0.0, 0.0]).unwrap();
+    let u0 = get(&mut inst, u);
+    // Case V at t = 0: xd = 0, xd' = 0, M_hat = 1, w = 0. Raising x by 1 mm changes H(s) e by
+    // Kp 1e-3 and F_hat by sigma1 (-k e) = -sigma1 1e-3: u = -Kp e - sigma1 k e.
+    inst.set_real(&[x], &[1e-3]).unwrap();
+    let du = get(&mut inst, u) - u0;
+    let expected = -(3.0 + 316.22776601683796) * 1e-3;
+    assert!(
+        (du - expected).abs() < 1e-12,
+        "du = {du}, expected {expected}"
+    );
+    // Raising v by 1 mm/s: -Kd dv, plus F_hat's sigma1 dv + sigma2 dv (z_hat = 0, so the
+    // bristle term contributes nothing).
+    inst.set_real(&[x, v], &[0.0, 1e-3]).unwrap();
+    let du = get(&mut inst, u) - u0;
+    let expected = (-6.0 + 316.22776601683796 + 0.4) * 1e-3;
+    assert!(
+        (du - expected).abs() < 1e-12,
+        "du = {du}, expected {expected}"
+    );
+}
+
+#[test]
+fn a_failing_estimator_is_discarded_with_the_reason() {
+    let import = import("AdaptiveController");
+    let name = unique_name("cdiscard");
+    let mut inst = start(&import, &name, &[("gamma2", 1e9)]);
+    // A huge adaptation gain with an acceleration that contradicts the force drives
+    // theta2_hat (1/M_hat) negative within one step: M_hat must stay positive.
+    inst.set_real(&[vr(&import, "a"), vr(&import, "x")], &[-50.0, 0.5])
+        .unwrap();
+    let r = inst.do_step(0.0, 0.1, true);
+    assert!(matches!(r, Err(Fmi2Error::Discard)), "{r:?}");
+    assert_logged(&name, "discarded");
+}
+
+/// Both packaged FMUs in the closed loop for `t_end` seconds of the paper's scenario.
+fn paper_run(
+    case: i32,
+    h: f64,
+    t_end: f64,
+    extra: &[(&str, Value)],
+) -> lugre_servo::closed_loop::Trace {
+    let plant = Fmu::load(&fmu_path("LuGreMover")).unwrap();
+    let controller = Fmu::load(&fmu_path("AdaptiveController")).unwrap();
+    let mut setup = Setup::paper(case, h);
+    setup.t_end = t_end;
+    for (n, v) in extra {
+        setup.controller.push(((*n).into(), *v));
+    }
+    cosimulate(&plant, &controller, &setup, &mut |_| {}).unwrap()
+}
+
+#[test]
+fn co_simulation_at_1_ms_stays_close_to_the_continuous_loop() {
+    for case in 1..=5 {
+        let trace = paper_run(case, 1e-3, 12.0, &[]);
+        let d = lugre_servo::paper::deviation(&trace, case, 1e-3).unwrap();
+        let irms = Summary::of(&trace);
+        println!(
+            "case {case}: irms10 = {:.6}, IRMS(12 s) continuous {:.6} (co-simulation {:+.3} % from it), max |dx| = {:.2e} m",
+            irms.irms10,
+            d.irms30_continuous,
+            100.0 * d.irms30_rel,
+            d.max_abs_dx
+        );
+        assert!(d.irms30_rel.abs() < 0.01, "case {case}: {d:?}");
+        assert!(d.max_abs_dx < 1e-3, "case {case}: {d:?}");
+    }
+}
+
+#[test]
+fn an_external_reference_sampled_from_the_same_sinusoid_gives_the_same_loop() {
+    // The controller extends x_ref by v_ref and a_ref inside a step: O(h^3) from the internal one.
+    let internal = paper_run(5, 1e-3, 3.0, &[]);
+    let plant = Fmu::load(&fmu_path("LuGreMover")).unwrap();
+    let controller_fmu = Fmu::load(&fmu_path("AdaptiveController")).unwrap();
+    let mut p = plant.start("plant", &[]).unwrap();
+    let mut c = controller_fmu
+        .start(
+            "ctrl",
+            &[("external_reference".into(), Value::Boolean(true))],
+        )
+        .unwrap();
+    let pv = plant.reals(&["x", "v", "a"]).unwrap();
+    let cin = controller_fmu
+        .reals(&["x", "v", "a", "x_ref", "v_ref", "a_ref"])
+        .unwrap();
+    let cu = controller_fmu.reals(&["u"]).unwrap();
+    let pu = plant.reals(&["u"]).unwrap();
+    let (w, phase) = (0.1 * std::f64::consts::PI, 1.5 * std::f64::consts::PI);
+    let mut worst = 0.0f64;
+    for k in 0..=3000 {
+        let t = k as f64 * 1e-3;
+        let mut y = [0.0; 3];
+        p.get(&pv[..2], &mut y[..2]).unwrap();
+        let r = [
+            1.0 + (w * t + phase).sin(),
+            w * (w * t + phase).cos(),
+            -w * w * (w * t + phase).sin(),
+        ];
+        c.set(
+            &[cin[0], cin[1], cin[3], cin[4], cin[5]],
+            &[y[0], y[1], r[0], r[1], r[2]],
+        )
+        .unwrap();
+        let mut u = [0.0];
+        c.get(&cu, &mut u).unwrap();
+        p.set(&pu, &u).unwrap();
+        p.get(&pv, &mut y).unwrap();
+        c.set(&cin[2..3], &y[2..3]).unwrap();
+        worst = worst.max((y[0] - internal.rows[k][lugre_servo::closed_loop::col("x")]).abs());
+        if k < 3000 {
+            p.step(t, 1e-3).unwrap();
+            c.step(t, 1e-3).unwrap();
+        }
+    }
+    println!("external vs internal reference: max |dx| = {worst:.3e} m");
+    assert!(worst < 1e-6, "{worst}");
+}
