@@ -160,6 +160,22 @@ fn null_pointers_and_arrays_get_errors_not_crashes() {
             fmi2Status_fmi2Error
         );
         assert_logged(&name, "is of type Real, not String");
+        assert_eq!(
+            b.fmi2GetDirectionalDerivative(
+                c,
+                vr.as_ptr(),
+                1,
+                vr.as_ptr(),
+                1,
+                [1.0].as_ptr(),
+                [0.0].as_mut_ptr()
+            ),
+            fmi2Status_fmi2Error
+        );
+        assert_logged(
+            &name,
+            "fmi2GetDirectionalDerivative: not supported (providesDirectionalDerivative is false",
+        );
         assert_eq!(b.fmi2CancelStep(c), fmi2Status_fmi2Error);
         assert_logged(&name, "canRunAsynchronuously");
         let status = b.fmi2DoStep(c, 0.0, 1e-3, 1);

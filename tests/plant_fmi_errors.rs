@@ -215,15 +215,10 @@ fn reset_returns_to_the_start_values() {
 }
 
 #[test]
-fn unsupported_capabilities_answer_error_with_a_reason() {
+fn debug_logging_categories_are_checked() {
     let import = import("LuGreMover");
     let name = unique_name("caps");
     let mut inst = start(&import, &name, &[]);
-    assert!(inst.get_fmu_state().is_err());
-    assert_logged(
-        &name,
-        "fmi2GetFMUstate: not supported (canGetAndSetFMUstate is false",
-    );
     assert!(is_error(inst.set_debug_logging(true, &["logNoSuchThing"])));
     assert_logged(&name, "unknown log category");
     inst.set_debug_logging(true, &["logEvents", "logAll"])

@@ -8,7 +8,8 @@
 // fmi-sys keeps the C names of the standard's enum constants.
 #![allow(non_upper_case_globals)]
 
-use crate::instance::BaseType;
+use crate::instance::{BaseType, Core};
+use crate::snapshot::Snapshot;
 use crate::sys::*;
 use crate::{Instance, Log, Model, Status};
 use std::ffi::CStr;
@@ -527,4 +528,167 @@ fn status_kind(kind: fmi2StatusKind) -> &'static str {
         fmi2StatusKind_fmi2Terminated => "fmi2Terminated",
         _ => "(unknown)",
     }
+}
+
+/// The tag of a model's FMU states: differs from its instances' tag, so neither is taken for
+/// the other.
+fn state_tag<M: Model>() -> u64 {
+    tag_of::<M>() ^ 0x5354_4154_4553_4e41
+}
+
+/// The snapshot behind an fmi2FMUstate, or `None` for NULL or a pointer that is not one of `M`.
+fn snapshot<'a, M: Model>(s: fmi2FMUstate) -> Option<&'a mut Snapshot<M>> {
+    if s.is_null() || !s.cast::<u64>().is_aligned() {
+        return None;
+    }
+    // SAFETY: a non-null FMU state was returned by our fmi2GetFMUstate or DeSerializeFMUstate,
+    // a Box<Snapshot<M>> whose first field is the tag.
+    let snap = unsafe { &mut *s.cast::<Snapshot<M>>() };
+    (snap.tag == state_tag::<M>()).then_some(snap)
+}
+
+fn new_state<M: Model>(core: Core<M>) -> fmi2FMUstate {
+    Box::into_raw(Box::new(Snapshot {
+        tag: state_tag::<M>(),
+        core,
+    }))
+    .cast()
+}
+
+pub fn get_fmu_state<M: Model>(c: fmi2Component, out: *mut fmi2FMUstate) -> fmi2Status {
+    with::<M>(c, |inst| {
+        let Some(slot) = slice_mut(out, 1) else {
+            return inst.refuse("fmi2GetFMUstate", "FMUstate is a NULL pointer");
+        };
+        let core = match inst.save_state() {
+            Ok(core) => core,
+            Err(s) => return s,
+        };
+        if slot[0].is_null() {
+            slot[0] = new_state(core);
+        } else if let Some(existing) = snapshot::<M>(slot[0]) {
+            // The standard lets the master pass a state back to be updated in place.
+            existing.core = core;
+        } else {
+            return inst.refuse(
+                "fmi2GetFMUstate",
+                "*FMUstate is neither NULL nor a state of this model",
+            );
+        }
+        Status::Ok
+    })
+}
+
+pub fn set_fmu_state<M: Model>(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
+    with::<M>(c, |inst| match snapshot::<M>(s) {
+        Some(snap) => inst.restore_state(&snap.core),
+        None => inst.refuse(
+            "fmi2SetFMUstate",
+            "FMUstate is NULL or not a state of this model",
+        ),
+    })
+}
+
+pub fn free_fmu_state<M: Model>(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+    with::<M>(c, |inst| {
+        let Some(slot) = slice_mut(s, 1) else {
+            return inst.refuse("fmi2FreeFMUstate", "FMUstate is a NULL pointer");
+        };
+        if slot[0].is_null() {
+            return Status::Ok;
+        }
+        if snapshot::<M>(slot[0]).is_none() {
+            return inst.refuse("fmi2FreeFMUstate", "*FMUstate is not a state of this model");
+        }
+        // SAFETY: checked above to be a live Box<Snapshot<M>> of ours; the tag is cleared first
+        // so a second free of the same pointer is refused, best effort.
+        let mut snap = unsafe { Box::from_raw(slot[0].cast::<Snapshot<M>>()) };
+        snap.tag = FREED;
+        drop(snap);
+        slot[0] = std::ptr::null_mut();
+        Status::Ok
+    })
+}
+
+pub fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    s: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    const CALL: &str = "fmi2SerializedFMUstateSize";
+    with::<M>(c, |inst| {
+        let (Some(snap), Some(out)) = (snapshot::<M>(s), slice_mut(size, 1)) else {
+            return inst.refuse(
+                CALL,
+                "FMUstate is not a state of this model, or size is NULL",
+            );
+        };
+        match inst.serialize_state(CALL, &snap.core) {
+            Ok(bytes) => {
+                out[0] = bytes.len();
+                Status::Ok
+            }
+            Err(s) => s,
+        }
+    })
+}
+
+pub fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    s: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    const CALL: &str = "fmi2SerializeFMUstate";
+    with::<M>(c, |inst| {
+        let (Some(snap), Some(out)) = (snapshot::<M>(s), slice_mut(bytes, size)) else {
+            return inst.refuse(
+                CALL,
+                "FMUstate is not a state of this model, or the buffer is NULL",
+            );
+        };
+        match inst.serialize_state(CALL, &snap.core) {
+            Ok(data) if data.len() <= out.len() => {
+                for (o, b) in out.iter_mut().zip(&data) {
+                    *o = *b as fmi2Byte;
+                }
+                Status::Ok
+            }
+            Ok(data) => inst.refuse(
+                CALL,
+                &format!(
+                    "the buffer has {size} bytes, the state needs {} (fmi2SerializedFMUstateSize)",
+                    data.len()
+                ),
+            ),
+            Err(s) => s,
+        }
+    })
+}
+
+pub fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    s: *mut fmi2FMUstate,
+) -> fmi2Status {
+    const CALL: &str = "fmi2DeSerializeFMUstate";
+    with::<M>(c, |inst| {
+        let (Some(data), Some(slot)) = (slice(bytes, size), slice_mut(s, 1)) else {
+            return inst.refuse(CALL, "the buffer or FMUstate is a NULL pointer");
+        };
+        let data: Vec<u8> = data.iter().map(|&b| b as u8).collect();
+        let core = match inst.deserialize_state(&data) {
+            Ok(core) => core,
+            Err(s) => return s,
+        };
+        if slot[0].is_null() {
+            slot[0] = new_state(core);
+        } else if let Some(existing) = snapshot::<M>(slot[0]) {
+            existing.core = core;
+        } else {
+            return inst.refuse(CALL, "*FMUstate is neither NULL nor a state of this model");
+        }
+        Status::Ok
+    })
 }

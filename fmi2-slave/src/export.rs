@@ -56,23 +56,23 @@ macro_rules! export_fmi2 {
                 fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status {
                     abi::set_string::<$model>(c, vr, n, v)
                 } as fmi2SetStringTYPE;
-                fn fmi2GetFMUstate(c: fmi2Component, _s: *mut fmi2FMUstate) -> fmi2Status {
-                    abi::unsupported::<$model>(c, "fmi2GetFMUstate", "canGetAndSetFMUstate")
+                fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+                    abi::get_fmu_state::<$model>(c, s)
                 } as fmi2GetFMUstateTYPE;
-                fn fmi2SetFMUstate(c: fmi2Component, _s: fmi2FMUstate) -> fmi2Status {
-                    abi::unsupported::<$model>(c, "fmi2SetFMUstate", "canGetAndSetFMUstate")
+                fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
+                    abi::set_fmu_state::<$model>(c, s)
                 } as fmi2SetFMUstateTYPE;
-                fn fmi2FreeFMUstate(c: fmi2Component, _s: *mut fmi2FMUstate) -> fmi2Status {
-                    abi::unsupported::<$model>(c, "fmi2FreeFMUstate", "canGetAndSetFMUstate")
+                fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+                    abi::free_fmu_state::<$model>(c, s)
                 } as fmi2FreeFMUstateTYPE;
-                fn fmi2SerializedFMUstateSize(c: fmi2Component, _s: fmi2FMUstate, _size: *mut usize) -> fmi2Status {
-                    abi::unsupported::<$model>(c, "fmi2SerializedFMUstateSize", "canSerializeFMUstate")
+                fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+                    abi::serialized_fmu_state_size::<$model>(c, s, size)
                 } as fmi2SerializedFMUstateSizeTYPE;
-                fn fmi2SerializeFMUstate(c: fmi2Component, _s: fmi2FMUstate, _bytes: *mut fmi2Byte, _size: usize) -> fmi2Status {
-                    abi::unsupported::<$model>(c, "fmi2SerializeFMUstate", "canSerializeFMUstate")
+                fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+                    abi::serialize_fmu_state::<$model>(c, s, bytes, size)
                 } as fmi2SerializeFMUstateTYPE;
-                fn fmi2DeSerializeFMUstate(c: fmi2Component, _bytes: *const fmi2Byte, _size: usize, _s: *mut fmi2FMUstate) -> fmi2Status {
-                    abi::unsupported::<$model>(c, "fmi2DeSerializeFMUstate", "canSerializeFMUstate")
+                fn fmi2DeSerializeFMUstate(c: fmi2Component, bytes: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status {
+                    abi::deserialize_fmu_state::<$model>(c, bytes, size, s)
                 } as fmi2DeSerializeFMUstateTYPE;
                 fn fmi2GetDirectionalDerivative(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize,
                     _z: *const fmi2ValueReference, _nz: usize, _dv: *const fmi2Real, _dz: *mut fmi2Real) -> fmi2Status {

@@ -38,22 +38,27 @@ fn same_time(a: f64, b: f64) -> bool {
 
 pub struct Instance<M: Model> {
     pub(crate) log: Log,
-    state: SlaveState,
-    time: f64,
-    start_time: f64,
-    stop_time: Option<f64>,
-    last_successful_time: f64,
-    model: M,
-    /// Parameters changed since the model last validated and built its state.
-    needs_configure: bool,
-    /// Inputs or state changed since the outputs were last computed.
-    outputs_stale: bool,
+    pub(crate) core: Core<M>,
 }
 
-impl<M: Model> Instance<M> {
-    pub fn new(log: Log) -> Self {
-        Instance {
-            log,
+/// Everything of an instance but its logger: what an FMU state saves and restores.
+#[derive(Clone)]
+pub(crate) struct Core<M: Model> {
+    pub(crate) state: SlaveState,
+    pub(crate) time: f64,
+    pub(crate) start_time: f64,
+    pub(crate) stop_time: Option<f64>,
+    pub(crate) last_successful_time: f64,
+    pub(crate) model: M,
+    /// Parameters changed since the model last validated and built its state.
+    pub(crate) needs_configure: bool,
+    /// Inputs or state changed since the outputs were last computed.
+    pub(crate) outputs_stale: bool,
+}
+
+impl<M: Model> Core<M> {
+    pub(crate) fn new() -> Self {
+        Core {
             state: SlaveState::Instantiated,
             time: 0.0,
             start_time: 0.0,
@@ -64,17 +69,26 @@ impl<M: Model> Instance<M> {
             outputs_stale: true,
         }
     }
+}
+
+impl<M: Model> Instance<M> {
+    pub fn new(log: Log) -> Self {
+        Instance {
+            log,
+            core: Core::new(),
+        }
+    }
 
     pub fn state(&self) -> SlaveState {
-        self.state
+        self.core.state
     }
 
     pub fn time(&self) -> f64 {
-        self.time
+        self.core.time
     }
 
     pub fn model(&self) -> &M {
-        &self.model
+        &self.core.model
     }
 
     pub fn log_mut(&mut self) -> &mut Log {
@@ -83,12 +97,12 @@ impl<M: Model> Instance<M> {
 
     /// Refuses `call` (fmi2Error, with the reason in the log) unless the state allows it.
     fn guard(&mut self, call: Call, name: &str) -> Result<(), Status> {
-        if call.allowed_in(self.state) {
+        if call.allowed_in(self.core.state) {
             Ok(())
         } else {
             self.log.error(format_args!(
                 "{name} is not allowed in state {}",
-                self.state.name()
+                self.core.state.name()
             ));
             Err(Status::Error)
         }
@@ -106,7 +120,7 @@ impl<M: Model> Instance<M> {
 
     /// The instance after a panic inside the FMU: only fmi2FreeInstance is left.
     pub(crate) fn set_fatal(&mut self) {
-        self.state = SlaveState::Fatal;
+        self.core.state = SlaveState::Fatal;
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&CStr]) -> Status {
@@ -163,11 +177,11 @@ impl<M: Model> Instance<M> {
                 "fmi2SetupExperiment: stopTime = {stop} is before startTime = {start_time}"
             ));
         }
-        self.start_time = start_time;
-        self.time = start_time;
-        self.last_successful_time = start_time;
-        self.stop_time = stop_time;
-        self.needs_configure = true;
+        self.core.start_time = start_time;
+        self.core.time = start_time;
+        self.core.last_successful_time = start_time;
+        self.core.stop_time = stop_time;
+        self.core.needs_configure = true;
         Status::Ok
     }
 
@@ -175,27 +189,31 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.guard(Call::EnterInitializationMode, "fmi2EnterInitializationMode") {
             return s;
         }
-        self.state = SlaveState::InitializationMode;
+        self.core.state = SlaveState::InitializationMode;
         Status::Ok
     }
 
     /// Validates and builds the model from its parameters if they changed.
     fn configure(&mut self, call: &str) -> Result<(), Status> {
-        if self.needs_configure {
-            if let Err(msg) = self.model.configure(self.start_time, &mut self.log) {
+        if self.core.needs_configure {
+            if let Err(msg) = self
+                .core
+                .model
+                .configure(self.core.start_time, &mut self.log)
+            {
                 self.log.error(format_args!("{call}: {msg}"));
                 return Err(Status::Error);
             }
-            self.needs_configure = false;
-            self.outputs_stale = true;
+            self.core.needs_configure = false;
+            self.core.outputs_stale = true;
         }
         Ok(())
     }
 
     fn refresh_outputs(&mut self) {
-        if self.outputs_stale {
-            self.model.update_outputs(self.time);
-            self.outputs_stale = false;
+        if self.core.outputs_stale {
+            self.core.model.update_outputs(self.core.time);
+            self.core.outputs_stale = false;
         }
     }
 
@@ -205,12 +223,12 @@ impl<M: Model> Instance<M> {
             return s;
         }
         // Re-validate even if nothing changed since a get: the model may warn here.
-        self.needs_configure = true;
+        self.core.needs_configure = true;
         if let Err(s) = self.configure(CALL) {
             return s;
         }
         self.refresh_outputs();
-        self.state = SlaveState::StepComplete;
+        self.core.state = SlaveState::StepComplete;
         self.finish()
     }
 
@@ -218,7 +236,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.guard(Call::Terminate, "fmi2Terminate") {
             return s;
         }
-        self.state = SlaveState::Terminated;
+        self.core.state = SlaveState::Terminated;
         Status::Ok
     }
 
@@ -262,7 +280,7 @@ impl<M: Model> Instance<M> {
                 return s;
             }
         }
-        if self.state == SlaveState::InitializationMode
+        if self.core.state == SlaveState::InitializationMode
             && let Err(s) = self.configure(call)
         {
             return s;
@@ -270,7 +288,7 @@ impl<M: Model> Instance<M> {
         if !vrs.is_empty() {
             self.refresh_outputs();
         }
-        let values = self.model.values();
+        let values = self.core.model.values();
         for (i, &vr) in vrs.iter().enumerate() {
             emit(i, values[vr as usize]);
         }
@@ -302,12 +320,12 @@ impl<M: Model> Instance<M> {
             }
             parameter_changed |= var.causality == Causality::Parameter;
         }
-        let values = self.model.values_mut();
+        let values = self.core.model.values_mut();
         for (i, &vr) in vrs.iter().enumerate() {
             values[vr as usize] = value(i);
         }
-        self.needs_configure |= parameter_changed;
-        self.outputs_stale |= !vrs.is_empty();
+        self.core.needs_configure |= parameter_changed;
+        self.core.outputs_stale |= !vrs.is_empty();
         Status::Ok
     }
 
@@ -320,7 +338,7 @@ impl<M: Model> Instance<M> {
                 _ => "it is not a parameter or an input",
             });
         }
-        let after_init = self.state == SlaveState::StepComplete;
+        let after_init = self.core.state == SlaveState::StepComplete;
         if after_init
             && var.causality == Causality::Parameter
             && var.variability != model_description::Variability::Tunable
@@ -360,8 +378,8 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.guard(Call::DoStep, CALL) {
             return s;
         }
-        if !t.is_finite() || !same_time(t, self.time) {
-            let expected = self.time;
+        if !t.is_finite() || !same_time(t, self.core.time) {
+            let expected = self.core.time;
             return self.fail(format_args!(
                 "{CALL}: expected currentCommunicationPoint = {expected:?} but was {t:?}"
             ));
@@ -371,7 +389,7 @@ impl<M: Model> Instance<M> {
                 "{CALL}: communicationStepSize = {h:?} must be positive and finite"
             ));
         }
-        if let Some(stop) = self.stop_time
+        if let Some(stop) = self.core.stop_time
             && t + h > stop
             && !same_time(t + h, stop)
         {
@@ -380,11 +398,11 @@ impl<M: Model> Instance<M> {
                 t + h
             ));
         }
-        match self.model.do_step(t, h, &mut self.log) {
+        match self.core.model.do_step(t, h, &mut self.log) {
             Ok(()) => {
-                self.time = t + h;
-                self.last_successful_time = self.time;
-                self.outputs_stale = true;
+                self.core.time = t + h;
+                self.core.last_successful_time = self.core.time;
+                self.core.outputs_stale = true;
                 self.finish()
             }
             Err(msg) => {
@@ -393,7 +411,7 @@ impl<M: Model> Instance<M> {
                     format_args!("{CALL} from t = {t:?} with h = {h:?} discarded: {msg}"),
                 );
                 self.log.take_worst();
-                self.state = SlaveState::StepFailed;
+                self.core.state = SlaveState::StepFailed;
                 Status::Discard
             }
         }
@@ -402,7 +420,7 @@ impl<M: Model> Instance<M> {
     /// fmi2GetRealStatus: only fmi2LastSuccessfulTime has a value in a synchronous slave.
     pub fn last_successful_time(&mut self) -> Result<f64, Status> {
         self.guard(Call::GetStatus, "fmi2GetRealStatus")?;
-        Ok(self.last_successful_time)
+        Ok(self.core.last_successful_time)
     }
 
     /// fmi2GetBooleanStatus(fmi2Terminated): this slave never asks to end the simulation.
@@ -426,9 +444,50 @@ impl<M: Model> Instance<M> {
         Status::Discard
     }
 
+    /// fmi2GetFMUstate: a snapshot of everything but the logger.
+    pub(crate) fn save_state(&mut self) -> Result<Core<M>, Status> {
+        self.guard(Call::GetFmuState, "fmi2GetFMUstate")?;
+        Ok(self.core.clone())
+    }
+
+    /// fmi2SetFMUstate: back to a snapshot, including its call-order state.
+    pub(crate) fn restore_state(&mut self, core: &Core<M>) -> Status {
+        if let Err(s) = self.guard(Call::SetFmuState, "fmi2SetFMUstate") {
+            return s;
+        }
+        self.core.clone_from(core);
+        Status::Ok
+    }
+
+    /// The serialized form of a snapshot (fmi2SerializedFMUstateSize / fmi2SerializeFMUstate).
+    pub(crate) fn serialize_state(
+        &mut self,
+        call: &str,
+        core: &Core<M>,
+    ) -> Result<Vec<u8>, Status> {
+        self.guard(Call::SerializeFmuState, call)?;
+        Ok(crate::snapshot::serialize(core))
+    }
+
+    /// fmi2DeSerializeFMUstate: a snapshot from bytes, refused with the reason if they are not
+    /// a state of this model and build.
+    pub(crate) fn deserialize_state(&mut self, bytes: &[u8]) -> Result<Core<M>, Status> {
+        const CALL: &str = "fmi2DeSerializeFMUstate";
+        self.guard(Call::DeSerializeFmuState, CALL)?;
+        crate::snapshot::deserialize::<M>(bytes).map_err(|e| {
+            self.log.error(format_args!("{CALL}: refused: {e}"));
+            Status::Error
+        })
+    }
+
+    /// Logs an error of `call` and answers fmi2Error.
+    pub(crate) fn refuse(&mut self, call: &str, why: &str) -> Status {
+        self.fail(format_args!("{call}: {why}"))
+    }
+
     /// A capability this FMU does not declare: refused with a log line.
     pub fn unsupported(&mut self, call: &str, capability: &str) -> Status {
-        if self.state == SlaveState::Fatal {
+        if self.core.state == SlaveState::Fatal {
             return self.fail(format_args!("{call} is not allowed in state Fatal"));
         }
         self.fail(format_args!(

@@ -11,6 +11,7 @@ mod export;
 mod instance;
 mod logger;
 mod model;
+mod snapshot;
 mod state;
 
 #[doc(hidden)]

@@ -31,7 +31,7 @@ impl FmuInfo {
 /// Every variable value lives in [`Model::values`] (index == value reference, integers and
 /// booleans stored exactly as f64). The slave layer checks call order, value references, types,
 /// causality, finiteness and bounds before the model sees a value.
-pub trait Model: Sized + Send + 'static {
+pub trait Model: Sized + Send + Clone + 'static {
     /// The description, built once (typically in a `OnceLock`).
     fn info() -> &'static FmuInfo;
 
@@ -54,4 +54,12 @@ pub trait Model: Sized + Send + 'static {
     /// Advances the internal state from `t` to `t + h` with the inputs held. On `Err` the
     /// state must be as it was at `t`; the layer answers fmi2Discard with the message.
     fn do_step(&mut self, t: f64, h: f64, log: &mut Log) -> Result<(), String>;
+
+    /// Appends the state beyond the value table that a serialized FMU state must carry
+    /// (integrator states, the step-size memory) to `out`; nothing before configure.
+    fn save_internal(&self, out: &mut Vec<f64>);
+
+    /// Restores what [`Model::save_internal`] wrote, after [`Model::configure`] rebuilt the model
+    /// from the restored values. The error says what is wrong with `data`.
+    fn restore_internal(&mut self, data: &[f64]) -> Result<(), String>;
 }

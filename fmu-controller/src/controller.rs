@@ -182,6 +182,31 @@ impl Controller {
         self.y.into()
     }
 
+    /// What an FMU state must save beyond the parameters: the six states, then the
+    /// integrator's step-size memory (NaN when it has none yet).
+    pub fn dynamic_state(&self) -> [f64; N + 1] {
+        let mut s = [0.0; N + 1];
+        s[..N].copy_from_slice(self.y.as_slice());
+        s[N] = self.solver.h_next().unwrap_or(f64::NAN);
+        s
+    }
+
+    /// Restores [`Controller::dynamic_state`]; refuses non-finite states.
+    pub fn restore_dynamic_state(&mut self, s: [f64; N + 1]) -> Result<(), String> {
+        if !s[..N].iter().all(|x| x.is_finite()) {
+            return Err(format!("controller state {:?} is not finite", &s[..N]));
+        }
+        if !(s[N].is_nan() || (s[N].is_finite() && s[N] > 0.0)) {
+            return Err(format!(
+                "step-size memory {} is neither NaN nor positive",
+                s[N]
+            ));
+        }
+        self.y = SVector::from_column_slice(&s[..N]);
+        self.solver.set_h_next((!s[N].is_nan()).then_some(s[N]));
+        Ok(())
+    }
+
     /// A copy with the states replaced (order of [`Controller::states`]), so that the loop can
     /// also be integrated as one continuous system.
     pub fn with_states(&self, y: [f64; N]) -> Controller {

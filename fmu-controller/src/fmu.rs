@@ -21,8 +21,8 @@ pub fn description() -> ModelDescription {
         generation_tool: concat!("lugre-servo ", env!("CARGO_PKG_VERSION")),
         capabilities: CoSimulationCapabilities {
             can_handle_variable_communication_step_size: true,
-            can_get_and_set_fmu_state: false,
-            can_serialize_fmu_state: false,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
         },
         enumerations: vec![CASE_TYPE, REGRESSOR_TYPE, HOLD_TYPE],
         log_categories: fmi2_slave::Category::declarations(),
@@ -42,7 +42,8 @@ pub fn fmu_info() -> &'static FmuInfo {
     INFO.get_or_init(|| FmuInfo::new(description()))
 }
 
-/// The FMU's values and, once configured, its controller.
+/// The FMU's values and, once configured, its controller. `Clone` is an FMU state.
+#[derive(Clone)]
 pub struct ControllerFmu {
     values: [f64; C::COUNT],
     controller: Option<Controller>,
@@ -201,5 +202,25 @@ impl Model for ControllerFmu {
             .step(t, h, &inputs, u_held)
             .map(|_| ())
             .map_err(|e| e.to_string())
+    }
+
+    fn save_internal(&self, out: &mut Vec<f64>) {
+        if let Some(m) = &self.controller {
+            out.extend_from_slice(&m.dynamic_state());
+        }
+    }
+
+    fn restore_internal(&mut self, data: &[f64]) -> Result<(), String> {
+        let Some(m) = &mut self.controller else {
+            return Err("no controller to restore into".into());
+        };
+        let state = data.try_into().map_err(|_| {
+            format!(
+                "{} internal values, the controller has {}",
+                data.len(),
+                crate::dynamics::N + 1
+            )
+        })?;
+        m.restore_dynamic_state(state)
     }
 }

@@ -21,8 +21,8 @@ pub fn description() -> ModelDescription {
         generation_tool: concat!("lugre-servo ", env!("CARGO_PKG_VERSION")),
         capabilities: CoSimulationCapabilities {
             can_handle_variable_communication_step_size: true,
-            can_get_and_set_fmu_state: false,
-            can_serialize_fmu_state: false,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
         },
         enumerations: Vec::new(),
         log_categories: fmi2_slave::Category::declarations(),
@@ -42,7 +42,8 @@ pub fn fmu_info() -> &'static FmuInfo {
     INFO.get_or_init(|| FmuInfo::new(description()))
 }
 
-/// The FMU's values and, once configured, its plant.
+/// The FMU's values and, once configured, its plant. `Clone` is an FMU state.
+#[derive(Clone)]
 pub struct PlantFmu {
     values: [f64; P::COUNT],
     plant: Option<Plant>,
@@ -146,5 +147,21 @@ impl Model for PlantFmu {
             ));
         }
         Ok(())
+    }
+
+    fn save_internal(&self, out: &mut Vec<f64>) {
+        if let Some(m) = &self.plant {
+            out.extend_from_slice(&m.dynamic_state());
+        }
+    }
+
+    fn restore_internal(&mut self, data: &[f64]) -> Result<(), String> {
+        let Some(m) = &mut self.plant else {
+            return Err("no plant to restore into".into());
+        };
+        let state = data
+            .try_into()
+            .map_err(|_| format!("{} internal values, the plant has {}", data.len(), 4))?;
+        m.restore_dynamic_state(state)
     }
 }

@@ -269,6 +269,33 @@ impl Plant {
         [self.y[0], self.y[1], self.y[2]]
     }
 
+    /// What an FMU state must save beyond the parameters: [x, v, z, h_next] (h_next NaN when
+    /// the integrator has no step-size memory yet).
+    pub fn dynamic_state(&self) -> [f64; 4] {
+        [
+            self.y[0],
+            self.y[1],
+            self.y[2],
+            self.solver.h_next().unwrap_or(f64::NAN),
+        ]
+    }
+
+    /// Restores [`Plant::dynamic_state`]; refuses non-finite states.
+    pub fn restore_dynamic_state(&mut self, s: [f64; 4]) -> Result<(), String> {
+        if !s[..3].iter().all(|x| x.is_finite()) {
+            return Err(format!("plant state {:?} is not finite", &s[..3]));
+        }
+        if !(s[3].is_nan() || (s[3].is_finite() && s[3] > 0.0)) {
+            return Err(format!(
+                "step-size memory {} is neither NaN nor positive",
+                s[3]
+            ));
+        }
+        self.y = Vector3::new(s[0], s[1], s[2]);
+        self.solver.set_h_next((!s[3].is_nan()).then_some(s[3]));
+        Ok(())
+    }
+
     /// Back to the initial state; forgets the integrator's step size.
     pub fn reset(&mut self) {
         self.y = Vector3::new(self.params.x0, self.params.v0, self.params.z0);

@@ -121,3 +121,5 @@ pub fn get(inst: &mut InstanceCS, vr: u32) -> f64 {
 pub fn step(inst: &InstanceCS, t: f64, h: f64) {
     inst.do_step(t, h, true).expect("do_step");
 }
+
+pub mod raw;

@@ -1,0 +1,253 @@
+//! FMU states: in-memory snapshots of an instance, and their serialized form.
+//!
+//! The serialized form is versioned and self-checking, so that a state saved in one process can
+//! be restored in another, and a truncated, corrupted or foreign buffer is refused:
+//!
+//! ```text
+//! magic "LGSFMUST" | format version u32 | model identifier (u16 length, bytes)
+//! | GUID (u16 length, bytes) | slave state u8 | flags u8 | time, start time, stop time,
+//! last successful time (f64) | value count u32, values (f64) | internal count u32,
+//! internal (f64) | FNV-1a-64 checksum of everything before it (u64)
+//! ```
+//! All numbers little-endian.
+
+use crate::instance::Core;
+use crate::{Model, SlaveState};
+
+const MAGIC: &[u8; 8] = b"LGSFMUST";
+const VERSION: u32 = 1;
+const STOP_DEFINED: u8 = 1;
+const NEEDS_CONFIGURE: u8 = 2;
+const OUTPUTS_STALE: u8 = 4;
+
+/// A saved instance state, what an fmi2FMUstate points to.
+pub(crate) struct Snapshot<M: Model> {
+    pub(crate) tag: u64,
+    pub(crate) core: Core<M>,
+}
+
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+fn state_code(s: SlaveState) -> u8 {
+    match s {
+        SlaveState::Instantiated => 0,
+        SlaveState::InitializationMode => 1,
+        SlaveState::StepComplete => 2,
+        SlaveState::StepFailed => 3,
+        SlaveState::Terminated => 4,
+        SlaveState::Fatal => 5,
+    }
+}
+
+fn state_of(code: u8) -> Option<SlaveState> {
+    Some(match code {
+        0 => SlaveState::Instantiated,
+        1 => SlaveState::InitializationMode,
+        2 => SlaveState::StepComplete,
+        3 => SlaveState::StepFailed,
+        4 => SlaveState::Terminated,
+        _ => return None,
+    })
+}
+
+fn put_str(out: &mut Vec<u8>, s: &str) {
+    out.extend_from_slice(&(s.len() as u16).to_le_bytes());
+    out.extend_from_slice(s.as_bytes());
+}
+
+fn put_f64s(out: &mut Vec<u8>, xs: &[f64]) {
+    out.extend_from_slice(&(xs.len() as u32).to_le_bytes());
+    for x in xs {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+}
+
+/// The serialized bytes of `core`.
+pub(crate) fn serialize<M: Model>(core: &Core<M>) -> Vec<u8> {
+    let info = M::info();
+    let mut out = Vec::with_capacity(128 + 8 * core.model.values().len());
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&VERSION.to_le_bytes());
+    put_str(&mut out, info.description.model_identifier);
+    put_str(&mut out, &info.guid);
+    out.push(state_code(core.state));
+    let mut flags = 0;
+    if core.stop_time.is_some() {
+        flags |= STOP_DEFINED;
+    }
+    if core.needs_configure {
+        flags |= NEEDS_CONFIGURE;
+    }
+    if core.outputs_stale {
+        flags |= OUTPUTS_STALE;
+    }
+    out.push(flags);
+    for x in [
+        core.time,
+        core.start_time,
+        core.stop_time.unwrap_or(0.0),
+        core.last_successful_time,
+    ] {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+    put_f64s(&mut out, core.model.values());
+    let mut internal = Vec::new();
+    if !core.needs_configure {
+        core.model.save_internal(&mut internal);
+    }
+    put_f64s(&mut out, &internal);
+    let sum = fnv1a64(&out);
+    out.extend_from_slice(&sum.to_le_bytes());
+    out
+}
+
+/// Reads a buffer written by [`serialize`] step by step, naming what is wrong.
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize, what: &str) -> Result<&'a [u8], String> {
+        let end = self
+            .at
+            .checked_add(n)
+            .filter(|&e| e <= self.bytes.len())
+            .ok_or_else(|| {
+                format!(
+                    "truncated: {what} needs {n} bytes at offset {}, the buffer has {}",
+                    self.at,
+                    self.bytes.len()
+                )
+            })?;
+        let s = &self.bytes[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+
+    fn u8(&mut self, what: &str) -> Result<u8, String> {
+        Ok(self.take(1, what)?[0])
+    }
+
+    fn u16(&mut self, what: &str) -> Result<u16, String> {
+        Ok(u16::from_le_bytes(
+            self.take(2, what)?.try_into().expect("2 bytes"),
+        ))
+    }
+
+    fn u32(&mut self, what: &str) -> Result<u32, String> {
+        Ok(u32::from_le_bytes(
+            self.take(4, what)?.try_into().expect("4 bytes"),
+        ))
+    }
+
+    fn f64(&mut self, what: &str) -> Result<f64, String> {
+        Ok(f64::from_le_bytes(
+            self.take(8, what)?.try_into().expect("8 bytes"),
+        ))
+    }
+
+    fn str(&mut self, what: &str) -> Result<&'a [u8], String> {
+        let n = self.u16(what)? as usize;
+        self.take(n, what)
+    }
+
+    fn f64s(&mut self, what: &str, max: usize) -> Result<Vec<f64>, String> {
+        let n = self.u32(what)? as usize;
+        if n > max {
+            return Err(format!("{what}: {n} entries, at most {max} expected"));
+        }
+        (0..n).map(|_| self.f64(what)).collect()
+    }
+}
+
+/// Rebuilds an instance core from serialized bytes; the error says exactly what is wrong.
+pub(crate) fn deserialize<M: Model>(bytes: &[u8]) -> Result<Core<M>, String> {
+    let info = M::info();
+    if bytes.len() < MAGIC.len() + 4 + 8 {
+        return Err(format!(
+            "{} bytes is too short for an FMU state",
+            bytes.len()
+        ));
+    }
+    let (body, sum) = bytes.split_at(bytes.len() - 8);
+    let mut r = Reader { bytes: body, at: 0 };
+    if r.take(MAGIC.len(), "magic")? != MAGIC {
+        return Err("not an FMU state of this project (wrong magic bytes)".into());
+    }
+    let version = r.u32("format version")?;
+    if version != VERSION {
+        return Err(format!(
+            "format version {version}, this binary reads version {VERSION}"
+        ));
+    }
+    let id = r.str("model identifier")?;
+    if id != info.description.model_identifier.as_bytes() {
+        return Err(format!(
+            "the state is of model '{}', not {}",
+            String::from_utf8_lossy(id),
+            info.description.model_identifier
+        ));
+    }
+    let guid = r.str("GUID")?;
+    if guid != info.guid.as_bytes() {
+        return Err(format!(
+            "the state was saved by a build with GUID {}, this one is {}",
+            String::from_utf8_lossy(guid),
+            info.guid
+        ));
+    }
+    if u64::from_le_bytes(sum.try_into().expect("8 bytes")) != fnv1a64(body) {
+        return Err("checksum mismatch: the buffer is corrupted".into());
+    }
+    let code = r.u8("slave state")?;
+    let state =
+        state_of(code).ok_or_else(|| format!("slave state code {code} is not restorable"))?;
+    let flags = r.u8("flags")?;
+    let time = r.f64("time")?;
+    let start_time = r.f64("start time")?;
+    let stop = r.f64("stop time")?;
+    let last_successful_time = r.f64("last successful time")?;
+    let mut core = Core::<M>::new();
+    let n_values = core.model.values().len();
+    let values = r.f64s("values", n_values)?;
+    if values.len() != n_values {
+        return Err(format!("{} values, the model has {n_values}", values.len()));
+    }
+    let internal = r.f64s("internal state", 1 << 16)?;
+    if r.at != body.len() {
+        return Err(format!(
+            "{} unexpected bytes after the state",
+            body.len() - r.at
+        ));
+    }
+    if ![time, start_time, stop, last_successful_time]
+        .iter()
+        .all(|x| x.is_finite())
+    {
+        return Err("a time in the state is not finite".into());
+    }
+    core.model.values_mut().copy_from_slice(&values);
+    core.state = state;
+    core.time = time;
+    core.start_time = start_time;
+    core.stop_time = (flags & STOP_DEFINED != 0).then_some(stop);
+    core.last_successful_time = last_successful_time;
+    core.needs_configure = flags & NEEDS_CONFIGURE != 0;
+    core.outputs_stale = flags & OUTPUTS_STALE != 0;
+    if !core.needs_configure {
+        // Rebuild from the restored parameters, quietly: their warnings were given when the
+        // state was made.
+        core.model
+            .configure(start_time, &mut crate::Log::silent())
+            .map_err(|e| format!("the saved parameters are refused: {e}"))?;
+        core.model.restore_internal(&internal)?;
+    }
+    Ok(core)
+}

@@ -1,0 +1,167 @@
+//! FMU state of both FMUs, through the functions their cdylibs export: exact rollback, exact
+//! restore in a fresh instance from serialized bytes, and refusal of bad buffers.
+
+mod common;
+
+use common::raw::*;
+use common::{assert_logged, unique_name};
+use fmu_controller::ControllerFmu;
+use fmu_controller::variables::ControllerVar as C;
+use fmu_plant::PlantFmu;
+use fmu_plant::variables::PlantVar as P;
+use std::ptr::null_mut;
+
+const H: f64 = 1e-3;
+
+/// The closed loop in-process; each step returns every output of both FMUs.
+struct Loop {
+    plant: Raw<PlantFmu>,
+    ctrl: Raw<ControllerFmu>,
+}
+
+const P_OUT: [P; 7] = [P::X, P::Vel, P::A, P::F, P::Z, P::M, P::Theta];
+const C_OUT: [C; 9] = [
+    C::U,
+    C::E,
+    C::Xd,
+    C::FHat,
+    C::ZHat,
+    C::Theta1Hat,
+    C::Theta2Hat,
+    C::MHat,
+    C::ZM,
+];
+
+impl Loop {
+    fn new(tag: &str) -> Loop {
+        Loop {
+            plant: Raw::started(&unique_name(&format!("{tag}-plant")), &[], &[]),
+            ctrl: Raw::started(&unique_name(&format!("{tag}-ctrl")), &[], &[]),
+        }
+    }
+
+    /// One Gauss-Seidel communication step from t_k = k H; the outputs at t_k.
+    fn step(&self, k: usize) -> Vec<f64> {
+        let t = k as f64 * H;
+        let mut xva = [0.0; 3];
+        assert_eq!(self.plant.get(&[P::X.vr(), P::Vel.vr()], &mut xva[..2]), OK);
+        assert_eq!(self.ctrl.set(&[C::X.vr(), C::Vel.vr()], &xva[..2]), OK);
+        let mut u = [0.0];
+        assert_eq!(self.ctrl.get(&[C::U.vr()], &mut u), OK);
+        assert_eq!(self.plant.set(&[P::U.vr()], &u), OK);
+        let mut p = [0.0; 7];
+        assert_eq!(self.plant.get(&P_OUT.map(P::vr), &mut p), OK);
+        assert_eq!(self.ctrl.set(&[C::A.vr()], &p[2..3]), OK);
+        let mut c = [0.0; 9];
+        assert_eq!(self.ctrl.get(&C_OUT.map(C::vr), &mut c), OK);
+        assert_eq!(self.plant.step(t, (k + 1) as f64 * H - t), OK);
+        assert_eq!(self.ctrl.step(t, (k + 1) as f64 * H - t), OK);
+        p.iter().chain(&c).copied().collect()
+    }
+
+    fn run(&self, from: usize, to: usize) -> Vec<Vec<f64>> {
+        (from..to).map(|k| self.step(k)).collect()
+    }
+}
+
+#[test]
+fn rollback_reruns_bit_identically() {
+    // Across the 10 s load step, so the plant's mass and the estimators are all in play.
+    let (n, m) = (9_500, 10_500);
+    let lp = Loop::new("rollback");
+    lp.run(0, n);
+    let (mut sp, mut sc) = (lp.plant.get_state(), lp.ctrl.get_state());
+    let first = lp.run(n, m);
+    assert_eq!(lp.plant.set_state(sp), OK);
+    assert_eq!(lp.ctrl.set_state(sc), OK);
+    let second = lp.run(n, m);
+    assert!(first == second, "outputs after rollback differ");
+    // Rolling back again to the same saved state still works, and freeing clears the pointer.
+    assert_eq!(lp.plant.set_state(sp), OK);
+    assert_eq!(lp.plant.free_state(&mut sp), OK);
+    assert!(sp.is_null());
+    assert_eq!(lp.ctrl.free_state(&mut sc), OK);
+    println!(
+        "rolled back {} steps of both FMUs: {} outputs bit-identical",
+        m - n,
+        first.len() * first[0].len()
+    );
+}
+
+#[test]
+fn a_serialized_state_restores_into_a_fresh_instance() {
+    let (n, m) = (4_000, 5_000);
+    let lp = Loop::new("ser");
+    lp.run(0, n);
+    let (sp, sc) = (lp.plant.get_state(), lp.ctrl.get_state());
+    let (bp, bc) = (lp.plant.serialize(sp), lp.ctrl.serialize(sc));
+    let first = lp.run(n, m);
+
+    // A new pair of instances, never initialized: the state carries everything.
+    let fresh = Loop {
+        plant: Raw::new(&unique_name("fresh-plant")),
+        ctrl: Raw::new(&unique_name("fresh-ctrl")),
+    };
+    let (mut fp, mut fc) = (null_mut(), null_mut());
+    assert_eq!(fresh.plant.deserialize(&bp, &mut fp), OK);
+    assert_eq!(fresh.ctrl.deserialize(&bc, &mut fc), OK);
+    assert_eq!(fresh.plant.set_state(fp), OK);
+    assert_eq!(fresh.ctrl.set_state(fc), OK);
+    let second = fresh.run(n, m);
+    assert!(
+        first == second,
+        "outputs from the deserialized state differ"
+    );
+    println!(
+        "plant state {} bytes, controller state {} bytes",
+        bp.len(),
+        bc.len()
+    );
+}
+
+#[test]
+fn bad_buffers_are_refused_with_the_reason() {
+    let plant = Raw::<PlantFmu>::started(&unique_name("bad-plant"), &[], &[]);
+    let ctrl = Raw::<ControllerFmu>::started(&unique_name("bad-ctrl"), &[], &[]);
+    let good = plant.serialize(plant.get_state());
+    let mut s = null_mut();
+    let mut corrupt = good.clone();
+    corrupt[good.len() / 2] ^= 0x10;
+    assert_eq!(plant.deserialize(&corrupt, &mut s), ERROR);
+    assert_logged(&plant.name, "checksum mismatch");
+    assert_eq!(plant.deserialize(&good[..good.len() - 9], &mut s), ERROR);
+    assert_logged(&plant.name, "fmi2DeSerializeFMUstate: refused");
+    assert_eq!(plant.deserialize(&good[..5], &mut s), ERROR);
+    assert_logged(&plant.name, "too short");
+    assert_eq!(plant.deserialize(&[], &mut s), ERROR);
+    let mut wrong_magic = good.clone();
+    wrong_magic[0] = b'X';
+    assert_eq!(plant.deserialize(&wrong_magic, &mut s), ERROR);
+    assert_logged(&plant.name, "wrong magic");
+    assert_eq!(ctrl.deserialize(&good, &mut s), ERROR);
+    assert_logged(
+        &ctrl.name,
+        "the state is of model 'LuGreMover', not AdaptiveController",
+    );
+    assert!(s.is_null(), "no state was made from a refused buffer");
+    // A plant state handed to the controller's SetFMUstate is refused too.
+    let foreign = plant.get_state();
+    assert_eq!(ctrl.set_state(foreign), ERROR);
+    assert_logged(&ctrl.name, "not a state of this model");
+    assert_eq!(ctrl.set_state(null_mut()), ERROR);
+}
+
+#[test]
+fn restoring_a_state_from_before_a_discard_lets_the_master_retry() {
+    let plant = Raw::<PlantFmu>::started(&unique_name("retry"), &[], &[(P::MaxSubsteps.vr(), 20)]);
+    assert_eq!(plant.set(&[P::U.vr()], &[3.0]), OK);
+    let saved = plant.get_state();
+    assert_eq!(plant.step(0.0, 5.0), DISCARD);
+    assert_eq!(plant.step(0.0, 1e-3), ERROR, "StepFailed refuses doStep");
+    assert_eq!(plant.set_state(saved), OK);
+    assert_eq!(
+        plant.step(0.0, 1e-3),
+        OK,
+        "a smaller step after the rollback"
+    );
+}
