@@ -35,3 +35,12 @@ def plant_fmu(fmu_dir):
 
 def read_csv(path):
     return np.genfromtxt(path, delimiter=",", names=True)
+
+
+@pytest.fixture(scope="session")
+def rust_paper(tmp_path_factory):
+    """The Rust master's paper scenario (30 s, h = 1e-3) for all five cases, {case: columns};
+    the paper command packages the FMUs into target/fmu first."""
+    out = tmp_path_factory.mktemp("paper")
+    cargo_run("paper", "--out", str(out), "--cases", "1,2,3,4,5")
+    return {case: read_csv(out / f"case{case}.csv") for case in range(1, 6)}

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what a fresh Debian machine lacks for this project: libclang (fmi-sys runs bindgen at
-# build time) and the pinned Python venv of fmpy-checks/. Safe to run again: it skips what is there.
+# build time), the plot font (fonts-dejavu-core) and the pinned Python venv of fmpy-checks/.
+# Safe to run again: it skips what is there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -8,6 +9,10 @@ need_apt=()
 # bindgen (run by fmi-sys at every build) loads libclang.so.
 if ! dpkg-query -W -f='${Status}' libclang-dev 2>/dev/null | grep -q "install ok installed"; then
   need_apt+=(libclang-dev)
+fi
+# The paper command's figures draw their text with DejaVu Sans, read at run time (src/plots.rs).
+if ! dpkg-query -W -f='${Status}' fonts-dejavu-core 2>/dev/null | grep -q "install ok installed"; then
+  need_apt+=(fonts-dejavu-core)
 fi
 command -v cc >/dev/null 2>&1 || need_apt+=(gcc)
 python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || need_apt+=(python3-venv)

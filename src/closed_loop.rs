@@ -1,4 +1,4 @@
-//! The paper's closed loop co-simulated from the two packaged FMUs (DESIGN.md sec. 4), and the
+//! The paper's closed loop co-simulated from the two packaged FMUs (README, "Using the controller FMU"), and the
 //! figures of merit computed from its trace.
 //!
 //! At each communication point t_k (Gauss-Seidel): read x, v from the plant (states, no direct

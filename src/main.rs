@@ -15,7 +15,8 @@ commands:
                         --t-end SECONDS (default 6), --fmu PATH (default target/fmu/LuGreMover.fmu),
                         --out FILE (default: standard output)
   paper        package both FMUs, co-simulate the paper's scenario (all five cases, 30 s),
-               integrate the continuous loop for comparison, write results
+               integrate the continuous loop for comparison, write CSV tables, Figs 5-12 (PNG)
+               and report.md
                options: --out DIR (default target/paper), --h SECONDS (default 1e-3),
                         --cases LIST (default 1,2,3,4,5)
   sweep        co-simulate all five cases for variations of the paper's ambiguous choices
@@ -113,7 +114,7 @@ fn run(args: &[String]) -> Result<(), String> {
             package::package_all(&fmu_dir)?;
             eprintln!("co-simulating {} case(s), 30 s at h = {h} s", cases.len());
             let results = lugre_servo::paper::run(&fmu_dir, &cases, h)?;
-            for f in lugre_servo::paper::write_tables(&dir, &results)? {
+            for f in lugre_servo::paper::write_all(&dir, &results, h)? {
                 println!("wrote {}", f.display());
             }
         }

@@ -128,7 +128,8 @@ pub fn write_fmu(spec: &FmuSpec, so_path: &Path, out: &Path) -> Result<(), Strin
         .map_err(|e| format!("cannot write {}: {e}", out.display()))
 }
 
-/// Builds and packages every FMU into `out_dir`; returns the archive paths.
+/// Builds and packages every FMU into `out_dir`, then the closed loop of both as
+/// [`crate::ssp::SSP_FILE`]; returns the archive paths.
 pub fn package_all(out_dir: &Path) -> Result<Vec<PathBuf>, String> {
     let specs = fmus();
     let bin_dir = build_binaries(&specs)?;
@@ -139,5 +140,8 @@ pub fn package_all(out_dir: &Path) -> Result<Vec<PathBuf>, String> {
         write_fmu(spec, &so, &out)?;
         written.push(out);
     }
+    let ssp = out_dir.join(crate::ssp::SSP_FILE);
+    crate::ssp::write_ssp(out_dir, &ssp)?;
+    written.push(ssp);
     Ok(written)
 }

@@ -158,3 +158,12 @@ pub fn write_tables(out: &Path, results: &[CaseResult]) -> Result<Vec<PathBuf>, 
     files.push(write("cosim_vs_continuous.csv", dev)?);
     Ok(files)
 }
+
+/// Writes everything the paper command produces into `out`: the CSV tables, Figs 5-12 as PNG and
+/// report.md (which links to both); returns the files written.
+pub fn write_all(out: &Path, results: &[CaseResult], h: f64) -> Result<Vec<PathBuf>, String> {
+    let mut files = write_tables(out, results)?;
+    files.extend(crate::plots::write_figures(out, results)?);
+    files.push(crate::report::write_report(out, results, h)?);
+    Ok(files)
+}

@@ -1,4 +1,4 @@
-//! Variations of the paper's ambiguous choices (DESIGN.md sec. 2) and of the communication
+//! Variations of the paper's ambiguous choices (README, "Readings of the paper") and of the communication
 //! step, each co-simulated for all five cases from the packaged FMUs: how the IRMS ranking
 //! depends on them.
 

@@ -1,4 +1,4 @@
-//! The control laws of the five cases (eq 10, 23 and DESIGN.md's table) and H(s) applied to e.
+//! The control laws of the five cases (eq 10, 23 and the README's case table) and H(s) applied to e.
 //!
 //! H(s) e = E (Kp e + Kd e' + Ki w), where e' = v - xd' uses the measured velocity (no numerical
 //! differentiation) and w is the lag state of Ki/(tau s + 1), tau w' = -w + e.
@@ -17,7 +17,7 @@ pub struct Masses {
     pub filter: f64,
 }
 
-/// The masses each case uses (DESIGN.md 2.5, 2.6):
+/// The masses each case uses (README, "Readings of the paper"):
 /// I-III: M0 everywhere; IV: H(s) scaled by M0/theta1_hat (the mass theta = M0/M implies);
 /// V: M_hat = 1/theta2_hat everywhere (eq 23), including the m of a_f.
 #[allow(non_snake_case)]

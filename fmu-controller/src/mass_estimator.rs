@@ -2,7 +2,7 @@
 //! M_hat = 1/theta2_hat.
 //!
 //! Eq 24 assumes an ideal compensator, M a = u - F; the regressor consistent with it is the net
-//! force phi = u - F_hat (default); phi = u is the printed form (DESIGN.md 2.6).
+//! force phi = u - F_hat (default); phi = u is the printed form (README, "Readings of the paper").
 
 use crate::params::MassRegressor;
 

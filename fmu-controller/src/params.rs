@@ -1,6 +1,6 @@
 //! Controller parameters: the paper's Table 1 values as defaults, and their validation.
 //!
-//! Every ambiguity listed in DESIGN.md sec. 2 is a field here with the default reading.
+//! Every ambiguity listed in README, "Readings of the paper" is a field here with the default reading.
 
 use std::fmt;
 
@@ -89,7 +89,7 @@ impl fmt::Display for ControlCase {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum MassRegressor {
     /// `phi = u - F_hat`: the net force, matching eq 24's ideal-compensator assumption
-    /// `M a = u - F` (DESIGN.md 2.6). Default.
+    /// `M a = u - F` (README, "Readings of the paper"). Default.
     NetForce,
     /// `phi = u`, as eq 28 is printed.
     ControlInput,
@@ -128,7 +128,7 @@ impl Projection {
 }
 
 /// All parameters of the controller. `Default` is the paper's scenario (Table 1, sec. 4) with the
-/// default readings of DESIGN.md sec. 2.
+/// default readings of README, "Readings of the paper".
 #[allow(non_snake_case)]
 #[derive(Clone, Debug, PartialEq)]
 pub struct ControllerParams {
@@ -139,7 +139,7 @@ pub struct ControllerParams {
     pub Kd: f64,
     pub Ki: f64,
     pub tau: f64,
-    /// E(s) is never given in the paper: a constant gain (DESIGN.md 2.2).
+    /// E(s) is never given in the paper: a constant gain (README, "Readings of the paper").
     pub E: f64,
 
     // Internal reference xd(t) = offset + amplitude sin(omega t + phase), sec. 4 (ii).
@@ -155,7 +155,7 @@ pub struct ControllerParams {
     /// Nominal (initial) mass M(0) (kg).
     pub M0: f64,
 
-    // Nominal LuGre parameters, Table 1 (DESIGN.md 2.1 for sigma1).
+    // Nominal LuGre parameters, Table 1 (README, "Readings of the paper" for sigma1).
     pub sigma0: f64,
     pub sigma1: f64,
     pub sigma2: f64,
@@ -163,7 +163,7 @@ pub struct ControllerParams {
     pub Fs: f64,
     pub vs: f64,
 
-    /// Observer gain k of eq 8/16, never given in the paper (DESIGN.md 2.4).
+    /// Observer gain k of eq 8/16, never given in the paper (README, "Readings of the paper").
     pub k: f64,
     /// Adaptation gain of eq 17.
     pub gamma1: f64,
@@ -171,13 +171,13 @@ pub struct ControllerParams {
     pub gamma2: f64,
 
     /// Include the viscous term in the filtered model: `z_m = (u - sigma2 v - m s v) / (sigma1 s + sigma0)`
-    /// (DESIGN.md 2.7). Default false, as eq 18-19 are printed.
+    /// (README, "Readings of the paper"). Default false, as eq 18-19 are printed.
     pub z_m_includes_sigma2: bool,
     pub mass_regressor: MassRegressor,
     pub theta1_projection: Projection,
     pub theta2_projection: Projection,
 
-    // Initial values (DESIGN.md 2.8).
+    // Initial values (README, "Readings of the paper").
     pub z_hat0: f64,
     pub theta1_hat0: f64,
     /// The paper sets theta2_hat(0) = 1/M(0): keep it consistent with `M0` when changing either.

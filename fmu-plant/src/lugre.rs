@@ -6,7 +6,7 @@
 //! g(v)  = Fc + (Fs - Fc) exp(-(v/vs)^2)                       (4)
 //! ```
 
-/// LuGre parameters; `Default` is the paper's Table 1 (sigma1 = sqrt(1e5), see DESIGN.md 2.1).
+/// LuGre parameters; `Default` is the paper's Table 1 (sigma1 = sqrt(1e5), see README, "Readings of the paper").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LugreParams {
     /// Bristle stiffness sigma0 [N/m].
