@@ -45,6 +45,41 @@ fn initialization_warns_that_table_1_gains_do_not_meet_the_spr_condition() {
 }
 
 #[test]
+fn set_debug_logging_switches_categories_off_and_on() {
+    let import = import("AdaptiveController");
+    let name = unique_name("dbg");
+    let mut inst = import.instantiate_cs(&name, false, true).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.set_debug_logging(false, &["logStatusWarning"])
+        .unwrap();
+    inst.enter_initialization_mode().unwrap();
+    // The status still says Warning; only the message is switched off.
+    assert!(matches!(
+        inst.exit_initialization_mode(),
+        Ok(Fmi2Res::Warning)
+    ));
+    assert!(
+        !log_lines(&name)
+            .iter()
+            .any(|l| l.contains("stability condition"))
+    );
+    // Errors are always logged, whatever the categories.
+    inst.set_debug_logging(false, &[]).unwrap();
+    assert!(is_error(inst.set_real(&[vr(&import, "tau")], &[1.0])));
+    assert_logged(
+        &name,
+        "a fixed parameter cannot change after initialization",
+    );
+    // Events come with debug logging on.
+    inst.set_debug_logging(true, &["logEvents"]).unwrap();
+    inst.reset().unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    assert_logged(&name, "AdaptiveController configured: case V");
+}
+
+#[test]
 fn nonsense_parameters_are_refused_with_their_name() {
     let import = import("AdaptiveController");
     let cases: [(&str, f64, &str); 4] = [
