@@ -6,11 +6,8 @@
 //! permissions, so the same binary always gives a byte-identical archive.
 
 use fmi2_slave::FmuInfo;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use zip::write::SimpleFileOptions;
-use zip::{CompressionMethod, DateTime, ZipWriter};
 
 /// What the packager needs to know of one FMU crate.
 pub struct FmuSpec {
@@ -96,36 +93,24 @@ pub fn write_fmu(spec: &FmuSpec, so_path: &Path, out: &Path) -> Result<(), Strin
         &spec.info.guid,
         spec.documentation_html,
     );
-    let entries: [(String, &[u8], u32); 3] = [
-        (
-            "modelDescription.xml".into(),
-            spec.info.xml.as_bytes(),
-            0o644,
-        ),
-        (format!("binaries/linux64/{id}.so"), &so, 0o755),
-        ("documentation/index.html".into(), doc.as_bytes(), 0o644),
-    ];
-    let mut buf = std::io::Cursor::new(Vec::new());
-    {
-        let mut zip = ZipWriter::new(&mut buf);
-        for (name, bytes, mode) in entries {
-            let options = SimpleFileOptions::default()
-                .compression_method(CompressionMethod::Deflated)
-                .last_modified_time(DateTime::DEFAULT)
-                .unix_permissions(mode);
-            zip.start_file(name.as_str(), options)
-                .map_err(|e| format!("zip {name}: {e}"))?;
-            zip.write_all(bytes)
-                .map_err(|e| format!("zip {name}: {e}"))?;
-        }
-        zip.finish().map_err(|e| format!("zip: {e}"))?;
-    }
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    }
-    std::fs::write(out, buf.into_inner())
-        .map_err(|e| format!("cannot write {}: {e}", out.display()))
+    let entry = |name: String, bytes, mode| crate::archive::Entry {
+        name,
+        bytes,
+        mode,
+        compress: true,
+    };
+    crate::archive::write(
+        out,
+        &[
+            entry(
+                "modelDescription.xml".into(),
+                spec.info.xml.as_bytes(),
+                0o644,
+            ),
+            entry(format!("binaries/linux64/{id}.so"), &so, 0o755),
+            entry("documentation/index.html".into(), doc.as_bytes(), 0o644),
+        ],
+    )
 }
 
 /// Builds and packages every FMU into `out_dir`, then the closed loop of both as

@@ -33,10 +33,8 @@ use fmi2_slave::FmuInfo;
 use model_description::{Causality, Kind, ModelDescription, unit_definition};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, Event};
-use std::io::{self, Write};
+use std::io;
 use std::path::Path;
-use zip::write::SimpleFileOptions;
-use zip::{CompressionMethod, DateTime, ZipWriter};
 
 /// File name of the package that `package_all` writes next to the FMUs.
 pub const SSP_FILE: &str = "LuGreServo.ssp";
@@ -405,39 +403,27 @@ fn write_units(comps: &[Component], w: &mut Writer<Vec<u8>>) -> io::Result<()> {
 /// Writes the SSP archive `out` from `<fmu_dir>/<modelIdentifier>.fmu` of both components.
 pub fn write_ssp(fmu_dir: &Path, out: &Path) -> Result<(), String> {
     let ssd = render_ssd()?;
-    let mut entries: Vec<(String, Vec<u8>, CompressionMethod)> = vec![(
-        SSD_ENTRY.into(),
-        ssd.into_bytes(),
-        CompressionMethod::Deflated,
-    )];
+    let mut fmus = Vec::new();
     for comp in components() {
         let path = fmu_dir.join(format!("{}.fmu", comp.model_identifier()));
         let bytes =
             std::fs::read(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        // An .fmu is already compressed.
-        entries.push((comp.source(), bytes, CompressionMethod::Stored));
+        fmus.push((comp.source(), bytes));
     }
-    let mut buf = io::Cursor::new(Vec::new());
-    {
-        let mut zip = ZipWriter::new(&mut buf);
-        for (name, bytes, method) in &entries {
-            let options = SimpleFileOptions::default()
-                .compression_method(*method)
-                .last_modified_time(DateTime::DEFAULT)
-                .unix_permissions(0o644);
-            zip.start_file(name.as_str(), options)
-                .map_err(|e| format!("zip {name}: {e}"))?;
-            zip.write_all(bytes)
-                .map_err(|e| format!("zip {name}: {e}"))?;
-        }
-        zip.finish().map_err(|e| format!("zip: {e}"))?;
-    }
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    }
-    std::fs::write(out, buf.into_inner())
-        .map_err(|e| format!("cannot write {}: {e}", out.display()))
+    let mut entries = vec![crate::archive::Entry {
+        name: SSD_ENTRY.into(),
+        bytes: ssd.as_bytes(),
+        mode: 0o644,
+        compress: true,
+    }];
+    // An .fmu is already compressed: stored as it is.
+    entries.extend(fmus.iter().map(|(name, bytes)| crate::archive::Entry {
+        name: name.clone(),
+        bytes,
+        mode: 0o644,
+        compress: false,
+    }));
+    crate::archive::write(out, &entries)
 }
 
 #[cfg(test)]
