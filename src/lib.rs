@@ -1,6 +1,7 @@
 //! The user-facing side of the LuGre servo FMUs: packaging the cdylibs into .fmu archives, and
 //! (through the `fmi` importer) running them.
 
+pub mod archive;
 pub mod closed_loop;
 pub mod continuous;
 pub mod docs;
