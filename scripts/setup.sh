@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what a fresh Debian machine lacks for this project: libclang (fmi-sys runs bindgen at
-# build time), the plot font (fonts-dejavu-core) and the pinned Python venv of fmpy-checks/.
+# build time), the plot font (fonts-dejavu-core), valgrind (scripts/valgrind.sh) and the pinned
+# Python venv of fmpy-checks/.
 # Safe to run again: it skips what is there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,6 +16,10 @@ if ! dpkg-query -W -f='${Status}' fonts-dejavu-core 2>/dev/null | grep -q "insta
   need_apt+=(fonts-dejavu-core)
 fi
 command -v cc >/dev/null 2>&1 || need_apt+=(gcc)
+# scripts/valgrind.sh: memcheck of the co-simulation, the instance cycles and the fuzz test.
+if ! dpkg-query -W -f='${Status}' valgrind 2>/dev/null | grep -q "install ok installed"; then
+  need_apt+=(valgrind)
+fi
 python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || need_apt+=(python3-venv)
 if ((${#need_apt[@]})); then
   echo "setup: installing ${need_apt[*]}"

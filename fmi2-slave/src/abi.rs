@@ -1,6 +1,7 @@
 //! The thin C-ABI layer: pointer and array guards, the panic boundary, conversions between C
 //! and Rust types. Every exported function of [`crate::export_fmi2!`] is one call into here,
-//! and here is the only `unsafe` code of the project.
+//! and here is the `unsafe` code of the project, but for the master's logger callback
+//! (`logger.rs`) and the description's lazy cell freed at unload (`InfoCell`, `model.rs`).
 
 // These functions are called only by the exported C functions of `export_fmi2!`, whose contract
 // with the master is the FMI 2.0 API: the pointer checks below are what can be checked of it.
@@ -16,17 +17,71 @@ use std::ffi::CStr;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// What an fmi2Component points to: a tag that says which model the instance is of (so a
-/// component of another FMU, or a freed one, is refused rather than misread), then the instance.
+/// component of another FMU, or a freed one, is refused rather than misread), then the instance
+/// and the FMU states it made. `repr(C)` puts the tag first for every `M`, so it can be read
+/// from any component before the rest is trusted.
+#[repr(C)]
 struct Slot<M: Model> {
     tag: u64,
     instance: Instance<M>,
+    /// The live FMU states made by this instance (fmi2GetFMUstate, fmi2DeSerializeFMUstate),
+    /// each a `Box<Snapshot<M>>` turned into a raw pointer. A state pointer from the master is
+    /// used only if it is one of these, so a freed, foreign or made-up pointer is refused without
+    /// being read; fmi2FreeInstance frees those the master did not.
+    states: Vec<*mut Snapshot<M>>,
+}
+
+impl<M: Model> Slot<M> {
+    /// The state behind `s` if this instance made it and it is live.
+    fn state(&mut self, s: fmi2FMUstate) -> Option<&mut Snapshot<M>> {
+        let p = s.cast::<Snapshot<M>>();
+        if s.is_null() || !self.states.contains(&p) {
+            return None;
+        }
+        // SAFETY: `p` is one of this instance's live boxed snapshots (checked above), only ever
+        // accessed through this instance, which the master calls from one thread at a time.
+        Some(unsafe { &mut *p })
+    }
+
+    /// A new state owned by this instance.
+    fn new_state(&mut self, core: Core<M>) -> fmi2FMUstate {
+        let p = Box::into_raw(Box::new(Snapshot { core }));
+        self.states.push(p);
+        p.cast()
+    }
+
+    /// Frees one of this instance's states; false if `s` is not one.
+    fn free_state(&mut self, s: fmi2FMUstate) -> bool {
+        let p = s.cast::<Snapshot<M>>();
+        let Some(k) = self.states.iter().position(|&q| q == p) else {
+            return false;
+        };
+        self.states.swap_remove(k);
+        // SAFETY: `p` came from Box::into_raw in `new_state` and was still listed, so it is
+        // live; it is no longer listed, so it is freed once.
+        drop(unsafe { Box::from_raw(p) });
+        true
+    }
+}
+
+impl<M: Model> Drop for Slot<M> {
+    fn drop(&mut self) {
+        for p in self.states.drain(..) {
+            // SAFETY: every listed pointer is a live Box<Snapshot<M>> of this instance.
+            drop(unsafe { Box::from_raw(p) });
+        }
+    }
 }
 
 const FREED: u64 = 0xdead_f2ee_dead_f2ee;
 
-/// The tag of a model: its identifier's bytes folded into 64 bits (never equal to FREED).
+/// The tag of a model (computed once, in [`crate::FmuInfo::new`]).
 fn tag_of<M: Model>() -> u64 {
-    let id = M::info().description.model_identifier;
+    M::info().instance_tag
+}
+
+/// A model identifier's bytes folded into 64 bits (never equal to FREED).
+pub(crate) fn model_tag(id: &str) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in id.bytes() {
         h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
@@ -39,28 +94,40 @@ fn instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Slot<M>> {
     if c.is_null() || !c.cast::<u64>().is_aligned() {
         return None;
     }
-    // SAFETY: a non-null component was returned by our fmi2Instantiate, a Box<Slot<M>> of
-    // which the tag is the first field; the master calls an instance from one thread at a time.
-    let slot = unsafe { &mut *c.cast::<Slot<M>>() };
-    (slot.tag == tag_of::<M>()).then_some(slot)
+    // SAFETY: the master passes a component it got from an fmi2Instantiate (FMI 2.0 API): of
+    // this FMU a Box<Slot<M>>, of another of ours a Box<Slot<_>>, both with the tag as their
+    // first 8 bytes (repr(C)). Only those 8 bytes are read before the tag says which it is; no
+    // reference to a Slot<M> is made of a component that is not one.
+    let tag = unsafe { c.cast::<u64>().read() };
+    if tag != tag_of::<M>() {
+        return None;
+    }
+    // SAFETY: the tag says this is a live Box<Slot<M>> from our fmi2Instantiate; the master
+    // calls an instance from one thread at a time.
+    Some(unsafe { &mut *c.cast::<Slot<M>>() })
 }
 
 /// Runs `body` on the instance inside the panic boundary: NULL or foreign components get
 /// fmi2Error, a panic gets fmi2Fatal with a log line and leaves the instance in state Fatal.
 fn with<M: Model>(c: fmi2Component, body: impl FnOnce(&mut Instance<M>) -> Status) -> fmi2Status {
+    with_slot::<M>(c, |slot| body(&mut slot.instance))
+}
+
+/// [`with`] for the calls that also need the instance's FMU states.
+fn with_slot<M: Model>(c: fmi2Component, body: impl FnOnce(&mut Slot<M>) -> Status) -> fmi2Status {
     let Some(slot) = instance::<M>(c) else {
         return Status::Error.to_sys();
     };
     // A call's status reflects the warnings of this call only.
     slot.instance.log_mut().take_worst();
-    let inst: *mut Instance<M> = &mut slot.instance;
-    // SAFETY: `inst` is the live instance found above; the closure's borrow ends when
+    let slot: *mut Slot<M> = slot;
+    // SAFETY: `slot` is the live instance found above; the closure's borrow ends when
     // catch_unwind returns, before the pointer is used again below.
-    match catch_unwind(AssertUnwindSafe(|| body(unsafe { &mut *inst }))) {
+    match catch_unwind(AssertUnwindSafe(|| body(unsafe { &mut *slot }))) {
         Ok(status) => status.to_sys(),
         Err(panic) => {
             // SAFETY: as above; the borrow inside the closure is over.
-            let inst = unsafe { &mut *inst };
+            let inst = unsafe { &mut (*slot).instance };
             let what = panic_message(&panic);
             inst.set_fatal();
             inst.log_mut()
@@ -183,6 +250,7 @@ pub fn instantiate<M: Model>(
         let slot = Box::new(Slot {
             tag: tag_of::<M>(),
             instance: Instance::<M>::new(log),
+            states: Vec::new(),
         });
         Some(Box::into_raw(slot).cast::<std::ffi::c_void>())
     }));
@@ -199,6 +267,7 @@ pub fn free_instance<M: Model>(c: fmi2Component) {
     let _ = catch_unwind(|| {
         // SAFETY: `c` is a live Box<Slot<M>> from fmi2Instantiate (checked above); the tag is
         // overwritten first so a second free of the same pointer is refused, best effort.
+        // Dropping the slot frees the FMU states the master did not free.
         let mut slot = unsafe { Box::from_raw(c.cast::<Slot<M>>()) };
         slot.tag = FREED;
         drop(slot);
@@ -530,82 +599,69 @@ fn status_kind(kind: fmi2StatusKind) -> &'static str {
     }
 }
 
-/// The tag of a model's FMU states: differs from its instances' tag, so neither is taken for
-/// the other.
-fn state_tag<M: Model>() -> u64 {
-    tag_of::<M>() ^ 0x5354_4154_4553_4e41
-}
-
-/// The snapshot behind an fmi2FMUstate, or `None` for NULL or a pointer that is not one of `M`.
-fn snapshot<'a, M: Model>(s: fmi2FMUstate) -> Option<&'a mut Snapshot<M>> {
-    if s.is_null() || !s.cast::<u64>().is_aligned() {
-        return None;
-    }
-    // SAFETY: a non-null FMU state was returned by our fmi2GetFMUstate or DeSerializeFMUstate,
-    // a Box<Snapshot<M>> whose first field is the tag.
-    let snap = unsafe { &mut *s.cast::<Snapshot<M>>() };
-    (snap.tag == state_tag::<M>()).then_some(snap)
-}
-
-fn new_state<M: Model>(core: Core<M>) -> fmi2FMUstate {
-    Box::into_raw(Box::new(Snapshot {
-        tag: state_tag::<M>(),
-        core,
-    }))
-    .cast()
-}
+/// Why a state pointer is refused: it is not one of this instance's live states.
+const NOT_OURS: &str = "is not a state of this model made by this instance (it is one of \
+     another instance or FMU, or one already freed; states move between instances through \
+     fmi2SerializeFMUstate)";
 
 pub fn get_fmu_state<M: Model>(c: fmi2Component, out: *mut fmi2FMUstate) -> fmi2Status {
-    with::<M>(c, |inst| {
-        let Some(slot) = slice_mut(out, 1) else {
-            return inst.refuse("fmi2GetFMUstate", "FMUstate is a NULL pointer");
+    const CALL: &str = "fmi2GetFMUstate";
+    with_slot::<M>(c, |slot| {
+        let Some(out) = slice_mut(out, 1) else {
+            return slot.instance.refuse(CALL, "FMUstate is a NULL pointer");
         };
-        let core = match inst.save_state() {
+        if !out[0].is_null() && slot.state(out[0]).is_none() {
+            return slot.instance.refuse(CALL, &format!("*FMUstate {NOT_OURS}"));
+        }
+        let core = match slot.instance.save_state() {
             Ok(core) => core,
             Err(s) => return s,
         };
-        if slot[0].is_null() {
-            slot[0] = new_state(core);
-        } else if let Some(existing) = snapshot::<M>(slot[0]) {
+        match slot.state(out[0]) {
             // The standard lets the master pass a state back to be updated in place.
-            existing.core = core;
-        } else {
-            return inst.refuse(
-                "fmi2GetFMUstate",
-                "*FMUstate is neither NULL nor a state of this model",
-            );
+            Some(existing) => existing.core = core,
+            None => out[0] = slot.new_state(core),
         }
         Status::Ok
     })
 }
 
 pub fn set_fmu_state<M: Model>(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
-    with::<M>(c, |inst| match snapshot::<M>(s) {
-        Some(snap) => inst.restore_state(&snap.core),
-        None => inst.refuse(
-            "fmi2SetFMUstate",
-            "FMUstate is NULL or not a state of this model",
-        ),
+    with_slot::<M>(c, |slot| {
+        let Slot {
+            instance, states, ..
+        } = slot;
+        match slot_state(states, s) {
+            Some(snap) => instance.restore_state(&snap.core),
+            None if s.is_null() => instance.refuse("fmi2SetFMUstate", "FMUstate is NULL"),
+            None => instance.refuse("fmi2SetFMUstate", &format!("FMUstate {NOT_OURS}")),
+        }
     })
 }
 
+/// [`Slot::state`] on the states alone, so the instance can be borrowed beside it.
+fn slot_state<M: Model>(states: &[*mut Snapshot<M>], s: fmi2FMUstate) -> Option<&Snapshot<M>> {
+    let p = s.cast::<Snapshot<M>>();
+    if s.is_null() || !states.contains(&p) {
+        return None;
+    }
+    // SAFETY: one of the instance's live boxed snapshots, as in `Slot::state`.
+    Some(unsafe { &*p })
+}
+
 pub fn free_fmu_state<M: Model>(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
-    with::<M>(c, |inst| {
-        let Some(slot) = slice_mut(s, 1) else {
-            return inst.refuse("fmi2FreeFMUstate", "FMUstate is a NULL pointer");
+    const CALL: &str = "fmi2FreeFMUstate";
+    with_slot::<M>(c, |slot| {
+        let Some(out) = slice_mut(s, 1) else {
+            return slot.instance.refuse(CALL, "FMUstate is a NULL pointer");
         };
-        if slot[0].is_null() {
+        if out[0].is_null() {
             return Status::Ok;
         }
-        if snapshot::<M>(slot[0]).is_none() {
-            return inst.refuse("fmi2FreeFMUstate", "*FMUstate is not a state of this model");
+        if !slot.free_state(out[0]) {
+            return slot.instance.refuse(CALL, &format!("*FMUstate {NOT_OURS}"));
         }
-        // SAFETY: checked above to be a live Box<Snapshot<M>> of ours; the tag is cleared first
-        // so a second free of the same pointer is refused, best effort.
-        let mut snap = unsafe { Box::from_raw(slot[0].cast::<Snapshot<M>>()) };
-        snap.tag = FREED;
-        drop(snap);
-        slot[0] = std::ptr::null_mut();
+        out[0] = std::ptr::null_mut();
         Status::Ok
     })
 }
@@ -616,12 +672,17 @@ pub fn serialized_fmu_state_size<M: Model>(
     size: *mut usize,
 ) -> fmi2Status {
     const CALL: &str = "fmi2SerializedFMUstateSize";
-    with::<M>(c, |inst| {
-        let (Some(snap), Some(out)) = (snapshot::<M>(s), slice_mut(size, 1)) else {
-            return inst.refuse(
-                CALL,
-                "FMUstate is not a state of this model, or size is NULL",
-            );
+    with_slot::<M>(c, |slot| {
+        let Slot {
+            instance: inst,
+            states,
+            ..
+        } = slot;
+        let Some(snap) = slot_state(states, s) else {
+            return inst.refuse(CALL, &format!("FMUstate {NOT_OURS}"));
+        };
+        let Some(out) = slice_mut(size, 1) else {
+            return inst.refuse(CALL, "size is a NULL pointer");
         };
         match inst.serialize_state(CALL, &snap.core) {
             Ok(bytes) => {
@@ -640,12 +701,17 @@ pub fn serialize_fmu_state<M: Model>(
     size: usize,
 ) -> fmi2Status {
     const CALL: &str = "fmi2SerializeFMUstate";
-    with::<M>(c, |inst| {
-        let (Some(snap), Some(out)) = (snapshot::<M>(s), slice_mut(bytes, size)) else {
-            return inst.refuse(
-                CALL,
-                "FMUstate is not a state of this model, or the buffer is NULL",
-            );
+    with_slot::<M>(c, |slot| {
+        let Slot {
+            instance: inst,
+            states,
+            ..
+        } = slot;
+        let Some(snap) = slot_state(states, s) else {
+            return inst.refuse(CALL, &format!("FMUstate {NOT_OURS}"));
+        };
+        let Some(out) = slice_mut(bytes, size) else {
+            return inst.refuse(CALL, "the buffer is a NULL pointer");
         };
         match inst.serialize_state(CALL, &snap.core) {
             Ok(data) if data.len() <= out.len() => {
@@ -673,21 +739,23 @@ pub fn deserialize_fmu_state<M: Model>(
     s: *mut fmi2FMUstate,
 ) -> fmi2Status {
     const CALL: &str = "fmi2DeSerializeFMUstate";
-    with::<M>(c, |inst| {
-        let (Some(data), Some(slot)) = (slice(bytes, size), slice_mut(s, 1)) else {
-            return inst.refuse(CALL, "the buffer or FMUstate is a NULL pointer");
+    with_slot::<M>(c, |slot| {
+        let (Some(data), Some(out)) = (slice(bytes, size), slice_mut(s, 1)) else {
+            return slot
+                .instance
+                .refuse(CALL, "the buffer or FMUstate is a NULL pointer");
         };
+        if !out[0].is_null() && slot.state(out[0]).is_none() {
+            return slot.instance.refuse(CALL, &format!("*FMUstate {NOT_OURS}"));
+        }
         let data: Vec<u8> = data.iter().map(|&b| b as u8).collect();
-        let core = match inst.deserialize_state(&data) {
+        let core = match slot.instance.deserialize_state(&data) {
             Ok(core) => core,
             Err(s) => return s,
         };
-        if slot[0].is_null() {
-            slot[0] = new_state(core);
-        } else if let Some(existing) = snapshot::<M>(slot[0]) {
-            existing.core = core;
-        } else {
-            return inst.refuse(CALL, "*FMUstate is neither NULL nor a state of this model");
+        match slot.state(out[0]) {
+            Some(existing) => existing.core = core,
+            None => out[0] = slot.new_state(core),
         }
         Status::Ok
     })

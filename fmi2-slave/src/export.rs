@@ -109,6 +109,23 @@ macro_rules! export_fmi2 {
                 } as fmi2GetStringStatusTYPE;
             }
 
+            // When the binary is unloaded (dlclose, or the process exits), free the model
+            // description built in it: a master that loads and unloads the FMU around every
+            // instance would otherwise leak one each time.
+            #[cfg(target_os = "linux")]
+            #[used]
+            #[unsafe(link_section = ".fini_array")]
+            static RELEASE_INFO: extern "C" fn() = {
+                extern "C" fn release_info() {
+                    // SAFETY: the binary is being unloaded: no FMI call is running or will run
+                    // on the code and data of this load (FMI 2.0: the master frees its
+                    // instances before unloading), and no instance keeps a reference to the
+                    // description across calls.
+                    unsafe { <$model as $crate::Model>::release_info() }
+                }
+                release_info
+            };
+
             // fmi2FreeInstance returns nothing, so it is written out here.
             #[unsafe(no_mangle)]
             #[allow(non_snake_case)]

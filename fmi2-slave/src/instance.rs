@@ -228,6 +228,23 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.refresh_outputs();
+        // Parameters that pass every check but leave an output infinite or NaN at the start
+        // (an initial velocity of 1e308 m/s, say) are refused here, naming it, rather than at
+        // the first fmi2GetReal; the instance stays in initialization mode.
+        let info = M::info();
+        if let Some((var, x)) = info
+            .description
+            .variables
+            .iter()
+            .zip(self.core.model.values())
+            .find(|(_, x)| !x.is_finite())
+            .map(|(v, &x)| (v, x))
+        {
+            return self.fail(format_args!(
+                "{CALL}: '{}' evaluates to {x} with these parameters and start inputs",
+                var.name
+            ));
+        }
         self.core.state = SlaveState::StepComplete;
         self.finish()
     }
@@ -250,7 +267,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// Checks every value reference of a get/set call: known, of the right base type.
-    fn lookup(&mut self, call: &str, ty: BaseType, vr: u32) -> Result<Variable, Status> {
+    fn lookup(&mut self, call: &str, ty: BaseType, vr: u32) -> Result<&'static Variable, Status> {
         let info = M::info();
         let Some(var) = info.description.variable(vr) else {
             self.log
@@ -266,7 +283,7 @@ impl<M: Model> Instance<M> {
             ));
             return Err(Status::Error);
         }
-        Ok(*var)
+        Ok(var)
     }
 
     /// fmi2GetReal/Integer/Boolean: `emit(i, value)` receives each value.
@@ -289,6 +306,15 @@ impl<M: Model> Instance<M> {
             self.refresh_outputs();
         }
         let values = self.core.model.values();
+        // A non-finite value is never handed out: the inputs or the state are outside what the
+        // model can evaluate (a total mass of 0, say), and the master must hear it.
+        if let Some(&vr) = vrs.iter().find(|&&vr| !values[vr as usize].is_finite()) {
+            let x = values[vr as usize];
+            let name = M::info().description.variables[vr as usize].name;
+            return self.fail(format_args!(
+                "{call}: '{name}' evaluates to {x} with the current inputs and state"
+            ));
+        }
         for (i, &vr) in vrs.iter().enumerate() {
             emit(i, values[vr as usize]);
         }
@@ -308,14 +334,14 @@ impl<M: Model> Instance<M> {
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            if let Err(why) = self.settable(&var) {
+            if let Err(why) = self.settable(var) {
                 return self.fail(format_args!(
                     "{call}: cannot set '{}' (vr {vr}): {why}",
                     var.name
                 ));
             }
             let x = value(i);
-            if let Err(why) = check_value(&M::info().description, &var, x) {
+            if let Err(why) = check_value(&M::info().description, var, x) {
                 return self.fail(format_args!("{call}: refused '{}' = {x}: {why}", var.name));
             }
             parameter_changed |= var.causality == Causality::Parameter;

@@ -2,12 +2,16 @@
 
 use crate::Log;
 use model_description::ModelDescription;
+use std::sync::atomic::{AtomicPtr, Ordering};
 
 /// A model description built once per process, with its XML and GUID.
 pub struct FmuInfo {
     pub description: ModelDescription,
     pub guid: String,
     pub xml: String,
+    /// The tag that marks this model's instances at the C ABI, computed once here: every C call
+    /// checks it, and hashing the identifier each time was a measurable part of a doStep.
+    pub(crate) instance_tag: u64,
 }
 
 impl FmuInfo {
@@ -19,10 +23,71 @@ impl FmuInfo {
             .unwrap_or_else(|e| panic!("bad model description: {e}"));
         let guid = description.guid().expect("rendered above");
         FmuInfo {
+            instance_tag: crate::abi::model_tag(description.model_identifier),
             description,
             guid,
             xml,
         }
+    }
+}
+
+/// Where a model keeps its [`FmuInfo`]: built at the first use after the FMU binary is loaded
+/// and freed when it is unloaded ([`crate::export_fmi2!`] registers [`Model::release_info`] as
+/// a destructor of the binary), so a master that loads and unloads the binary again and again
+/// (the `fmi` crate does so around every instance) does not leak a description each time.
+pub struct InfoCell {
+    ptr: AtomicPtr<FmuInfo>,
+}
+
+impl InfoCell {
+    pub const fn new() -> Self {
+        InfoCell {
+            ptr: AtomicPtr::new(std::ptr::null_mut()),
+        }
+    }
+
+    /// The description, built by `build` if there is none yet (if two threads race, one build
+    /// wins and the other is dropped).
+    pub fn get_or_init(&'static self, build: impl FnOnce() -> FmuInfo) -> &'static FmuInfo {
+        let mut p = self.ptr.load(Ordering::Acquire);
+        if p.is_null() {
+            let new = Box::into_raw(Box::new(build()));
+            p = match self.ptr.compare_exchange(
+                std::ptr::null_mut(),
+                new,
+                Ordering::AcqRel,
+                Ordering::Acquire,
+            ) {
+                Ok(_) => new,
+                Err(winner) => {
+                    // SAFETY: `new` came from Box::into_raw above and was never shared.
+                    drop(unsafe { Box::from_raw(new) });
+                    winner
+                }
+            };
+        }
+        // SAFETY: a pointer stored here is a leaked Box, freed only by `release`, whose caller
+        // guarantees that no reference handed out before is used after it.
+        unsafe { &*p }
+    }
+
+    /// Frees the description; a later [`InfoCell::get_or_init`] builds it again.
+    ///
+    /// # Safety
+    /// No reference returned by [`InfoCell::get_or_init`] may be used afterwards.
+    pub unsafe fn release(&self) {
+        let p = self.ptr.swap(std::ptr::null_mut(), Ordering::AcqRel);
+        if !p.is_null() {
+            // SAFETY: `p` was a leaked Box of `get_or_init`, now unlisted: freed once; the
+            // caller guarantees it is no longer referenced.
+            drop(unsafe { Box::from_raw(p) });
+        }
+    }
+}
+
+impl Default for InfoCell {
+    fn default() -> Self {
+        Self::new()
     }
 }
 
@@ -32,8 +97,16 @@ impl FmuInfo {
 /// booleans stored exactly as f64). The slave layer checks call order, value references, types,
 /// causality, finiteness and bounds before the model sees a value.
 pub trait Model: Sized + Send + Clone + 'static {
-    /// The description, built once (typically in a `OnceLock`).
+    /// The description, built once (typically in an [`InfoCell`]). No reference to it is kept
+    /// across FMI calls.
     fn info() -> &'static FmuInfo;
+
+    /// Frees what [`Model::info`] built; [`crate::export_fmi2!`] calls it when the FMU binary
+    /// is unloaded. Default: nothing (for a description that lives as long as the process).
+    ///
+    /// # Safety
+    /// No reference returned by [`Model::info`] may be used afterwards.
+    unsafe fn release_info() {}
 
     /// A model with every variable at its start value.
     fn new() -> Self;
@@ -45,6 +118,10 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// at `start_time`. Called whenever a parameter may have changed before values are read in
     /// initialization mode, and at fmi2ExitInitializationMode. The error names the variable and
     /// its value. Warnings go through `log`.
+    ///
+    /// What it builds must follow from the parameters and `start_time` (inputs are checked, not
+    /// kept): a deserialized FMU state rebuilds the model with the inputs at their start values,
+    /// then puts the saved values and [`Model::restore_internal`] back.
     fn configure(&mut self, start_time: f64, log: &mut Log) -> Result<(), String>;
 
     /// Recomputes the calculated outputs at time `t` from the internal state and the current

@@ -20,9 +20,8 @@ const STOP_DEFINED: u8 = 1;
 const NEEDS_CONFIGURE: u8 = 2;
 const OUTPUTS_STALE: u8 = 4;
 
-/// A saved instance state, what an fmi2FMUstate points to.
+/// A saved instance state, what an fmi2FMUstate points to (owned by the instance that made it).
 pub(crate) struct Snapshot<M: Model> {
-    pub(crate) tag: u64,
     pub(crate) core: Core<M>,
 }
 
@@ -227,13 +226,28 @@ pub(crate) fn deserialize<M: Model>(bytes: &[u8]) -> Result<Core<M>, String> {
             body.len() - r.at
         ));
     }
-    if ![time, start_time, stop, last_successful_time]
+    if ![time, start_time, last_successful_time]
         .iter()
         .all(|x| x.is_finite())
     {
         return Err("a time in the state is not finite".into());
     }
-    core.model.values_mut().copy_from_slice(&values);
+    // As fmi2SetupExperiment takes it: any stopTime not before startTime, +inf included.
+    if flags & STOP_DEFINED != 0 && (stop.is_nan() || stop < start_time) {
+        return Err(format!(
+            "stop time {stop} before start time {start_time} in the state"
+        ));
+    }
+    // fmi2SetXxx never lets a non-finite parameter or input into the table (outputs may be
+    // anything: fmi2GetReal refuses to hand out a non-finite one).
+    let vars = &info.description.variables;
+    if let Some((v, x)) = vars
+        .iter()
+        .zip(&values)
+        .find(|(v, x)| v.is_settable() && !x.is_finite())
+    {
+        return Err(format!("'{}' = {x} in the state", v.name));
+    }
     core.state = state;
     core.time = time;
     core.start_time = start_time;
@@ -243,11 +257,27 @@ pub(crate) fn deserialize<M: Model>(bytes: &[u8]) -> Result<Core<M>, String> {
     core.outputs_stale = flags & OUTPUTS_STALE != 0;
     if !core.needs_configure {
         // Rebuild from the restored parameters, quietly: their warnings were given when the
-        // state was made.
+        // state was made. The inputs may have changed since that configure (after
+        // initialization they are set, not re-validated: a bad one shows at the next doStep),
+        // so the model is rebuilt with the inputs at their start values, which is what
+        // `Model::configure` validates, and the saved ones are put back afterwards.
+        let inputs_at_start = values
+            .iter()
+            .zip(&info.description.variables)
+            .map(|(&x, v)| match (v.causality, v.start) {
+                (model_description::Causality::Input, Some(start)) => start,
+                _ => x,
+            });
+        for (slot, x) in core.model.values_mut().iter_mut().zip(inputs_at_start) {
+            *slot = x;
+        }
         core.model
             .configure(start_time, &mut crate::Log::silent())
             .map_err(|e| format!("the saved parameters are refused: {e}"))?;
+        core.model.values_mut().copy_from_slice(&values);
         core.model.restore_internal(&internal)?;
+    } else {
+        core.model.values_mut().copy_from_slice(&values);
     }
     Ok(core)
 }

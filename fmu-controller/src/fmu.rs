@@ -4,9 +4,8 @@ use crate::controller::{Controller, ControllerInputs};
 use crate::params::{ControlCase, ControllerParams, MassRegressor, MeasurementHold, Projection};
 use crate::spr;
 use crate::variables::{CASE_TYPE, ControllerVar as C, HOLD_TYPE, REGRESSOR_TYPE};
-use fmi2_slave::{FmuInfo, Log, Model};
+use fmi2_slave::{FmuInfo, InfoCell, Log, Model};
 use model_description::{CoSimulationCapabilities, DefaultExperiment, ModelDescription};
-use std::sync::OnceLock;
 
 /// The AdaptiveController description, built from [`C`] alone.
 pub fn description() -> ModelDescription {
@@ -37,10 +36,12 @@ pub fn description() -> ModelDescription {
 }
 
 /// The description with its XML and GUID, built once per process.
+#[inline]
 pub fn fmu_info() -> &'static FmuInfo {
-    static INFO: OnceLock<FmuInfo> = OnceLock::new();
     INFO.get_or_init(|| FmuInfo::new(description()))
 }
+
+static INFO: InfoCell = InfoCell::new();
 
 /// The FMU's values and, once configured, its controller. `Clone` is an FMU state.
 #[derive(Clone)]
@@ -127,8 +128,14 @@ impl ControllerFmu {
 }
 
 impl Model for ControllerFmu {
+    #[inline]
     fn info() -> &'static FmuInfo {
         fmu_info()
+    }
+
+    unsafe fn release_info() {
+        // SAFETY: the caller's guarantee (the FMU binary is being unloaded).
+        unsafe { INFO.release() }
     }
 
     fn new() -> Self {

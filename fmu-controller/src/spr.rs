@@ -120,6 +120,12 @@ impl Poly {
             return Vec::new();
         }
         let lead = self.coeffs[n];
+        // A leading coefficient tiny against the others puts roots beyond the range of f64
+        // (sigma1 = 1e-308, say): they are reported as NaN rather than fed to the eigenvalue
+        // iteration, which need not converge on a matrix with infinite entries.
+        if self.coeffs[..n].iter().any(|c| !(c / lead).is_finite()) {
+            return vec![Complex::new(f64::NAN, f64::NAN); n];
+        }
         let companion = DMatrix::from_fn(n, n, |i, j| {
             if i == 0 {
                 -self.coeffs[n - 1 - j] / lead
@@ -274,16 +280,23 @@ impl fmt::Display for SprReport {
 /// Points per decade of the frequency sweep, and its reach beyond the poles' and zeros' moduli.
 const PER_DECADE: usize = 200;
 const DECADES_BEYOND: f64 = 4.0;
+/// Most points of the sweep (the whole range of f64 at 200 per decade), so that its work is
+/// bounded whatever the parameters.
+const MAX_SAMPLES: usize = 130_000;
 
 /// The smallest Re G(jw) over w = 0 and a log sweep spanning the roots' moduli with margin,
 /// refined by golden-section search around the worst sample.
 fn worst_real_part(g: &Rational, roots: &[Complex<f64>]) -> (f64, f64) {
-    let moduli = roots.iter().map(|r| r.norm()).filter(|&m| m > 0.0);
+    // Roots beyond the range of f64 (NaN, infinite) do not place the sweep.
+    let moduli = roots
+        .iter()
+        .map(|r| r.norm())
+        .filter(|&m| m > 0.0 && m.is_finite());
     let lo = moduli.clone().fold(f64::INFINITY, f64::min);
     let hi = moduli.fold(0.0, f64::max);
     let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (1.0, 1.0) };
     let (l0, l1) = (lo.log10() - DECADES_BEYOND, hi.log10() + DECADES_BEYOND);
-    let n = ((l1 - l0) * PER_DECADE as f64).ceil() as usize;
+    let n = (((l1 - l0) * PER_DECADE as f64).ceil() as usize).clamp(1, MAX_SAMPLES);
     let log_w = |i: usize| l0 + (l1 - l0) * i as f64 / n as f64;
     let (mut worst_i, mut worst) = (0, f64::INFINITY);
     for i in 0..=n {
@@ -532,5 +545,35 @@ mod tests {
         // With Kd = 400 every condition holds (checked by hand: all coefficients of Re(N D*) > 0).
         let p = ControllerParams { Kd: 400.0, ..base };
         assert!(check_spr(&p).is_spr, "{}", check_spr(&p));
+    }
+
+    #[test]
+    fn gains_at_the_ends_of_the_f64_range_are_judged_in_bounded_time() {
+        // Found by tests/fuzz_abi.rs: sigma1 = 2.2e-308 made the s^2 coefficient of G's
+        // numerator subnormal, its roots infinite, and the frequency sweep usize::MAX points long
+        // (fmi2ExitInitializationMode never returned).
+        let base = ControllerParams::default();
+        for (e, sigma1, kp) in [
+            (1.0, f64::MIN_POSITIVE, 3.0),
+            (f64::MIN_POSITIVE, f64::MIN_POSITIVE, 3.0),
+            (1.0, 5e-324, 3.0),
+            (1.0, base.sigma1, 1e308),
+            (1e-300, 1e-300, 1e300),
+        ] {
+            let p = ControllerParams {
+                E: e,
+                sigma1,
+                Kp: kp,
+                ..base.clone()
+            };
+            let t0 = std::time::Instant::now();
+            let r = check_spr(&p);
+            assert!(!r.is_spr);
+            assert!(
+                t0.elapsed() < std::time::Duration::from_secs(2),
+                "E = {e}, sigma1 = {sigma1}, Kp = {kp}: {:?}",
+                t0.elapsed()
+            );
+        }
     }
 }

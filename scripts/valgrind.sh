@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Memory checks of both FMUs under valgrind memcheck (run by scripts/test.sh after packaging):
+#
+# 1. `lugre-servo soak` (src/soak.rs) natively: the 30 s co-simulation of case V from the packaged .fmu files,
+#    10,000 instantiate/setup/init/doStep/free cycles of each FMU with the binary kept loaded,
+#    and 1,000 with it loaded and unloaded every cycle; fails if the resident set grows by more
+#    than 1 MiB between the readings.
+# 2. The same under valgrind (full co-simulation, 10,000 cycles; 20 load/unload cycles, each of
+#    which makes valgrind read the FMU binary's debug information again): any memcheck error or
+#    definitely lost block fails. RSS is valgrind's own there: printed, not judged.
+# 3. The hostile-input fuzz test (tests/fuzz_abi.rs) under valgrind for 24 cases per FMU: invalid
+#    reads or writes behind the pointer guards of the C ABI would show here.
+#
+# No suppression file: the only non-definite report (the main thread's handle in Rust's std,
+# "possibly lost") does not fail the run. Usage: scripts/valgrind.sh [FMU_DIR] (default
+# target/fmu, as `cargo run --release -- package` writes it).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+fmu_dir=${1:-target/fmu}
+[ -f "$fmu_dir/LuGreMover.fmu" ] || cargo run --release --locked -- package --out "$fmu_dir"
+
+cargo build --release --locked
+soak="target/release/lugre-servo soak"
+
+echo "valgrind.sh: soak, native"
+$soak --fmu-dir "$fmu_dir" --t-end 30 --cycles 10000 --load-cycles 1000
+
+echo "valgrind.sh: soak under valgrind memcheck"
+valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+  $soak --fmu-dir "$fmu_dir" --t-end 30 --cycles 10000 --load-cycles 20 --rss-limit-kib 0
+
+echo "valgrind.sh: fuzz_abi under valgrind memcheck"
+CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=no -q" \
+  PROPTEST_CASES=${VALGRIND_FUZZ_CASES:-24} FUZZ_CALL_BUDGET=120 \
+  cargo test --locked --test fuzz_abi -- --nocapture hostile

@@ -1,0 +1,217 @@
+//! fmi2DoStep, fmi2GetReal and fmi2SetReal of both FMUs, called through the functions their
+//! cdylibs export (`fmi2_slave::abi`), must not touch the heap: a master may call them from a
+//! real-time thread. A counting global allocator (this test binary's own) counts the
+//! allocations made by this thread while counting is on: over thousands of steps of the plant
+//! alone, across a load step, and of the closed loop in every control case.
+//!
+//! Debug logging is off, as a real-time master runs: with logAll or logEvents on, the FMUs
+//! format messages (a load step, a parameter report), and formatting allocates; the last test
+//! shows that the counter sees exactly that.
+
+mod common;
+
+use common::raw::*;
+use common::unique_name;
+use fmi2_slave::abi;
+use fmu_controller::ControllerFmu;
+use fmu_controller::variables::ControllerVar as C;
+use fmu_plant::PlantFmu;
+use fmu_plant::variables::PlantVar as P;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::ptr::null;
+
+struct Counting;
+
+thread_local! {
+    static ON: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<u64> = const { Cell::new(0) };
+}
+
+fn note() {
+    // try_with: thread-locals may be gone while a thread shuts down.
+    let _ = ON.try_with(|on| {
+        if on.get() {
+            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+        }
+    });
+}
+
+// SAFETY: every method forwards its arguments unchanged to `System`; the counting touches only
+// const-initialised thread-locals.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note();
+        // SAFETY: the caller's contract, passed on.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note();
+        // SAFETY: the caller's contract, passed on.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        // SAFETY: the caller's contract, passed on.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: the caller's contract, passed on.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Runs `f` with counting on; returns its result and the allocations it made.
+fn counted<T>(f: impl FnOnce() -> T) -> (T, u64) {
+    COUNT.with(|c| c.set(0));
+    ON.with(|on| on.set(true));
+    let r = f();
+    ON.with(|on| on.set(false));
+    (r, COUNT.with(Cell::get))
+}
+
+/// Calls counted and allocations seen, over a run.
+#[derive(Default)]
+struct Tally {
+    calls: u64,
+    allocations: u64,
+}
+
+impl Tally {
+    fn call(
+        &mut self,
+        f: impl FnOnce() -> fmi2_slave::sys::fmi2Status,
+    ) -> fmi2_slave::sys::fmi2Status {
+        let (s, n) = counted(f);
+        self.calls += 1;
+        self.allocations += n;
+        s
+    }
+}
+
+/// Debug logging off (every category), as a real-time master would run.
+fn quiet<M: fmi2_slave::Model>(r: &Raw<M>) {
+    assert_eq!(abi::set_debug_logging::<M>(r.c, 0, 0, null()), OK);
+}
+
+const P_OUT: [P; 7] = [P::X, P::Vel, P::A, P::F, P::Z, P::M, P::Theta];
+const C_OUT: [C; 9] = [
+    C::U,
+    C::E,
+    C::Xd,
+    C::FHat,
+    C::ZHat,
+    C::Theta1Hat,
+    C::Theta2Hat,
+    C::MHat,
+    C::ZM,
+];
+
+#[test]
+fn plant_step_get_and_set_do_not_allocate_across_a_load_step() {
+    let plant = Raw::<PlantFmu>::started(&unique_name("noalloc-plant"), &[], &[]);
+    quiet(&plant);
+    let (vu, outs) = ([P::U.vr()], P_OUT.map(P::vr));
+    let mut tally = Tally::default();
+    let mut y = [0.0; 7];
+    let h = 1e-3;
+    // 12 s: sliding both ways under a 3 N sine, through the 1 kg load step at 10 s.
+    for k in 0..12_000 {
+        let t = k as f64 * h;
+        let u = [3.0 * (1.3 * t).sin()];
+        assert_eq!(tally.call(|| plant.set(&vu, &u)), OK);
+        assert_eq!(tally.call(|| plant.get(&outs, &mut y)), OK);
+        assert_eq!(tally.call(|| plant.step(t, (k + 1) as f64 * h - t)), OK);
+    }
+    assert_eq!(plant.get(&outs, &mut y), OK);
+    assert_eq!(y[5], 2.0, "the load step happened (M = 2 kg)");
+    println!(
+        "plant: {} calls (setReal, getReal of 7 outputs, doStep), {} allocations",
+        tally.calls, tally.allocations
+    );
+    assert_eq!(tally.allocations, 0, "allocations in the plant's step path");
+}
+
+#[test]
+fn the_closed_loop_does_not_allocate_in_any_case() {
+    let mut total = Tally::default();
+    for case in 1..=5 {
+        // The load step at 1 s, so 2 s of loop cross it.
+        let plant = Raw::<PlantFmu>::started(
+            &unique_name("noalloc-loop-plant"),
+            &[(P::Load1Time.vr(), 1.0)],
+            &[],
+        );
+        let ctrl = Raw::<ControllerFmu>::started(
+            &unique_name("noalloc-loop-ctrl"),
+            &[],
+            &[(C::Case.vr(), case)],
+        );
+        quiet(&plant);
+        quiet(&ctrl);
+        let mut tally = Tally::default();
+        let (p_xv, p_u, p_out) = ([P::X.vr(), P::Vel.vr()], [P::U.vr()], P_OUT.map(P::vr));
+        let (c_xv, c_a, c_u, c_out) = (
+            [C::X.vr(), C::Vel.vr()],
+            [C::A.vr()],
+            [C::U.vr()],
+            C_OUT.map(C::vr),
+        );
+        let (mut xv, mut u, mut p, mut c) = ([0.0; 2], [0.0], [0.0; 7], [0.0; 9]);
+        let h = 1e-3;
+        for k in 0..2_000 {
+            let t = k as f64 * h;
+            let dt = (k + 1) as f64 * h - t;
+            assert_eq!(tally.call(|| plant.get(&p_xv, &mut xv)), OK);
+            assert_eq!(tally.call(|| ctrl.set(&c_xv, &xv)), OK);
+            assert_eq!(tally.call(|| ctrl.get(&c_u, &mut u)), OK);
+            assert_eq!(tally.call(|| plant.set(&p_u, &u)), OK);
+            assert_eq!(tally.call(|| plant.get(&p_out, &mut p)), OK);
+            assert_eq!(tally.call(|| ctrl.set(&c_a, &p[2..3])), OK);
+            assert_eq!(tally.call(|| ctrl.get(&c_out, &mut c)), OK);
+            assert_eq!(tally.call(|| plant.step(t, dt)), OK);
+            assert_eq!(tally.call(|| ctrl.step(t, dt)), OK);
+        }
+        assert_eq!(p[5], 2.0, "case {case}: the load step happened");
+        assert!(
+            c[1].abs() < 0.5,
+            "case {case}: the loop tracks (e = {})",
+            c[1]
+        );
+        println!(
+            "closed loop, case {case}: {} calls, {} allocations",
+            tally.calls, tally.allocations
+        );
+        assert_eq!(tally.allocations, 0, "case {case}: allocations in the loop");
+        total.calls += tally.calls;
+    }
+    println!(
+        "closed loop, all cases: {} calls, 0 allocations",
+        total.calls
+    );
+}
+
+#[test]
+fn the_counter_sees_the_allocations_of_logging() {
+    // With logEvents on, the plant formats a message at the load step: the counter must see it,
+    // or the zeros above would prove nothing.
+    let plant = Raw::<PlantFmu>::started(
+        &unique_name("noalloc-logging"),
+        &[(P::Load1Time.vr(), 0.0105)],
+        &[],
+    );
+    let (s, before) = counted(|| plant.step(0.0, 0.01));
+    assert_eq!(s, OK);
+    let (s, at_load_step) = counted(|| plant.step(0.01, 0.01));
+    assert_eq!(s, OK);
+    assert_eq!(before, 0, "no event in the first step, nothing to format");
+    assert!(
+        at_load_step > 0,
+        "the load-step message with logEvents on allocated nothing?"
+    );
+    let (_, n) = counted(|| drop(std::hint::black_box(vec![1u8; 16])));
+    assert!(n >= 1);
+}
