@@ -53,6 +53,7 @@ impl<const N: usize> Lu<N> {
     }
 
     /// Solves A x = b.
+    #[inline(always)]
     pub(crate) fn solve(&self, b: &SVector<f64, N>) -> SVector<f64, N> {
         let mut x = SVector::<f64, N>::zeros();
         for i in 0..N {

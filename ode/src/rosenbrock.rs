@@ -235,6 +235,8 @@ fn attempt<S: OdeSystem<N>, const N: usize>(
     stats: &mut Stats,
 ) -> Result<(SVector<f64, N>, f64), AttemptFailure> {
     let w = SMatrix::<f64, N, N>::identity() * (1.0 / (h * GAMMA)) - jac;
+    // Autonomous systems (held inputs) have df/dt = 0: skip its terms rather than add zeros.
+    let non_autonomous = f_t.iter().any(|&x| x != 0.0);
     let lu = Lu::factor(w).ok_or(AttemptFailure::Singular)?;
     let mut u = [SVector::<f64, N>::zeros(); STAGES];
     let mut arg = *y;
@@ -252,7 +254,7 @@ fn attempt<S: OdeSystem<N>, const N: usize>(
         for (j, uj) in u.iter().enumerate().take(i) {
             rhs += uj * (CC[i][j] / h);
         }
-        if D[i] != 0.0 {
+        if non_autonomous && D[i] != 0.0 {
             rhs += f_t * (D[i] * h);
         }
         u[i] = lu.solve(&rhs);

@@ -1,0 +1,278 @@
+//! One driver loop for every plant implementation, the closed loop run in plain Rust (to record
+//! the thrust the plant sees, and the work per step), and the tight references that accuracy is
+//! measured against.
+
+use super::ffi::{CPlant, FmuInstance};
+use fmu_controller::controller::{Controller, ControllerInputs};
+use fmu_controller::params::{ControlCase, ControllerParams};
+use fmu_plant::model::{MoverDynamics, Plant, PlantParams};
+use fmu_plant::variables::PlantVar;
+use nalgebra::SVector;
+use std::time::{Duration, Instant};
+
+/// A plant behind a doStep-like call: set u, step [t, t + h], read x and v.
+pub trait PlantStepper {
+    fn step(&mut self, t: f64, h: f64, u: f64) -> Result<[f64; 2], String>;
+}
+
+/// The packaged LuGreMover FMU through its C ABI: fmi2SetReal(u), fmi2DoStep,
+/// fmi2GetReal(x, v): what a master does at every communication point.
+pub struct FmuPlant<'a> {
+    pub inst: FmuInstance<'a>,
+}
+
+const U_VR: [u32; 1] = [PlantVar::U.vr()];
+const XV_VR: [u32; 2] = [PlantVar::X.vr(), PlantVar::Vel.vr()];
+
+impl PlantStepper for FmuPlant<'_> {
+    #[inline]
+    fn step(&mut self, t: f64, h: f64, u: f64) -> Result<[f64; 2], String> {
+        let ok = fmi_sys::fmi2::fmi2Status_fmi2OK;
+        let mut xv = [0.0; 2];
+        if self.inst.set_real(&U_VR, &[u]) != ok
+            || self.inst.do_step(t, h) != ok
+            || self.inst.get_real(&XV_VR, &mut xv) != ok
+        {
+            return Err(format!("LuGreMover FMU failed at t = {t}"));
+        }
+        Ok(xv)
+    }
+}
+
+/// The same plant in plain Rust (no FMI layer): `fmu_plant::model::Plant::step`.
+pub struct RustPlant(pub Plant);
+
+impl PlantStepper for RustPlant {
+    #[inline]
+    fn step(&mut self, t: f64, h: f64, u: f64) -> Result<[f64; 2], String> {
+        self.0.step(t, h, u, 0.0).map_err(|e| e.to_string())?;
+        let y = self.0.state();
+        Ok([y[0], y[1]])
+    }
+}
+
+/// The hand-written C RODAS4 of bench/c/lugre_plant.c.
+pub struct CRodas4<'a>(pub CPlant<'a>);
+
+impl PlantStepper for CRodas4<'_> {
+    #[inline]
+    fn step(&mut self, t: f64, h: f64, u: f64) -> Result<[f64; 2], String> {
+        self.0
+            .step_rodas4(t, h, u)
+            .map_err(|rc| format!("C RODAS4 failed at t = {t} (code {rc})"))?;
+        let y = self.0.state();
+        Ok([y[0], y[1]])
+    }
+}
+
+/// The C first-order scheme of DESIGN.md sec. 3 with `n` substeps per step.
+pub struct CFirstOrder<'a> {
+    pub plant: CPlant<'a>,
+    pub n: u32,
+}
+
+impl PlantStepper for CFirstOrder<'_> {
+    #[inline]
+    fn step(&mut self, t: f64, h: f64, u: f64) -> Result<[f64; 2], String> {
+        self.plant
+            .step_first_order(t, h, u, self.n)
+            .map_err(|rc| format!("C first-order scheme failed at t = {t} (code {rc})"))?;
+        let y = self.plant.state();
+        Ok([y[0], y[1]])
+    }
+}
+
+/// Steps `plant` from t = 0 with `us[k]` held over [k h, (k + 1) h], writing x(t_{k+1}) into
+/// `xs[k]`; returns the wall time of the loop. No allocation inside.
+pub fn drive<S: PlantStepper>(
+    plant: &mut S,
+    h: f64,
+    us: &[f64],
+    xs: &mut [f64],
+) -> Result<Duration, String> {
+    let start = Instant::now();
+    for (k, (&u, x)) in us.iter().zip(xs.iter_mut()).enumerate() {
+        let t = k as f64 * h;
+        let dt = (k + 1) as f64 * h - t;
+        *x = plant.step(t, dt, u)?[0];
+    }
+    Ok(start.elapsed())
+}
+
+/// The plant parameters as the array lp_new takes (order of lugre_plant.c's enum).
+pub fn c_params(p: &PlantParams) -> [f64; 16] {
+    let l = &p.lugre;
+    let [s1, s2] = p.load.steps;
+    [
+        l.sigma0,
+        l.sigma1,
+        l.sigma2,
+        l.fc,
+        l.fs,
+        l.vs,
+        p.m0,
+        s1.time,
+        s1.mass,
+        s2.time,
+        s2.mass,
+        p.x0,
+        p.v0,
+        p.z0,
+        p.rtol,
+        f64::from(p.max_substeps),
+    ]
+}
+
+/// What the plain-Rust closed loop saw at one communication step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoopStep {
+    /// Controller inputs at t_k (x, v, a measured from the plant).
+    pub inputs: ControllerInputs,
+    /// u(t_k), held over the step.
+    pub u: f64,
+    /// v at the end of the step.
+    pub v_end: f64,
+    pub plant_substeps: u32,
+    pub controller_substeps: u32,
+    /// Wall time of the two steps [ns].
+    pub step_ns: u32,
+}
+
+/// The paper's closed loop for `case` with the project's plant and controller in plain Rust,
+/// Gauss-Seidel as src/closed_loop.rs (x, v -> controller, u -> plant, a -> controller, step
+/// both); one [`LoopStep`] per communication step.
+pub fn plain_loop(case: i32, h: f64, t_end: f64) -> Result<Vec<LoopStep>, String> {
+    let mut plant = Plant::new(PlantParams::default(), 0.0, 0.0)?;
+    let mut ctrl = Controller::new(ControllerParams {
+        case: ControlCase::from_index(i64::from(case))?,
+        ..Default::default()
+    })?;
+    let n = (t_end / h).round() as usize;
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n {
+        let t = k as f64 * h;
+        let dt = (k + 1) as f64 * h - t;
+        let y = plant.state();
+        let mut inputs = ControllerInputs {
+            x: y[0],
+            v: y[1],
+            ..Default::default()
+        };
+        let u = ctrl.outputs(t, &inputs).u;
+        inputs.a = plant.outputs(t, u, 0.0).a;
+        let start = Instant::now();
+        let pr = plant.step(t, dt, u, 0.0).map_err(|e| e.to_string())?;
+        let cr = ctrl
+            .step(t, dt, &inputs, u)
+            .map_err(|e| format!("controller at t = {t}: {e}"))?;
+        let ns = start.elapsed().as_nanos().min(u128::from(u32::MAX)) as u32;
+        out.push(LoopStep {
+            inputs,
+            u,
+            v_end: plant.state()[1],
+            plant_substeps: pr.substeps(),
+            controller_substeps: cr.stats.steps(),
+            step_ns: ns,
+        });
+    }
+    Ok(out)
+}
+
+/// The open-loop plant under `us` (held over each step) integrated tightly by the project's
+/// independent explicit reference (DOPRI5, rtol 1e-12), split at load steps, the displacement
+/// integrated within each step as the FMU does; x(t_{k+1}) for each k.
+pub fn tight_plant_reference(params: &PlantParams, h: f64, us: &[f64]) -> Result<Vec<f64>, String> {
+    let plant = Plant::new(*params, 0.0, 0.0)?;
+    let rtol = 1e-12;
+    let z_scale = params.lugre.fs / params.lugre.sigma0;
+    let atol = [rtol * 1e-2, rtol * 1e-2, rtol * z_scale];
+    let mut y = SVector::<f64, 3>::from(plant.state());
+    let mut xs = Vec::with_capacity(us.len());
+    for (k, &u) in us.iter().enumerate() {
+        let (t0, t1) = (k as f64 * h, (k + 1) as f64 * h);
+        let x_start = y[0];
+        y[0] = 0.0;
+        let mut a = t0;
+        while a < t1 {
+            let b = params.load.next_event(a, t1).unwrap_or(t1);
+            let sys: MoverDynamics = plant.dynamics(a, u, 0.0);
+            ode::reference::dopri5(&sys, a, b, &mut y, rtol, &atol, 10_000_000)
+                .map_err(|e| format!("reference at t = {a}: {e}"))?;
+            a = b;
+        }
+        y[0] += x_start;
+        xs.push(y[0]);
+    }
+    Ok(xs)
+}
+
+/// max_k |a_k - b_k|.
+pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The median of `xs` (sorted in place).
+pub fn median(xs: &mut [f64]) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    let n = xs.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        xs[n / 2]
+    } else {
+        0.5 * (xs[n / 2 - 1] + xs[n / 2])
+    }
+}
+
+/// The paper's scenario through the raw C ABI, FMU loading included: both .fmu archives
+/// unpacked and dlopen'ed, then for each case a fresh instance pair stepped Gauss-Seidel
+/// (x, v -> controller, u -> plant, a -> controller, doStep both, as src/closed_loop.rs);
+/// x(t_k) for k = 0..=n per case.
+pub fn raw_scenario(
+    fmu_dir: &std::path::Path,
+    work_dir: &std::path::Path,
+    cases: &[i32],
+    h: f64,
+    t_end: f64,
+) -> Result<Vec<Vec<f64>>, String> {
+    use fmu_controller::variables::ControllerVar as C;
+    let ok = fmi_sys::fmi2::fmi2Status_fmi2OK;
+    let plant_lib = super::ffi::FmuLibrary::load(&fmu_dir.join("LuGreMover.fmu"), work_dir)?;
+    let ctrl_lib = super::ffi::FmuLibrary::load(&fmu_dir.join("AdaptiveController.fmu"), work_dir)?;
+    let (xv_c, u_c, a_c) = ([C::X.vr(), C::Vel.vr()], [C::U.vr()], [C::A.vr()]);
+    let a_p = [PlantVar::A.vr()];
+    let n = (t_end / h).round() as usize;
+    let mut out = Vec::with_capacity(cases.len());
+    for &case in cases {
+        let plant = plant_lib.instantiate("plant")?;
+        let ctrl = ctrl_lib.instantiate("controller")?;
+        plant.initialize(&[], &[])?;
+        ctrl.initialize(&[], &[(C::Case.vr(), case)])?;
+        let mut xs = Vec::with_capacity(n + 1);
+        let (mut xv, mut u, mut a) = ([0.0; 2], [0.0], [0.0]);
+        for k in 0..=n {
+            let t = k as f64 * h;
+            let exchanged = plant.get_real(&XV_VR, &mut xv) == ok
+                && ctrl.set_real(&xv_c, &xv) == ok
+                && ctrl.get_real(&u_c, &mut u) == ok
+                && plant.set_real(&U_VR, &u) == ok
+                && plant.get_real(&a_p, &mut a) == ok
+                && ctrl.set_real(&a_c, &a) == ok;
+            if !exchanged {
+                return Err(format!("case {case}: exchange failed at t = {t}"));
+            }
+            xs.push(xv[0]);
+            if k < n {
+                let dt = (k + 1) as f64 * h - t;
+                if plant.do_step(t, dt) != ok || ctrl.do_step(t, dt) != ok {
+                    return Err(format!("case {case}: doStep failed at t = {t}"));
+                }
+            }
+        }
+        out.push(xs);
+    }
+    Ok(out)
+}

@@ -1,0 +1,74 @@
+//! The comparison harness's implementations agree before they are timed: the hand-written C
+//! RODAS4 of bench/c/ takes the same substeps and lands on the same states as the project's
+//! plant, through its FMU's C ABI and in plain Rust; and the C first-order scheme converges to
+//! the tight reference.
+
+mod common;
+
+use fmu_plant::model::{Plant, PlantParams};
+use lugre_servo::perf::driver::{
+    self, CFirstOrder, CRodas4, FmuPlant, RustPlant, c_params, drive, max_abs_diff,
+};
+use lugre_servo::perf::ffi::{CPlantLibrary, FmuLibrary};
+
+#[test]
+fn c_rodas4_fmu_and_plain_rust_take_the_same_steps_and_the_first_order_scheme_converges() {
+    let h = 1e-3;
+    let loop_steps = driver::plain_loop(5, h, 2.0).unwrap();
+    let us: Vec<f64> = loop_steps.iter().map(|s| s.u).collect();
+    let params = PlantParams::default();
+    let dir = lugre_servo::package::target_dir().join("fmu-test-perf");
+    let c_path = lugre_servo::perf::compare::build_c_library(&dir).unwrap();
+    let c_lib = CPlantLibrary::load(&c_path).unwrap();
+    std::fs::remove_file(&c_path).unwrap();
+    let cp = c_params(&params);
+
+    let mut x_rust = vec![0.0; us.len()];
+    drive(
+        &mut RustPlant(Plant::new(params, 0.0, 0.0).unwrap()),
+        h,
+        &us,
+        &mut x_rust,
+    )
+    .unwrap();
+
+    let mut x_c = vec![0.0; us.len()];
+    drive(&mut CRodas4(c_lib.plant(&cp).unwrap()), h, &us, &mut x_c).unwrap();
+    let mut c = c_lib.plant(&cp).unwrap();
+    for (k, (&u, s)) in us.iter().zip(&loop_steps).enumerate() {
+        let t = k as f64 * h;
+        let n = c.step_rodas4(t, (k + 1) as f64 * h - t, u).unwrap();
+        assert_eq!(n, s.plant_substeps, "substeps of step {k}");
+    }
+    let fmu = FmuLibrary::load(&common::fmu_path("LuGreMover"), &dir).unwrap();
+    let inst = fmu.instantiate("perf").unwrap();
+    inst.initialize(&[], &[]).unwrap();
+    let mut x_fmu = vec![0.0; us.len()];
+    drive(&mut FmuPlant { inst }, h, &us, &mut x_fmu).unwrap();
+    assert_eq!(x_fmu, x_rust, "the FMU is the plain-Rust plant");
+    let d = max_abs_diff(&x_c, &x_rust);
+    assert!(d <= 1e-12, "C and Rust RODAS4 differ by {d:e} m");
+    assert!(x_rust.last().unwrap().abs() > 1e-3, "the mover moved");
+
+    let x_ref = driver::tight_plant_reference(&params, h, &us).unwrap();
+    let e_rodas = max_abs_diff(&x_rust, &x_ref);
+    assert!(
+        e_rodas < 1e-8,
+        "RODAS4 against the reference: {e_rodas:e} m"
+    );
+    let mut errs = Vec::new();
+    for n in [4, 16, 64] {
+        let mut xs = vec![0.0; us.len()];
+        let mut s = CFirstOrder {
+            plant: c_lib.plant(&cp).unwrap(),
+            n,
+        };
+        drive(&mut s, h, &us, &mut xs).unwrap();
+        errs.push(max_abs_diff(&xs, &x_ref));
+    }
+    // First order: 4x the substeps, about a quarter of the error.
+    assert!(
+        errs[0] > 2.5 * errs[1] && errs[1] > 2.5 * errs[2],
+        "{errs:?}"
+    );
+}
