@@ -9,4 +9,11 @@ cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --locked
 cargo run --release --locked -- package
+# valgrind memcheck of the packaged FMUs (co-simulation, instance cycles, RSS) and of the fuzz test.
+scripts/valgrind.sh target/fmu
+# The criterion benches must build; the comparison harness runs in its short mode (figures only,
+# it fails on errors, never on speed).
+cargo bench --no-run --locked
+cargo run --release --locked -- bench-compare --short
+cargo run --release --locked -- hil --period 1e-3 --seconds 1
 fmpy-checks/.venv/bin/python -m pytest -q fmpy-checks

@@ -21,7 +21,22 @@ commands:
                         --cases LIST (default 1,2,3,4,5)
   sweep        co-simulate all five cases for variations of the paper's ambiguous choices
                (observer gain k, initial estimates, regressor, z_m, measurement hold, step h)
-               options: --out DIR (default target/sweep), --threads N (default 2)";
+               options: --out DIR (default target/sweep), --threads N (default 2)
+  bench-compare
+               time the plant's doStep (FMU, plain Rust, hand-written C RODAS4, C first-order
+               scheme, PythonFMU + fmpy) and the paper's scenario (FMUs vs scipy on the
+               continuous loop); print the tables, write target/bench/compare.md
+               options: --short (3 s, case V only, fewer repeats: for CI)
+  hil          step the closed loop against the wall clock at a fixed period; doStep latency
+               distribution, deadline misses, worst substeps over the paper's scenario
+               options: --period SECONDS (default 1e-3), --seconds S (default 60),
+                        --case N (default 5), --spin-us US (default 200)
+  soak         memory soak of the packaged FMUs (scripts/valgrind.sh runs it under valgrind):
+               the case V co-simulation, then instance cycles of each FMU with the binary kept
+               loaded and with it loaded and unloaded each cycle; fails if the RSS grows
+               options: --fmu-dir DIR (default target/fmu), --t-end S (default 30),
+                        --cycles N (default 10000), --load-cycles N (default 1000),
+                        --rss-limit-kib K (default 1024; 0: report only)";
 
 /// `--name value` pairs after the command.
 fn parse(args: &[String]) -> Result<(String, HashMap<String, String>), String> {
@@ -35,6 +50,11 @@ fn parse(args: &[String]) -> Result<(String, HashMap<String, String>), String> {
         let Some(name) = flag.strip_prefix("--") else {
             return Err(format!("unexpected argument '{flag}'\n{USAGE}"));
         };
+        // The one option without a value.
+        if name == "short" {
+            options.insert(name.to_owned(), "true".to_owned());
+            continue;
+        }
         let value = it
             .next()
             .ok_or_else(|| format!("--{name} needs a value\n{USAGE}"))?;
@@ -63,6 +83,9 @@ fn run(args: &[String]) -> Result<(), String> {
         "open-loop" => &["profile", "h", "t-end", "fmu", "out"],
         "paper" => &["out", "h", "cases"],
         "sweep" => &["out", "threads"],
+        "bench-compare" => &["short"],
+        "hil" => &["period", "seconds", "case", "spin-us"],
+        "soak" => &["fmu-dir", "t-end", "cycles", "load-cycles", "rss-limit-kib"],
         other => return Err(format!("unknown command '{other}'\n{USAGE}")),
     };
     if let Some(bad) = options.keys().find(|k| !known.contains(&k.as_str())) {
@@ -146,6 +169,38 @@ fn run(args: &[String]) -> Result<(), String> {
                 std::fs::write(&path, text)
                     .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
                 println!("wrote {}", path.display());
+            }
+        }
+        "bench-compare" => {
+            let short = options.contains_key("short");
+            let report =
+                lugre_servo::perf::compare::run(lugre_servo::perf::compare::Options { short })?;
+            print!("{report}");
+        }
+        "hil" => {
+            let spin_us = number(&options, "spin-us", 200.0)?;
+            if !(0.0..=1e6).contains(&spin_us) {
+                return Err(format!("--spin-us {spin_us}: must be in [0, 1e6]"));
+            }
+            let report = lugre_servo::perf::hil::run(lugre_servo::perf::hil::Options {
+                period: number(&options, "period", 1e-3)?,
+                seconds: number(&options, "seconds", 60.0)?,
+                case: number(&options, "case", 5.0)? as i32,
+                spin: std::time::Duration::from_secs_f64(spin_us * 1e-6),
+            })?;
+            print!("{report}");
+        }
+        "soak" => {
+            let d = lugre_servo::soak::Options::default();
+            let o = lugre_servo::soak::Options {
+                fmu_dir: options.get("fmu-dir").map_or(d.fmu_dir, PathBuf::from),
+                t_end: number(&options, "t-end", d.t_end)?,
+                cycles: number(&options, "cycles", d.cycles as f64)? as usize,
+                load_cycles: number(&options, "load-cycles", d.load_cycles as f64)? as usize,
+                rss_limit_kib: number(&options, "rss-limit-kib", d.rss_limit_kib as f64)? as u64,
+            };
+            if !lugre_servo::soak::run(&o)? {
+                return Err("soak: the resident set grew beyond the limit".into());
             }
         }
         _ => unreachable!("checked above"),
