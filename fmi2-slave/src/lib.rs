@@ -19,7 +19,7 @@ pub use abi as __abi;
 pub use fmi_sys::fmi2 as sys;
 pub use instance::Instance;
 pub use logger::{Category, Log};
-pub use model::{FmuInfo, InfoCell, Model};
+pub use model::{FmuInfo, InfoCell, Model, describe};
 pub use state::{Call, SlaveState};
 
 /// The status a safe-Rust FMI operation ends with; mapped 1:1 onto `fmi2Status`.

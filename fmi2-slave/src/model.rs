@@ -140,3 +140,33 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// from the restored values. The error says what is wrong with `data`.
     fn restore_internal(&mut self, data: &[f64]) -> Result<(), String>;
 }
+
+/// The description of an FMU served by this layer: the co-simulation capabilities the layer
+/// implements (variable communication steps, FMU state and its serialization), its log
+/// categories and the project's authorship, with what is the model's own.
+pub fn describe(
+    model_identifier: &'static str,
+    description: &'static str,
+    version: &'static str,
+    enumerations: Vec<model_description::EnumerationType>,
+    default_experiment: model_description::DefaultExperiment,
+    variables: Vec<model_description::Variable>,
+) -> ModelDescription {
+    ModelDescription {
+        model_name: model_identifier,
+        model_identifier,
+        description,
+        author: "lugre-servo project",
+        version,
+        generation_tool: concat!("lugre-servo ", env!("CARGO_PKG_VERSION")),
+        capabilities: model_description::CoSimulationCapabilities {
+            can_handle_variable_communication_step_size: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+        },
+        enumerations,
+        log_categories: crate::Category::declarations(),
+        default_experiment,
+        variables,
+    }
+}

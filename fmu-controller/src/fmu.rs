@@ -5,34 +5,25 @@ use crate::params::{ControlCase, ControllerParams, MassRegressor, MeasurementHol
 use crate::spr;
 use crate::variables::{CASE_TYPE, ControllerVar as C, HOLD_TYPE, REGRESSOR_TYPE};
 use fmi2_slave::{FmuInfo, InfoCell, Log, Model};
-use model_description::{CoSimulationCapabilities, DefaultExperiment, ModelDescription};
+use model_description::{DefaultExperiment, ModelDescription};
 
 /// The AdaptiveController description, built from [`C`] alone.
 pub fn description() -> ModelDescription {
-    ModelDescription {
-        model_name: "AdaptiveController",
-        model_identifier: "AdaptiveController",
-        description: "Adaptive position controller with LuGre friction observer, normal-force \
+    fmi2_slave::describe(
+        "AdaptiveController",
+        "Adaptive position controller with LuGre friction observer, normal-force \
                       adaptation and mass estimator, cases I-V of 'A Design of Adaptive \
                       Controller for Transportation System with Dynamic Friction'",
-        author: "lugre-servo project",
-        version: env!("CARGO_PKG_VERSION"),
-        generation_tool: concat!("lugre-servo ", env!("CARGO_PKG_VERSION")),
-        capabilities: CoSimulationCapabilities {
-            can_handle_variable_communication_step_size: true,
-            can_get_and_set_fmu_state: true,
-            can_serialize_fmu_state: true,
-        },
-        enumerations: vec![CASE_TYPE, REGRESSOR_TYPE, HOLD_TYPE],
-        log_categories: fmi2_slave::Category::declarations(),
-        default_experiment: DefaultExperiment {
+        env!("CARGO_PKG_VERSION"),
+        vec![CASE_TYPE, REGRESSOR_TYPE, HOLD_TYPE],
+        DefaultExperiment {
             start_time: 0.0,
             stop_time: 30.0,
             tolerance: None,
             step_size: 1e-3,
         },
-        variables: C::table(),
-    }
+        C::table(),
+    )
 }
 
 /// The description with its XML and GUID, built once per process.

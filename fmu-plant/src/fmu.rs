@@ -5,34 +5,25 @@ use crate::lugre::LugreParams;
 use crate::model::{Plant, PlantParams};
 use crate::variables::PlantVar as P;
 use fmi2_slave::{FmuInfo, InfoCell, Log, Model};
-use model_description::{CoSimulationCapabilities, DefaultExperiment, ModelDescription};
+use model_description::{DefaultExperiment, ModelDescription};
 
 /// The LuGreMover description, built from [`P`] alone.
 pub fn description() -> ModelDescription {
-    ModelDescription {
-        model_name: "LuGreMover",
-        model_identifier: "LuGreMover",
-        description: "Linear-servo mover with LuGre dynamic friction and a load-dependent mass \
+    fmi2_slave::describe(
+        "LuGreMover",
+        "Linear-servo mover with LuGre dynamic friction and a load-dependent mass \
                       (Table 1 and eq. 1-6 of 'A Design of Adaptive Controller for Transportation \
                       System with Dynamic Friction')",
-        author: "lugre-servo project",
-        version: env!("CARGO_PKG_VERSION"),
-        generation_tool: concat!("lugre-servo ", env!("CARGO_PKG_VERSION")),
-        capabilities: CoSimulationCapabilities {
-            can_handle_variable_communication_step_size: true,
-            can_get_and_set_fmu_state: true,
-            can_serialize_fmu_state: true,
-        },
-        enumerations: Vec::new(),
-        log_categories: fmi2_slave::Category::declarations(),
-        default_experiment: DefaultExperiment {
+        env!("CARGO_PKG_VERSION"),
+        Vec::new(),
+        DefaultExperiment {
             start_time: 0.0,
             stop_time: 30.0,
             tolerance: None,
             step_size: 1e-3,
         },
-        variables: P::table(),
-    }
+        P::table(),
+    )
 }
 
 /// The description with its XML and GUID, built once per process.
