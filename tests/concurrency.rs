@@ -5,6 +5,8 @@
 
 mod common;
 
+use common::raw::{C_OUT, P_OUT};
+
 use common::raw::*;
 use common::unique_name;
 use fmu_controller::ControllerFmu;
@@ -13,19 +15,6 @@ use fmu_plant::PlantFmu;
 use fmu_plant::variables::PlantVar as P;
 
 const H: f64 = 1e-3;
-
-const P_OUT: [P; 7] = [P::X, P::Vel, P::A, P::F, P::Z, P::M, P::Theta];
-const C_OUT: [C; 9] = [
-    C::U,
-    C::E,
-    C::Xd,
-    C::FHat,
-    C::ZHat,
-    C::Theta1Hat,
-    C::Theta2Hat,
-    C::MHat,
-    C::ZM,
-];
 
 /// One closed-loop configuration: the control case and the plant's first load-step time.
 #[derive(Clone, Copy, Debug)]

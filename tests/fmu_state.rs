@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::raw::{C_OUT, P_OUT};
+
 use common::raw::*;
 use common::{assert_logged, unique_name};
 use fmu_controller::ControllerFmu;
@@ -18,19 +20,6 @@ struct Loop {
     plant: Raw<PlantFmu>,
     ctrl: Raw<ControllerFmu>,
 }
-
-const P_OUT: [P; 7] = [P::X, P::Vel, P::A, P::F, P::Z, P::M, P::Theta];
-const C_OUT: [C; 9] = [
-    C::U,
-    C::E,
-    C::Xd,
-    C::FHat,
-    C::ZHat,
-    C::Theta1Hat,
-    C::Theta2Hat,
-    C::MHat,
-    C::ZM,
-];
 
 impl Loop {
     fn new(tag: &str) -> Loop {

@@ -11,6 +11,8 @@
 
 mod common;
 
+use common::raw::{C_OUT, P_OUT};
+
 use common::raw::*;
 use common::{assert_logged, unique_name};
 use fmi2_slave::abi;
@@ -269,20 +271,6 @@ fn steps_of_a_thousand_to_a_million_seconds_end_in_bounded_time() {
         }
     }
 }
-
-const C_OUT: [C; 9] = [
-    C::U,
-    C::E,
-    C::Xd,
-    C::FHat,
-    C::ZHat,
-    C::Theta1Hat,
-    C::Theta2Hat,
-    C::MHat,
-    C::ZM,
-];
-
-const P_OUT: [P; 7] = [P::X, P::Vel, P::A, P::F, P::Z, P::M, P::Theta];
 
 /// Steps `fmu` and its tight `twin` over [t, t + h]: the worst relative deviation of the
 /// outputs `vrs` from the twin's if the step was taken, `None` if it was discarded (then with

@@ -10,6 +10,8 @@
 
 mod common;
 
+use common::raw::{C_OUT, P_OUT};
+
 use common::raw::*;
 use common::unique_name;
 use fmi2_slave::abi;
@@ -96,19 +98,6 @@ impl Tally {
 fn quiet<M: fmi2_slave::Model>(r: &Raw<M>) {
     assert_eq!(abi::set_debug_logging::<M>(r.c, 0, 0, null()), OK);
 }
-
-const P_OUT: [P; 7] = [P::X, P::Vel, P::A, P::F, P::Z, P::M, P::Theta];
-const C_OUT: [C; 9] = [
-    C::U,
-    C::E,
-    C::Xd,
-    C::FHat,
-    C::ZHat,
-    C::Theta1Hat,
-    C::Theta2Hat,
-    C::MHat,
-    C::ZM,
-];
 
 #[test]
 fn plant_step_get_and_set_do_not_allocate_across_a_load_step() {

@@ -4,8 +4,24 @@
 use fmi2_slave::Model;
 use fmi2_slave::abi;
 use fmi2_slave::sys::*;
+use fmu_controller::variables::ControllerVar as C;
+use fmu_plant::variables::PlantVar as P;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
+
+/// Every output of the plant and of the controller, in a fixed order, for comparing traces.
+pub const P_OUT: [P; 7] = [P::X, P::Vel, P::A, P::F, P::Z, P::M, P::Theta];
+pub const C_OUT: [C; 9] = [
+    C::U,
+    C::E,
+    C::Xd,
+    C::FHat,
+    C::ZHat,
+    C::Theta1Hat,
+    C::Theta2Hat,
+    C::MHat,
+    C::ZM,
+];
 
 pub const OK: fmi2Status = fmi2Status_fmi2OK;
 pub const WARNING: fmi2Status = fmi2Status_fmi2Warning;
