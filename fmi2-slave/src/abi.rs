@@ -506,17 +506,28 @@ pub fn unsupported<M: Model>(c: fmi2Component, call: &str, capability: &str) -> 
     with::<M>(c, |inst| inst.unsupported(call, capability))
 }
 
+/// A status query that has no value in a synchronous slave: fmi2Discard with the reason (or
+/// fmi2Error for a NULL output pointer).
+fn status_without_value<M: Model, T>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut T,
+    call: &str,
+) -> fmi2Status {
+    with::<M>(c, |inst| {
+        if slice_mut(value, 1).is_none() {
+            return null_array(inst, call);
+        }
+        inst.status_unavailable(call, status_kind(kind))
+    })
+}
+
 pub fn get_status<M: Model>(
     c: fmi2Component,
     kind: fmi2StatusKind,
     value: *mut fmi2Status,
 ) -> fmi2Status {
-    with::<M>(c, |inst| {
-        if slice_mut(value, 1).is_none() {
-            return null_array(inst, "fmi2GetStatus");
-        }
-        inst.status_unavailable("fmi2GetStatus", status_kind(kind))
-    })
+    status_without_value::<M, _>(c, kind, value, "fmi2GetStatus")
 }
 
 pub fn get_real_status<M: Model>(
@@ -546,12 +557,7 @@ pub fn get_integer_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    with::<M>(c, |inst| {
-        if slice_mut(value, 1).is_none() {
-            return null_array(inst, "fmi2GetIntegerStatus");
-        }
-        inst.status_unavailable("fmi2GetIntegerStatus", status_kind(kind))
-    })
+    status_without_value::<M, _>(c, kind, value, "fmi2GetIntegerStatus")
 }
 
 pub fn get_boolean_status<M: Model>(
@@ -581,12 +587,7 @@ pub fn get_string_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    with::<M>(c, |inst| {
-        if slice_mut(value, 1).is_none() {
-            return null_array(inst, "fmi2GetStringStatus");
-        }
-        inst.status_unavailable("fmi2GetStringStatus", status_kind(kind))
-    })
+    status_without_value::<M, _>(c, kind, value, "fmi2GetStringStatus")
 }
 
 fn status_kind(kind: fmi2StatusKind) -> &'static str {
