@@ -1,19 +1,19 @@
-//! The user-facing side of the LuGre servo FMUs: packaging the cdylibs into .fmu archives, and
-//! (through the `fmi` importer) running them.
+//! The user-facing side of the LuGre servo FMUs, by role:
+//!
+//! - [`package`]: the FMU cdylibs built and written as reproducible .fmu archives, with their
+//!   documentation, and the closed loop of both as an SSP;
+//! - [`master`]: the one Gauss-Seidel co-simulation master, generic over how an FMU is reached,
+//!   with the `fmi` importer as the way this crate reaches them;
+//! - [`continuous`]: the same closed loop integrated as one continuous system, which every
+//!   co-simulation is compared with;
+//! - [`paper`]: the paper's scenario end to end (results, figures, report) and the sweep of its
+//!   ambiguous readings;
+//! - [`soak`]: the memory soak that valgrind runs.
+//!
+//! Data flows one way: package -> master -> paper.
 
-pub mod archive;
-pub mod closed_loop;
 pub mod continuous;
-pub mod docs;
-pub mod fmu_log;
-pub mod open_loop;
+pub mod master;
 pub mod package;
 pub mod paper;
-pub mod perf;
-pub mod plots;
-pub mod profiles;
-pub mod report;
-pub mod slave;
 pub mod soak;
-pub mod ssp;
-pub mod sweep;

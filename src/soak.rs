@@ -14,8 +14,11 @@
 //! of (2) or of (3). Under valgrind the RSS is valgrind's own (shadow memory, the freed-block
 //! quarantine), so the valgrind run passes `--rss-limit-kib 0`: reported, not judged.
 
-use crate::closed_loop::{Setup, Summary, cosimulate};
-use crate::slave::Fmu;
+use crate::master::Slave;
+use crate::master::closed_loop::{Setup, Summary, cosimulate};
+use crate::master::importer::Fmu;
+use crate::package::{CONTROLLER, PLANT};
+use fmu_controller::params::ControlCase;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -58,7 +61,7 @@ fn cycles(fmu: &Fmu, label: &str, n: usize, first: usize) -> Result<(u64, u64), 
     let t0 = Instant::now();
     for i in 0..n {
         let mut slave = fmu.start(label, &[])?;
-        slave.step(0.0, 1e-3)?;
+        slave.do_step(0.0, 1e-3)?;
         drop(slave);
         if i + 1 == first {
             after_first = rss_kib()?;
@@ -79,13 +82,13 @@ pub fn run(o: &Options) -> Result<bool, String> {
     if o.cycles < 1000 || o.load_cycles < 10 {
         return Err("soak: --cycles must be at least 1000 and --load-cycles at least 10".into());
     }
-    let plant = Fmu::load(&o.fmu_dir.join("LuGreMover.fmu"))?;
-    let ctrl = Fmu::load(&o.fmu_dir.join("AdaptiveController.fmu"))?;
+    let plant = Fmu::load(&o.fmu_dir.join(PLANT.archive_name()))?;
+    let ctrl = Fmu::load(&o.fmu_dir.join(CONTROLLER.archive_name()))?;
 
     let t0 = Instant::now();
     let setup = Setup {
         t_end: o.t_end,
-        ..Setup::paper(5, 1e-3)
+        ..Setup::paper(ControlCase::MassEstimator, 1e-3)
     };
     let trace = cosimulate(&plant, &ctrl, &setup, &mut |_| {})?;
     let s = Summary::of(&trace);
@@ -113,13 +116,19 @@ pub fn run(o: &Options) -> Result<bool, String> {
             ok = false;
         }
     };
-    for (fmu, label) in [(&plant, "LuGreMover"), (&ctrl, "AdaptiveController")] {
+    for (fmu, label) in [
+        (&plant, PLANT.model_identifier()),
+        (&ctrl, CONTROLLER.model_identifier()),
+    ] {
         let anchor = fmu.start(&format!("{label}-anchor"), &[])?;
         let r = cycles(fmu, label, o.cycles, 1000)?;
         drop(anchor);
         judge(label, "instance cycles", r);
     }
-    for (fmu, label) in [(&plant, "LuGreMover"), (&ctrl, "AdaptiveController")] {
+    for (fmu, label) in [
+        (&plant, PLANT.model_identifier()),
+        (&ctrl, CONTROLLER.model_identifier()),
+    ] {
         let label = format!("{label} (binary loaded and unloaded each cycle)");
         let r = cycles(fmu, &label, o.load_cycles, o.load_cycles / 10)?;
         judge(&label, "load/unload cycles", r);

@@ -6,8 +6,10 @@ mod common;
 use common::*;
 use fmi::fmi2::instance::{CoSimulation, Common};
 use fmi::fmi2::{Fmi2Error, Fmi2Res};
-use lugre_servo::closed_loop::{Setup, Summary, cosimulate};
-use lugre_servo::slave::{Fmu, Value};
+use fmu_controller::params::ControlCase;
+use lugre_servo::master::Slave;
+use lugre_servo::master::closed_loop::{Setup, Summary, cosimulate};
+use lugre_servo::master::importer::{Fmu, Value};
 
 fn is_error<T: std::fmt::Debug>(r: Result<T, Fmi2Error>) -> bool {
     matches!(r, Err(Fmi2Error::Error))
@@ -164,11 +166,11 @@ fn a_failing_estimator_is_discarded_with_the_reason() {
 
 /// Both packaged FMUs in the closed loop for `t_end` seconds of the paper's scenario.
 fn paper_run(
-    case: i32,
+    case: ControlCase,
     h: f64,
     t_end: f64,
     extra: &[(&str, Value)],
-) -> lugre_servo::closed_loop::Trace {
+) -> lugre_servo::master::closed_loop::Trace {
     let plant = Fmu::load(&fmu_path("LuGreMover")).unwrap();
     let controller = Fmu::load(&fmu_path("AdaptiveController")).unwrap();
     let mut setup = Setup::paper(case, h);
@@ -181,26 +183,27 @@ fn paper_run(
 
 #[test]
 fn co_simulation_at_1_ms_stays_close_to_the_continuous_loop() {
-    for case in 1..=5 {
+    for case in ControlCase::ALL {
         let trace = paper_run(case, 1e-3, 12.0, &[]);
         let d = lugre_servo::paper::deviation(&trace, case, 1e-3).unwrap();
         let irms = Summary::of(&trace);
         println!(
-            "case {case}: irms10 = {:.6}, IRMS(12 s) continuous {:.6} (co-simulation {:+.3} % from it), max |dx| = {:.2e} m",
+            "case {}: irms10 = {:.6}, IRMS(12 s) continuous {:.6} (co-simulation {:+.3} % from it), max |dx| = {:.2e} m",
+            case.roman(),
             irms.irms10,
             d.irms30_continuous,
             100.0 * d.irms30_rel,
             d.max_abs_dx
         );
-        assert!(d.irms30_rel.abs() < 0.01, "case {case}: {d:?}");
-        assert!(d.max_abs_dx < 1e-3, "case {case}: {d:?}");
+        assert!(d.irms30_rel.abs() < 0.01, "case {}: {d:?}", case.roman());
+        assert!(d.max_abs_dx < 1e-3, "case {}: {d:?}", case.roman());
     }
 }
 
 #[test]
 fn an_external_reference_sampled_from_the_same_sinusoid_gives_the_same_loop() {
     // The controller extends x_ref by v_ref and a_ref inside a step: O(h^3) from the internal one.
-    let internal = paper_run(5, 1e-3, 3.0, &[]);
+    let internal = paper_run(ControlCase::MassEstimator, 1e-3, 3.0, &[]);
     let plant = Fmu::load(&fmu_path("LuGreMover")).unwrap();
     let controller_fmu = Fmu::load(&fmu_path("AdaptiveController")).unwrap();
     let mut p = plant.start("plant", &[]).unwrap();
@@ -221,26 +224,27 @@ fn an_external_reference_sampled_from_the_same_sinusoid_gives_the_same_loop() {
     for k in 0..=3000 {
         let t = k as f64 * 1e-3;
         let mut y = [0.0; 3];
-        p.get(&pv[..2], &mut y[..2]).unwrap();
+        p.get_real(&pv[..2], &mut y[..2]).unwrap();
         let r = [
             1.0 + (w * t + phase).sin(),
             w * (w * t + phase).cos(),
             -w * w * (w * t + phase).sin(),
         ];
-        c.set(
+        c.set_real(
             &[cin[0], cin[1], cin[3], cin[4], cin[5]],
             &[y[0], y[1], r[0], r[1], r[2]],
         )
         .unwrap();
         let mut u = [0.0];
-        c.get(&cu, &mut u).unwrap();
-        p.set(&pu, &u).unwrap();
-        p.get(&pv, &mut y).unwrap();
-        c.set(&cin[2..3], &y[2..3]).unwrap();
-        worst = worst.max((y[0] - internal.rows[k][lugre_servo::closed_loop::col("x")]).abs());
+        c.get_real(&cu, &mut u).unwrap();
+        p.set_real(&pu, &u).unwrap();
+        p.get_real(&pv, &mut y).unwrap();
+        c.set_real(&cin[2..3], &y[2..3]).unwrap();
+        worst =
+            worst.max((y[0] - internal.rows[k][lugre_servo::master::closed_loop::col("x")]).abs());
         if k < 3000 {
-            p.step(t, 1e-3).unwrap();
-            c.step(t, 1e-3).unwrap();
+            p.do_step(t, 1e-3).unwrap();
+            c.do_step(t, 1e-3).unwrap();
         }
     }
     println!("external vs internal reference: max |dx| = {worst:.3e} m");

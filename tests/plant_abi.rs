@@ -4,29 +4,25 @@
 mod common;
 
 use common::*;
+use fmi::fmi2::import::Fmi2Import;
+use fmi::traits::FmiImport;
 use fmi_sys::fmi2::*;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 
-/// The library, extracted and loaded once per test process (a second copy written over the
-/// first while it is mapped would crash the process).
+/// The library, unpacked and loaded once per test process.
 fn binding() -> &'static Fmi2Binding {
-    static BINDING: std::sync::OnceLock<Fmi2Binding> = std::sync::OnceLock::new();
-    BINDING.get_or_init(load)
+    static LOADED: std::sync::OnceLock<(Fmi2Import, Fmi2Binding)> = std::sync::OnceLock::new();
+    &LOADED.get_or_init(load).1
 }
 
-fn load() -> Fmi2Binding {
-    let fmu = fmu_path("LuGreMover");
-    let dir = lugre_servo::package::target_dir().join("fmu-test-abi");
-    std::fs::create_dir_all(&dir).unwrap();
-    let mut zip = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
-    let mut so = zip.by_name("binaries/linux64/LuGreMover.so").unwrap();
-    let path = dir.join(format!("LuGreMover-{}.so", std::process::id()));
-    let mut out = std::fs::File::create(&path).unwrap();
-    std::io::copy(&mut so, &mut out).unwrap();
+/// The plant's library bound through the `fmi` importer, which unpacked the archive (kept
+/// alive with it: the library lives in the importer's folder).
+fn load() -> (Fmi2Import, Fmi2Binding) {
+    let import = import("LuGreMover");
     init_log_capture();
-    // SAFETY: the library is our own FMU, whose initialisers have no preconditions.
-    unsafe { Fmi2Binding::new(&path) }.expect("load LuGreMover.so")
+    let binding = import.binding("LuGreMover").expect("load LuGreMover.so");
+    (import, binding)
 }
 
 fn callbacks() -> fmi2CallbackFunctions {

@@ -202,7 +202,7 @@ fn packaging_is_reproducible() {
     let dir = fmu_dir();
     let again = lugre_servo::package::target_dir().join("fmu-test-again");
     lugre_servo::package::package_all(&again).unwrap();
-    for spec in lugre_servo::package::fmus() {
+    for spec in lugre_servo::package::FMUS {
         let id = spec.model_identifier();
         let a = std::fs::read(dir.join(format!("{id}.fmu"))).unwrap();
         let b = std::fs::read(again.join(format!("{id}.fmu"))).unwrap();

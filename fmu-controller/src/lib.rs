@@ -23,3 +23,7 @@ pub use fmu::{ControllerFmu, description, fmu_info};
 
 /// The hand-written part of the FMU's `documentation/index.html`.
 pub const DOCUMENTATION_HTML: &str = include_str!("../documentation/model.html");
+
+/// This crate's name; the crate that exports its FMI symbols is `<CRATE_NAME>-cdylib`
+/// (`cdylib/`), so the packager derives every other name from this one and the model identifier.
+pub const CRATE_NAME: &str = env!("CARGO_PKG_NAME");

@@ -72,16 +72,65 @@ impl ControlCase {
     }
 }
 
+/// Each case's Roman numeral and what it is, in the paper's order: written once, for the FMU's
+/// enumeration (`CASE_TYPE`), the CLI, the tables and the figures.
+pub const CASE_ITEMS: [(&str, &str); 5] = [
+    ("I", "PID-type: u = -M0 H(s) e + M0 xd''"),
+    ("II", "I + fixed LuGre friction observer (eq 8, 10)"),
+    (
+        "III",
+        "II with the normal-force adaptive observer (eq 16-19)",
+    ),
+    ("IV", "III with H(s) scaled by M_hat = M0/theta1_hat"),
+    (
+        "V",
+        "Adaptive controller with mass estimator (eq 23-28), M_hat = 1/theta2_hat",
+    ),
+];
+
+impl ControlCase {
+    /// The paper's Roman numeral, "I" to "V".
+    pub const fn roman(self) -> &'static str {
+        CASE_ITEMS[self as usize].0
+    }
+
+    /// What the case is, as the FMU's enumeration documents it.
+    pub const fn description(self) -> &'static str {
+        CASE_ITEMS[self as usize].1
+    }
+
+    /// A few words for legends and tables (sec. 4's list).
+    pub const fn short_name(self) -> &'static str {
+        match self {
+            ControlCase::Pid => "PID",
+            ControlCase::FixedCompensator => "fixed compensator",
+            ControlCase::AdaptiveCompensator => "adaptive compensator",
+            ControlCase::AdaptiveScaledGain => "III + scaled H(s)",
+            ControlCase::MassEstimator => "mass estimator",
+        }
+    }
+}
+
+/// "IV: III + scaled H(s)".
 impl fmt::Display for ControlCase {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let name = match self {
-            ControlCase::Pid => "I (PID)",
-            ControlCase::FixedCompensator => "II (PID + fixed compensator)",
-            ControlCase::AdaptiveCompensator => "III (normal-force adaptive compensator)",
-            ControlCase::AdaptiveScaledGain => "IV (III + H(s) scaled by M0/theta1_hat)",
-            ControlCase::MassEstimator => "V (adaptive controller with mass estimator)",
-        };
-        f.write_str(name)
+        write!(f, "{}: {}", self.roman(), self.short_name())
+    }
+}
+
+/// A case by its number (1-5) or its Roman numeral (any letter case).
+impl std::str::FromStr for ControlCase {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let s = s.trim();
+        if let Ok(n) = s.parse::<i64>() {
+            return ControlCase::from_index(n);
+        }
+        ControlCase::ALL
+            .into_iter()
+            .find(|c| c.roman().eq_ignore_ascii_case(s))
+            .ok_or_else(|| format!("'{s}' is not a case: expected 1-5 or I-V"))
     }
 }
 

@@ -7,19 +7,7 @@ use model_description::{EnumerationType, Variable as V, variables};
 pub const CASE_TYPE: EnumerationType = EnumerationType {
     name: "ControlCase",
     description: "Control scheme, numbered as in the paper's sec. 4",
-    items: &[
-        ("I", "PID-type: u = -M0 H(s) e + M0 xd''"),
-        ("II", "I + fixed LuGre friction observer (eq 8, 10)"),
-        (
-            "III",
-            "II with the normal-force adaptive observer (eq 16-19)",
-        ),
-        ("IV", "III with H(s) scaled by M_hat = M0/theta1_hat"),
-        (
-            "V",
-            "Adaptive controller with mass estimator (eq 23-28), M_hat = 1/theta2_hat",
-        ),
-    ],
+    items: &crate::params::CASE_ITEMS,
 };
 
 /// `mass_regressor`: phi of the mass estimator (eq 28).

@@ -410,20 +410,20 @@ pub fn write_ssp(fmu_dir: &Path, out: &Path) -> Result<(), String> {
             std::fs::read(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
         fmus.push((comp.source(), bytes));
     }
-    let mut entries = vec![crate::archive::Entry {
+    let mut entries = vec![super::archive::Entry {
         name: SSD_ENTRY.into(),
         bytes: ssd.as_bytes(),
         mode: 0o644,
         compress: true,
     }];
     // An .fmu is already compressed: stored as it is.
-    entries.extend(fmus.iter().map(|(name, bytes)| crate::archive::Entry {
+    entries.extend(fmus.iter().map(|(name, bytes)| super::archive::Entry {
         name: name.clone(),
         bytes,
         mode: 0o644,
         compress: false,
     }));
-    crate::archive::write(out, &entries)
+    super::archive::write(out, &entries)
 }
 
 #[cfg(test)]

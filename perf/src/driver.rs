@@ -240,8 +240,14 @@ pub fn raw_scenario(
 ) -> Result<Vec<Vec<f64>>, String> {
     use fmu_controller::variables::ControllerVar as C;
     let ok = fmi_sys::fmi2::fmi2Status_fmi2OK;
-    let plant_lib = super::ffi::FmuLibrary::load(&fmu_dir.join("LuGreMover.fmu"), work_dir)?;
-    let ctrl_lib = super::ffi::FmuLibrary::load(&fmu_dir.join("AdaptiveController.fmu"), work_dir)?;
+    let plant_lib = super::ffi::FmuLibrary::load(
+        &fmu_dir.join(lugre_servo::package::PLANT.archive_name()),
+        work_dir,
+    )?;
+    let ctrl_lib = super::ffi::FmuLibrary::load(
+        &fmu_dir.join(lugre_servo::package::CONTROLLER.archive_name()),
+        work_dir,
+    )?;
     let (xv_c, u_c, a_c) = ([C::X.vr(), C::Vel.vr()], [C::U.vr()], [C::A.vr()]);
     let a_p = [PlantVar::A.vr()];
     let n = (t_end / h).round() as usize;

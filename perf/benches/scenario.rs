@@ -3,8 +3,8 @@
 //! src/perf/driver.rs, once through the `fmi` importer master the `paper` command uses.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use lugre_perf::{compare, driver};
 use lugre_servo::package;
-use lugre_servo::perf::{compare, driver};
 use std::time::Duration;
 
 fn scenario(c: &mut Criterion) {

@@ -6,10 +6,10 @@
 mod common;
 
 use fmu_plant::model::{Plant, PlantParams};
-use lugre_servo::perf::driver::{
+use lugre_perf::driver::{
     self, CFirstOrder, CRodas4, FmuPlant, RustPlant, c_params, drive, max_abs_diff,
 };
-use lugre_servo::perf::ffi::{CPlantLibrary, FmuLibrary};
+use lugre_perf::ffi::{CPlantLibrary, FmuLibrary};
 
 #[test]
 fn c_rodas4_fmu_and_plain_rust_take_the_same_steps_and_the_first_order_scheme_converges() {
@@ -18,7 +18,7 @@ fn c_rodas4_fmu_and_plain_rust_take_the_same_steps_and_the_first_order_scheme_co
     let us: Vec<f64> = loop_steps.iter().map(|s| s.u).collect();
     let params = PlantParams::default();
     let dir = lugre_servo::package::target_dir().join("fmu-test-perf");
-    let c_path = lugre_servo::perf::compare::build_c_library(&dir).unwrap();
+    let c_path = lugre_perf::compare::build_c_library(&dir).unwrap();
     let c_lib = CPlantLibrary::load(&c_path).unwrap();
     std::fs::remove_file(&c_path).unwrap();
     let cp = c_params(&params);

@@ -5,44 +5,61 @@
 //! `documentation/index.html`. Entries are written in a fixed order with a fixed timestamp and
 //! permissions, so the same binary always gives a byte-identical archive.
 
+pub mod archive;
+pub mod docs;
+pub mod ssp;
+
 use fmi2_slave::FmuInfo;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// What the packager needs to know of one FMU crate.
+/// What the packager needs to know of one FMU crate. Every name is derived from two: the model
+/// crate's name and the model identifier its description declares.
 pub struct FmuSpec {
-    /// Cargo package name, for `cargo build -p`.
-    pub package: &'static str,
-    /// The cdylib's file stem as cargo writes it (`lib<name>.so`).
-    pub lib_name: &'static str,
-    pub info: &'static FmuInfo,
+    /// The model crate (`fmu-plant`); its C symbols are in `<crate_name>-cdylib`.
+    pub crate_name: &'static str,
+    pub info: fn() -> &'static FmuInfo,
     /// The hand-written part of `documentation/index.html`.
     pub documentation_html: &'static str,
 }
 
 impl FmuSpec {
     pub fn model_identifier(&self) -> &'static str {
-        self.info.description.model_identifier
+        (self.info)().description.model_identifier
+    }
+
+    /// The cargo package of the FMU's shared library, for `cargo build -p`.
+    pub fn cdylib_package(&self) -> String {
+        format!("{}-cdylib", self.crate_name)
+    }
+
+    /// The shared library's file name as cargo writes it (`lib<crate>_cdylib.so`).
+    pub fn cdylib_file(&self) -> String {
+        format!("lib{}.so", self.cdylib_package().replace('-', "_"))
+    }
+
+    /// The archive's file name, `<modelIdentifier>.fmu`.
+    pub fn archive_name(&self) -> String {
+        format!("{}.fmu", self.model_identifier())
     }
 }
 
+/// The plant FMU, LuGreMover.
+pub const PLANT: FmuSpec = FmuSpec {
+    crate_name: fmu_plant::CRATE_NAME,
+    info: fmu_plant::fmu_info,
+    documentation_html: fmu_plant::DOCUMENTATION_HTML,
+};
+
+/// The controller FMU, AdaptiveController.
+pub const CONTROLLER: FmuSpec = FmuSpec {
+    crate_name: fmu_controller::CRATE_NAME,
+    info: fmu_controller::fmu_info,
+    documentation_html: fmu_controller::DOCUMENTATION_HTML,
+};
+
 /// Every FMU of the project.
-pub fn fmus() -> Vec<FmuSpec> {
-    vec![
-        FmuSpec {
-            package: "lugre-mover-fmu",
-            lib_name: "lugre_mover",
-            info: fmu_plant::fmu_info(),
-            documentation_html: fmu_plant::DOCUMENTATION_HTML,
-        },
-        FmuSpec {
-            package: "adaptive-controller-fmu",
-            lib_name: "adaptive_controller",
-            info: fmu_controller::fmu_info(),
-            documentation_html: fmu_controller::DOCUMENTATION_HTML,
-        },
-    ]
-}
+pub const FMUS: [&FmuSpec; 2] = [&PLANT, &CONTROLLER];
 
 /// The workspace this binary was built from.
 pub fn workspace_root() -> PathBuf {
@@ -59,9 +76,14 @@ pub fn default_fmu_dir() -> PathBuf {
     target_dir().join("fmu")
 }
 
+/// Where `spec`'s archive is packaged by default.
+pub fn default_fmu_path(spec: &FmuSpec) -> PathBuf {
+    default_fmu_dir().join(spec.archive_name())
+}
+
 /// Builds the FMU cdylibs in release mode in their own target folder and returns the folder
 /// that holds them.
-pub fn build_binaries(specs: &[FmuSpec]) -> Result<PathBuf, String> {
+pub fn build_binaries(specs: &[&FmuSpec]) -> Result<PathBuf, String> {
     let build_dir = target_dir().join("fmu-build");
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(cargo);
@@ -72,7 +94,7 @@ pub fn build_binaries(specs: &[FmuSpec]) -> Result<PathBuf, String> {
         .env_remove("RUSTFLAGS")
         .env_remove("CARGO_ENCODED_RUSTFLAGS");
     for s in specs {
-        cmd.args(["-p", s.package]);
+        cmd.args(["-p", &s.cdylib_package()]);
     }
     let status = cmd
         .status()
@@ -88,23 +110,23 @@ pub fn write_fmu(spec: &FmuSpec, so_path: &Path, out: &Path) -> Result<(), Strin
     let so =
         std::fs::read(so_path).map_err(|e| format!("cannot read {}: {e}", so_path.display()))?;
     let id = spec.model_identifier();
-    let doc = crate::docs::index_html(
-        &spec.info.description,
-        &spec.info.guid,
+    let doc = docs::index_html(
+        &(spec.info)().description,
+        &(spec.info)().guid,
         spec.documentation_html,
     );
-    let entry = |name: String, bytes, mode| crate::archive::Entry {
+    let entry = |name: String, bytes, mode| archive::Entry {
         name,
         bytes,
         mode,
         compress: true,
     };
-    crate::archive::write(
+    archive::write(
         out,
         &[
             entry(
                 "modelDescription.xml".into(),
-                spec.info.xml.as_bytes(),
+                (spec.info)().xml.as_bytes(),
                 0o644,
             ),
             entry(format!("binaries/linux64/{id}.so"), &so, 0o755),
@@ -114,19 +136,18 @@ pub fn write_fmu(spec: &FmuSpec, so_path: &Path, out: &Path) -> Result<(), Strin
 }
 
 /// Builds and packages every FMU into `out_dir`, then the closed loop of both as
-/// [`crate::ssp::SSP_FILE`]; returns the archive paths.
+/// [`ssp::SSP_FILE`]; returns the archive paths.
 pub fn package_all(out_dir: &Path) -> Result<Vec<PathBuf>, String> {
-    let specs = fmus();
-    let bin_dir = build_binaries(&specs)?;
+    let bin_dir = build_binaries(&FMUS)?;
     let mut written = Vec::new();
-    for spec in &specs {
-        let so = bin_dir.join(format!("lib{}.so", spec.lib_name));
-        let out = out_dir.join(format!("{}.fmu", spec.model_identifier()));
+    for spec in FMUS {
+        let so = bin_dir.join(spec.cdylib_file());
+        let out = out_dir.join(spec.archive_name());
         write_fmu(spec, &so, &out)?;
         written.push(out);
     }
-    let ssp = out_dir.join(crate::ssp::SSP_FILE);
-    crate::ssp::write_ssp(out_dir, &ssp)?;
+    let ssp = out_dir.join(ssp::SSP_FILE);
+    ssp::write_ssp(out_dir, &ssp)?;
     written.push(ssp);
     Ok(written)
 }

@@ -1,12 +1,10 @@
-//! The paper's closed loop co-simulated from the two packaged FMUs (README, "Using the controller FMU"), and the
-//! figures of merit computed from its trace.
-//!
-//! At each communication point t_k (Gauss-Seidel): read x, v from the plant (states, no direct
-//! feedthrough), set them into the controller, read u(t_k) (direct feedthrough from x and v), set
-//! u into the plant, read the plant's a(t_k) (direct feedthrough from u) and set it into the
-//! controller, record, then step both FMUs over [t_k, t_k + h].
+//! The paper's closed loop co-simulated from the two packaged FMUs by the master of
+//! [`super::run`], the signals recorded at every communication point, and the figures of merit
+//! computed from that trace.
 
-use crate::slave::{Fmu, Value};
+use super::Slave;
+use super::importer::{Fmu, Value};
+use fmu_controller::params::ControlCase;
 
 /// The signals recorded at every communication point (one CSV column each).
 pub const COLUMNS: [&str; 19] = [
@@ -49,15 +47,20 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// The paper's scenario for `case` (1-5) at step `h`: 30 s, all defaults.
-    pub fn paper(case: i32, h: f64) -> Setup {
+    /// The paper's scenario for `case` at step `h`: 30 s, all defaults.
+    pub fn paper(case: ControlCase, h: f64) -> Setup {
         Setup {
             h,
             t_end: 30.0,
             plant: Vec::new(),
-            controller: vec![("case".into(), Value::Integer(case))],
+            controller: vec![("case".into(), case_value(case))],
         }
     }
+}
+
+/// The `case` parameter's value for `case`.
+pub fn case_value(case: ControlCase) -> Value {
+    Value::Integer(case.index() as i32)
 }
 
 /// Rows of [`COLUMNS`], one per communication point from t = 0.
@@ -72,20 +75,16 @@ impl Trace {
         self.rows.iter().map(move |r| r[i])
     }
 
+    /// CSV text: the header [`COLUMNS`], then one row per point, every number written so that
+    /// it reads back exactly.
     pub fn to_csv(&self) -> String {
-        use std::fmt::Write as _;
-        let mut s = COLUMNS.join(",");
-        s.push('\n');
-        for r in &self.rows {
-            for (i, x) in r.iter().enumerate() {
-                if i > 0 {
-                    s.push(',');
-                }
-                write!(s, "{x:?}").expect("String");
-            }
-            s.push('\n');
-        }
-        s
+        let mut csv = csv::Writer::from_writer(Vec::new());
+        let rows = self.rows.iter().map(|r| r.map(|x| format!("{x:?}")));
+        std::iter::once(COLUMNS.map(String::from))
+            .chain(rows)
+            .try_for_each(|r| csv.write_record(r))
+            .expect("writing to memory");
+        String::from_utf8(csv.into_inner().expect("writing to memory")).expect("ASCII")
     }
 }
 
@@ -109,80 +108,76 @@ pub fn cosimulate(
     setup: &Setup,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Trace, String> {
-    let (h, t_end) = (setup.h, setup.t_end);
-    if !(h > 0.0 && t_end > 0.0 && h.is_finite() && t_end.is_finite()) {
-        return Err(format!(
-            "need h > 0 and t_end > 0, got h = {h}, t_end = {t_end}"
-        ));
-    }
+    let (h, n) = (setup.h, super::steps(setup.h, setup.t_end)?);
     let mut plant = plant_fmu.start("plant", &setup.plant)?;
     let mut ctrl = controller_fmu.start("controller", &setup.controller)?;
     let p_out = plant_fmu.reals(&PLANT_OUT)?;
     let c_out = controller_fmu.reals(&CTRL_OUT)?;
-    let p_u = plant_fmu.reals(&["u"])?;
-    let c_xv = controller_fmu.reals(&["x", "v"])?;
-    let c_a = controller_fmu.reals(&["a"])?;
-    let n = (t_end / h).round() as usize;
     let mut trace = Trace {
         rows: Vec::with_capacity(n + 1),
     };
-    let (mut p, mut c) = ([0.0; PLANT_OUT.len()], [0.0; CTRL_OUT.len()]);
-    let mut e2_integral = 0.0;
-    let mut e_prev = 0.0;
+    let mut irms = RunningIrms::default();
     let report_every = (n / 20).max(1);
-    for k in 0..=n {
-        // t_k = k h, as fmpy computes it, so every master passes the same points.
-        let t = k as f64 * h;
-        plant.get(&p_out[..2], &mut p[..2])?;
-        ctrl.set(&c_xv, &p[..2])?;
-        ctrl.get(&c_out[..1], &mut c[..1])?;
-        plant.set(&p_u, &c[..1])?;
-        plant.get(&p_out, &mut p)?;
-        ctrl.set(&c_a, &p[2..3])?;
-        ctrl.get(&c_out, &mut c)?;
-        let e = c[1];
-        if k > 0 {
-            e2_integral += 0.5 * (e * e + e_prev * e_prev) * h;
-        }
-        e_prev = e;
-        let irms = if k > 0 {
-            (e2_integral / t).sqrt()
-        } else {
-            e.abs()
-        };
-        let [x, v, a, friction, z, theta, mass] = p;
-        let [u, e, xd, f_hat, z_hat, z_m, theta1_hat, theta2_hat, m_hat] = c;
-        trace.rows.push([
-            t,
-            xd,
-            x,
-            e,
-            v,
-            a,
-            u,
-            friction,
-            f_hat,
-            friction - f_hat,
-            z,
-            z_hat,
-            z_m,
-            theta,
-            theta1_hat,
-            theta2_hat,
-            mass,
-            m_hat,
-            irms,
-        ]);
+    super::run(&mut plant, &mut ctrl, h, n, |k, t, plant, ctrl, _| {
+        let (mut p, mut c) = ([0.0; PLANT_OUT.len()], [0.0; CTRL_OUT.len()]);
+        plant.get_real(&p_out, &mut p)?;
+        ctrl.get_real(&c_out, &mut c)?;
+        trace.rows.push(row(t, &p, &c, irms.add(t, h, c[1])));
         if k % report_every == 0 {
             progress(t);
         }
-        if k < n {
-            let dt = (k + 1) as f64 * h - t;
-            plant.step(t, dt)?;
-            ctrl.step(t, dt)?;
-        }
-    }
+        Ok(())
+    })?;
     Ok(trace)
+}
+
+/// sqrt((1/t) integral_0^t e^2) by the trapezoid rule, one point at a time (|e| at t = 0).
+#[derive(Default)]
+struct RunningIrms {
+    e2_integral: f64,
+    e_prev: f64,
+    started: bool,
+}
+
+impl RunningIrms {
+    fn add(&mut self, t: f64, h: f64, e: f64) -> f64 {
+        let irms = if self.started {
+            self.e2_integral += 0.5 * (e * e + self.e_prev * self.e_prev) * h;
+            (self.e2_integral / t).sqrt()
+        } else {
+            e.abs()
+        };
+        self.started = true;
+        self.e_prev = e;
+        irms
+    }
+}
+
+/// One row of [`COLUMNS`] from the plant's and the controller's outputs.
+fn row(t: f64, p: &[f64; PLANT_OUT.len()], c: &[f64; CTRL_OUT.len()], irms: f64) -> [f64; 19] {
+    let [x, v, a, friction, z, theta, mass] = *p;
+    let [u, e, xd, f_hat, z_hat, z_m, theta1_hat, theta2_hat, m_hat] = *c;
+    [
+        t,
+        xd,
+        x,
+        e,
+        v,
+        a,
+        u,
+        friction,
+        f_hat,
+        friction - f_hat,
+        z,
+        z_hat,
+        z_m,
+        theta,
+        theta1_hat,
+        theta2_hat,
+        mass,
+        m_hat,
+        irms,
+    ]
 }
 
 /// The figures of merit of one run (the columns of summary.csv).

@@ -6,8 +6,9 @@
 //! decimated to two points (min and max) per pixel column before drawing: 30 001 points per case
 //! become about 2 000, and no spike narrower than a pixel disappears.
 
-use crate::closed_loop::Trace;
-use crate::paper::{CaseResult, roman};
+use crate::master::closed_loop::Trace;
+use crate::paper::CaseResult;
+use fmu_controller::params::ControlCase;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -104,7 +105,7 @@ struct Panel {
 struct Constant {
     name: String,
     value: f64,
-    case: i32,
+    case: ControlCase,
 }
 
 impl Panel {
@@ -122,8 +123,8 @@ impl Panel {
         let mut groups: Vec<(&str, f64, Vec<&str>)> = Vec::new();
         for c in &self.constants {
             match groups.iter_mut().find(|g| g.0 == c.name && g.1 == c.value) {
-                Some(g) => g.2.push(roman(c.case)),
-                None => groups.push((&c.name, c.value, vec![roman(c.case)])),
+                Some(g) => g.2.push(c.case.roman()),
+                None => groups.push((&c.name, c.value, vec![c.case.roman()])),
             }
         }
         groups
@@ -242,21 +243,8 @@ fn constant_value(trace: &Trace, column: &str) -> Option<f64> {
         .then_some(first)
 }
 
-fn case_color(case: i32) -> RGBColor {
-    CASE_COLORS[(case.clamp(1, 5) - 1) as usize]
-}
-
-/// The legend name of a case: its numeral and what it is (sec. 4's list).
-pub fn case_label(case: i32) -> String {
-    let what = match case {
-        1 => "PID",
-        2 => "fixed compensator",
-        3 => "adaptive compensator",
-        4 => "III + scaled H(s)",
-        5 => "mass estimator",
-        _ => "?",
-    };
-    format!("{}: {what}", roman(case))
+fn case_color(case: ControlCase) -> RGBColor {
+    CASE_COLORS[case as usize]
 }
 
 fn case_series(r: &CaseResult, column: &str, stroke: Stroke, label: String) -> Series {
@@ -288,7 +276,7 @@ fn extent(s: &Series) -> f64 {
 fn overlay_with_zoom(results: &[CaseResult], column: &str, y_label: &str) -> Vec<Panel> {
     let all: Vec<Series> = results
         .iter()
-        .map(|r| case_series(r, column, Stroke::Solid, case_label(r.case)))
+        .map(|r| case_series(r, column, Stroke::Solid, r.case.to_string()))
         .collect();
     let largest = all.iter().map(extent).fold(0.0, f64::max);
     let (small, zoomed): (Vec<Series>, Vec<&str>) = results
@@ -296,8 +284,8 @@ fn overlay_with_zoom(results: &[CaseResult], column: &str, y_label: &str) -> Vec
         .zip(&all)
         .filter(|(_, s)| extent(s) < ZOOM_RATIO * largest)
         .map(|(r, _)| {
-            let s = case_series(r, column, Stroke::Solid, case_label(r.case));
-            (s, roman(r.case))
+            let s = case_series(r, column, Stroke::Solid, r.case.to_string());
+            (s, r.case.roman())
         })
         .unzip();
     if small.is_empty() || small.len() == all.len() {
@@ -318,7 +306,7 @@ fn per_case(results: &[CaseResult], y_label: &str, columns: &[(&str, Stroke, &st
     results
         .iter()
         .map(|r| {
-            let title = format!("case {}", case_label(r.case));
+            let title = format!("case {}", r.case.to_string());
             let mut panel = Panel::new(Some(title), y_label, Vec::new());
             for &(column, stroke, name) in columns {
                 push_unless_constant(&mut panel, r, column, stroke, name);
@@ -347,7 +335,7 @@ fn push_unless_constant(
             r,
             column,
             stroke,
-            format!("{}: {name}", roman(r.case)),
+            format!("{}: {name}", r.case.roman()),
         )),
     }
 }
@@ -373,7 +361,7 @@ fn per_case_figure(index: usize, panels: Vec<Panel>) -> Figure {
 fn fig05(results: &[CaseResult]) -> Figure {
     let mut series: Vec<Series> = results
         .iter()
-        .map(|r| case_series(r, "x", Stroke::Solid, case_label(r.case)))
+        .map(|r| case_series(r, "x", Stroke::Solid, r.case.to_string()))
         .collect();
     series.push(truth_series(&results[0], "xd", "xd (reference)"));
     let panel = Panel::new(None, "displacement x [m]", series);
@@ -660,8 +648,9 @@ fn draw_legend(area: &Area, panel: &Panel, top: i32) -> DrawResult {
 /// Synthetic results for the tests of this module and of the report.
 #[cfg(test)]
 pub(crate) mod testdata {
-    use crate::closed_loop::{COLUMNS, Summary, Trace, col};
+    use crate::master::closed_loop::{COLUMNS, Summary, Trace, col};
     use crate::paper::{CaseResult, Deviation};
+    use fmu_controller::params::ControlCase;
 
     /// A made-up run of `case` over [0, t_end] at step h whose error is `scale` sin(t): all
     /// columns filled, estimates adapted only in the cases that adapt them.
@@ -717,7 +706,7 @@ pub(crate) mod testdata {
         }
         let summary = Summary::of(&trace);
         CaseResult {
-            case,
+            case: ControlCase::from_index(i64::from(case)).expect("a case 1-5"),
             deviation: Deviation {
                 irms30_continuous: summary.irms30 * 1.001,
                 irms30_rel: -0.001 / 1.001,

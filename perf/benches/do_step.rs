@@ -11,9 +11,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use fmu_controller::variables::ControllerVar as C;
 use fmu_plant::variables::PlantVar as P;
+use lugre_perf::ffi::{FmuInstance, FmuLibrary, FmuState};
+use lugre_perf::phases::{self, Phase};
 use lugre_servo::package;
-use lugre_servo::perf::ffi::{FmuInstance, FmuLibrary, FmuState};
-use lugre_servo::perf::phases::{self, Phase};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -51,7 +51,7 @@ struct Saved {
 fn snapshots(
     inst: &FmuInstance<'_>,
     vrs: &[u32],
-    traj: &[(lugre_servo::perf::driver::LoopStep, Phase)],
+    traj: &[(lugre_perf::driver::LoopStep, Phase)],
     h: f64,
     input: impl Fn(usize) -> [f64; 3],
 ) -> [Vec<Saved>; 3] {
@@ -122,8 +122,13 @@ fn do_step(c: &mut Criterion) {
     let dir = package::target_dir().join("fmu-bench");
     package::package_all(&dir).expect("packaging the FMUs");
     let work = package::target_dir().join("bench");
-    let plant_lib = FmuLibrary::load(&dir.join("LuGreMover.fmu"), &work).expect("plant");
-    let ctrl_lib = FmuLibrary::load(&dir.join("AdaptiveController.fmu"), &work).expect("ctrl");
+    let plant_lib = FmuLibrary::load(&dir.join(lugre_servo::package::PLANT.archive_name()), &work)
+        .expect("plant");
+    let ctrl_lib = FmuLibrary::load(
+        &dir.join(lugre_servo::package::CONTROLLER.archive_name()),
+        &work,
+    )
+    .expect("ctrl");
     let overhead = timer_overhead();
     eprintln!(
         "clock read around each doStep: {} ns, subtracted",

@@ -1,4 +1,6 @@
-//! One FMU instance driven through the `fmi` importer, with variables addressed by name.
+//! The FMUs reached through the `fmi` importer (which unpacks the archive, reads the model
+//! description and binds the library): an imported FMU with its variables by name, and its
+//! instances as [`super::Slave`]s.
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
@@ -73,7 +75,7 @@ impl Fmu {
     }
 
     /// A new instance, initialized at t = 0 with `params` set before initialization.
-    pub fn start(&self, name: &str, params: &[(String, Value)]) -> Result<Slave, String> {
+    pub fn start(&self, name: &str, params: &[(String, Value)]) -> Result<Instance, String> {
         let mut inst = self
             .import
             .instantiate_cs(name, false, false)
@@ -94,7 +96,7 @@ impl Fmu {
             .map_err(|e| format!("{name}: enterInitializationMode: {e}"))?;
         inst.exit_initialization_mode()
             .map_err(|e| format!("{name}: exitInitializationMode: {e}"))?;
-        Ok(Slave {
+        Ok(Instance {
             name: name.to_owned(),
             inst,
         })
@@ -102,27 +104,27 @@ impl Fmu {
 }
 
 /// A running instance.
-pub struct Slave {
+pub struct Instance {
     name: String,
     inst: InstanceCS,
 }
 
-impl Slave {
-    pub fn get(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), String> {
+impl super::Slave for Instance {
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), String> {
         self.inst
             .get_real(vrs, out)
             .map(|_| ())
             .map_err(|e| format!("{}: getReal: {e}", self.name))
     }
 
-    pub fn set(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
         self.inst
             .set_real(vrs, values)
             .map(|_| ())
             .map_err(|e| format!("{}: setReal: {e}", self.name))
     }
 
-    pub fn step(&mut self, t: f64, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         self.inst
             .do_step(t, h, true)
             .map(|_| ())

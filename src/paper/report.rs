@@ -3,17 +3,18 @@
 //! figures, and the default readings the results rest on. Every number is computed from the
 //! results (or the parameter defaults they were run with), never typed in.
 
-use crate::closed_loop::{Trace, col};
-use crate::paper::{CaseResult, roman};
-use crate::plots::FIGURES;
-use fmu_controller::params::{ControllerParams, MassRegressor, MeasurementHold};
+use super::plots::FIGURES;
+use super::ranking::ranking;
+use crate::master::closed_loop::{Trace, col};
+use crate::paper::CaseResult;
+use fmu_controller::params::{ControlCase, ControllerParams, MassRegressor, MeasurementHold};
 use fmu_controller::spr;
 use fmu_plant::model::PlantParams;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The case the paper proposes (V, adaptive controller with mass estimator).
-const PROPOSED: i32 = 5;
+const PROPOSED: ControlCase = ControlCase::MassEstimator;
 
 /// Writes `out`/report.md for `results` co-simulated at communication step `h`.
 pub fn write_report(out: &Path, results: &[CaseResult], h: f64) -> Result<PathBuf, String> {
@@ -124,7 +125,7 @@ fn scenario(s: &mut String, results: &[CaseResult], h: f64) {
         num(c.ref_omega / pi),
         num(c.ref_phase / pi)
     );
-    let cases: Vec<&str> = results.iter().map(|r| roman(r.case)).collect();
+    let cases: Vec<&str> = results.iter().map(|r| r.case.roman()).collect();
     let _ = writeln!(
         s,
         "Run: cases {}, t from 0 to {} s, communication step h = {} s ({} points per case).\n",
@@ -174,7 +175,7 @@ fn summary_table(s: &mut String, results: &[CaseResult]) {
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            roman(r.case),
+            r.case.roman(),
             num(m.irms10),
             num(m.irms20),
             num(m.irms30),
@@ -196,16 +197,6 @@ fn summary_table(s: &mut String, results: &[CaseResult]) {
     }
 }
 
-/// Cases by IRMS, smallest first; cases without a finite value come last, in input order.
-pub fn ranking(irms: &[(i32, f64)]) -> Vec<(i32, f64)> {
-    let mut ranked = irms.to_vec();
-    ranked.sort_by(|a, b| match (a.1.is_finite(), b.1.is_finite()) {
-        (true, true) => a.1.total_cmp(&b.1),
-        (x, y) => y.cmp(&x),
-    });
-    ranked
-}
-
 /// Whether the paper's claim (case V has the smallest integrated RMS error at the final time)
 /// holds for a ranking.
 #[derive(Clone, Debug, PartialEq)]
@@ -213,14 +204,14 @@ pub enum Claim {
     Agrees,
     /// Another case is smaller: `best`, and V's IRMS over the best one's.
     Disagrees {
-        best: i32,
+        best: ControlCase,
         ratio: f64,
     },
     Undecidable(String),
 }
 
 /// Checks the claim on a [`ranking`]: V must be strictly smaller than every other case.
-pub fn claim_at_final(ranked: &[(i32, f64)]) -> Claim {
+pub fn claim_at_final(ranked: &[(ControlCase, f64)]) -> Claim {
     let Some(&(_, v)) = ranked.iter().find(|r| r.0 == PROPOSED) else {
         return Claim::Undecidable("case V was not run".into());
     };
@@ -251,7 +242,7 @@ pub struct Lead {
 }
 
 /// The [`Lead`] of `case`; None unless it and another case were run on the same time grid.
-pub fn lead(traces: &[(i32, &Trace)], case: i32) -> Option<Lead> {
+pub fn lead(traces: &[(ControlCase, &Trace)], case: ControlCase) -> Option<Lead> {
     let (_, mine) = traces.iter().find(|(c, _)| *c == case)?;
     let others: Vec<&Trace> = traces
         .iter()
@@ -278,14 +269,15 @@ pub fn lead(traces: &[(i32, &Trace)], case: i32) -> Option<Lead> {
 fn claim_section(s: &mut String, results: &[CaseResult]) {
     s.push_str("## The paper's claim: case V has the smallest integrated RMS error\n\n");
     let t_end = num(end_time(results));
-    let irms: Vec<(i32, f64)> = results.iter().map(|r| (r.case, r.summary.irms30)).collect();
+    let irms: Vec<(ControlCase, f64)> =
+        results.iter().map(|r| (r.case, r.summary.irms30)).collect();
     let ranked = ranking(&irms);
     let _ = writeln!(
         s,
         "Measured ranking by IRMS at {t_end} s (smallest first):\n"
     );
     for (i, (case, v)) in ranked.iter().enumerate() {
-        let _ = writeln!(s, "{}. case {}: {} m", i + 1, roman(*case), num(*v));
+        let _ = writeln!(s, "{}. case {}: {} m", i + 1, case.roman(), num(*v));
     }
     s.push('\n');
     let verdict = match claim_at_final(&ranked) {
@@ -295,14 +287,14 @@ fn claim_section(s: &mut String, results: &[CaseResult]) {
         Claim::Disagrees { best, ratio } => format!(
             "**Does not agree** with the paper at the final time: case {} has the smallest IRMS at \
              {t_end} s; case V's is {} times that.",
-            roman(best),
+            best.roman(),
             num(ratio)
         ),
         Claim::Undecidable(why) => format!("The claim cannot be checked on this run: {why}."),
     };
     s.push_str(&verdict);
     s.push_str("\n\n");
-    let traces: Vec<(i32, &Trace)> = results.iter().map(|r| (r.case, &r.trace)).collect();
+    let traces: Vec<(ControlCase, &Trace)> = results.iter().map(|r| (r.case, &r.trace)).collect();
     if let Some(l) = lead(&traces, PROPOSED) {
         let tail = match l.since {
             Some(t) => format!("and stays the smallest from t = {} s to the end", num(t)),
@@ -332,7 +324,7 @@ fn deviation_table(s: &mut String, results: &[CaseResult]) {
         let _ = writeln!(
             s,
             "| {} | {} | {} | {:+.3}% | {} | {} |",
-            roman(r.case),
+            r.case.roman(),
             num(r.summary.irms30),
             num(d.irms30_continuous),
             100.0 * d.irms30_rel,
@@ -350,7 +342,7 @@ fn deviation_table(s: &mut String, results: &[CaseResult]) {
         let _ = writeln!(
             s,
             "\nLargest relative IRMS difference: case {}, {:.3}%.\n",
-            roman(w.case),
+            w.case.roman(),
             100.0 * w.deviation.irms30_rel.abs()
         );
     }
@@ -455,7 +447,12 @@ fn hold_note(h: MeasurementHold) -> String {
 fn observations(s: &mut String, results: &[CaseResult]) {
     s.push_str("## Observations\n\n");
     let first_load = results.iter().find_map(|r| first_change(&r.trace, "M"));
-    if let (Some(r), Some(t1)) = (results.iter().find(|r| r.case == 2), first_load) {
+    if let (Some(r), Some(t1)) = (
+        results
+            .iter()
+            .find(|r| r.case == ControlCase::FixedCompensator),
+        first_load,
+    ) {
         let _ = writeln!(
             s,
             "- Case II: IRMS 10 s = {} m, IRMS 30 s = {} m. Until the first load step (t = {} s) \
@@ -475,7 +472,7 @@ fn observations(s: &mut String, results: &[CaseResult]) {
             let _ = writeln!(
                 s,
                 "- Case {}: θ1_hat falls to {} before the first load step, while θ = {} there.",
-                roman(r.case),
+                r.case.roman(),
                 num(low),
                 num(truth)
             );
@@ -490,7 +487,7 @@ fn observations(s: &mut String, results: &[CaseResult]) {
             let _ = writeln!(
                 s,
                 "- Case {}: M_hat = {} kg at the end against M = {} kg ({:+.1}%).",
-                roman(r.case),
+                r.case.roman(),
                 num(m_hat),
                 num(m),
                 100.0 * (m_hat - m) / m
@@ -524,40 +521,45 @@ fn column_before<'a>(trace: &'a Trace, column: &str, t_end: f64) -> impl Iterato
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plots::testdata;
+    use crate::paper::plots::testdata;
+    use ControlCase::*;
 
-    #[test]
-    fn ranking_is_ascending_with_missing_values_last() {
-        let ranked = ranking(&[(1, 0.3), (2, f64::NAN), (3, 0.01), (5, 0.02)]);
-        let order: Vec<i32> = ranked.iter().map(|r| r.0).collect();
-        assert_eq!(order, vec![3, 5, 1, 2]);
+    /// Case `n` (1-5).
+    fn c(n: i64) -> ControlCase {
+        ControlCase::from_index(n).unwrap()
     }
 
     #[test]
     fn the_claim_needs_case_v_strictly_smallest() {
-        let check = |irms: &[(i32, f64)]| claim_at_final(&ranking(irms));
-        assert_eq!(check(&[(1, 0.3), (4, 0.02), (5, 0.01)]), Claim::Agrees);
+        let check = |irms: &[(ControlCase, f64)]| claim_at_final(&ranking(irms));
         assert_eq!(
-            check(&[(1, 0.3), (4, 0.01), (5, 0.02)]),
+            check(&[(c(1), 0.3), (c(4), 0.02), (c(5), 0.01)]),
+            Claim::Agrees
+        );
+        assert_eq!(
+            check(&[(c(1), 0.3), (c(4), 0.01), (c(5), 0.02)]),
             Claim::Disagrees {
-                best: 4,
+                best: AdaptiveScaledGain,
                 ratio: 2.0
             }
         );
         // A tie is not "smaller than the others".
         assert!(matches!(
-            check(&[(3, 0.01), (5, 0.01)]),
-            Claim::Disagrees { best: 3, .. }
+            check(&[(c(3), 0.01), (c(5), 0.01)]),
+            Claim::Disagrees {
+                best: AdaptiveCompensator,
+                ..
+            }
         ));
         assert!(matches!(
-            check(&[(1, 0.3), (4, 0.01)]),
+            check(&[(c(1), 0.3), (c(4), 0.01)]),
             Claim::Undecidable(_)
         ));
         assert!(matches!(
-            check(&[(1, 0.3), (5, f64::NAN)]),
+            check(&[(c(1), 0.3), (c(5), f64::NAN)]),
             Claim::Undecidable(_)
         ));
-        assert!(matches!(check(&[(5, 0.01)]), Claim::Undecidable(_)));
+        assert!(matches!(check(&[(c(5), 0.01)]), Claim::Undecidable(_)));
     }
 
     #[test]
@@ -567,16 +569,32 @@ mod tests {
             testdata::result(5, 1.0, 0.01, 4.0),
             testdata::result(4, 0.5, 0.01, 4.0),
         );
-        let traces = [(5, &v.trace), (4, &other.trace)];
-        let l = lead(&traces, 5).expect("comparable");
+        let traces = [
+            (MassEstimator, &v.trace),
+            (AdaptiveScaledGain, &other.trace),
+        ];
+        let l = lead(&traces, MassEstimator).expect("comparable");
         assert_eq!(l.since, None);
         assert!(l.share == 0.0, "{}", l.share);
-        let l = lead(&traces, 4).expect("comparable");
+        let l = lead(&traces, AdaptiveScaledGain).expect("comparable");
         assert_eq!(l.since, Some(0.01));
         assert!((l.share - 1.0).abs() < 1e-12);
-        assert_eq!(lead(&traces[..1], 5), None, "nothing to compare with");
+        assert_eq!(
+            lead(&traces[..1], MassEstimator),
+            None,
+            "nothing to compare with"
+        );
         let short = testdata::result(4, 0.5, 0.01, 2.0);
-        assert_eq!(lead(&[(5, &v.trace), (4, &short.trace)], 5), None);
+        assert_eq!(
+            lead(
+                &[
+                    (MassEstimator, &v.trace),
+                    (AdaptiveScaledGain, &short.trace)
+                ],
+                MassEstimator
+            ),
+            None
+        );
     }
 
     #[test]
@@ -602,7 +620,7 @@ mod tests {
             let m = &r.summary;
             let row = format!(
                 "| {} | {} | {} | {} | {} |",
-                roman(r.case),
+                r.case.roman(),
                 num(m.irms10),
                 num(m.irms20),
                 num(m.irms30),
@@ -611,7 +629,7 @@ mod tests {
             assert!(text.contains(&row), "no summary row {row}");
             let dev = format!(
                 "| {} | {} | {} |",
-                roman(r.case),
+                r.case.roman(),
                 num(m.irms30),
                 num(r.deviation.irms30_continuous)
             );

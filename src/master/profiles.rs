@@ -3,7 +3,7 @@
 use std::f64::consts::PI;
 
 /// A named force profile u(t) in newtons.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Profile {
     /// 0.1 N/s: presliding. At constant mass it breaks away near Fs = 1.5 N at about 15 s; with
     /// the default load schedule the break-away force grows with M (Fs M/M0), so it stays stuck.

@@ -12,10 +12,10 @@
 
 use super::driver;
 use super::ffi::{FmuInstance, FmuLibrary};
-use crate::package;
 use fmi_sys::fmi2::fmi2Status_fmi2OK as OK;
 use fmu_controller::variables::ControllerVar as C;
 use fmu_plant::variables::PlantVar as P;
+use lugre_servo::package;
 use std::fmt::Write as _;
 use std::time::{Duration, Instant};
 
@@ -98,8 +98,14 @@ pub fn run(opts: Options) -> Result<String, String> {
     eprintln!("hil: packaging the FMUs into {}", fmu_dir.display());
     package::package_all(&fmu_dir)?;
     let work = package::target_dir().join("bench");
-    let plant_lib = FmuLibrary::load(&fmu_dir.join("LuGreMover.fmu"), &work)?;
-    let ctrl_lib = FmuLibrary::load(&fmu_dir.join("AdaptiveController.fmu"), &work)?;
+    let plant_lib = FmuLibrary::load(
+        &fmu_dir.join(lugre_servo::package::PLANT.archive_name()),
+        &work,
+    )?;
+    let ctrl_lib = FmuLibrary::load(
+        &fmu_dir.join(lugre_servo::package::CONTROLLER.archive_name()),
+        &work,
+    )?;
     let fmus = Instances {
         plant: plant_lib.instantiate("plant")?,
         ctrl: ctrl_lib.instantiate("controller")?,

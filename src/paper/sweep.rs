@@ -2,10 +2,11 @@
 //! step, each co-simulated for all five cases from the packaged FMUs: how the IRMS ranking
 //! depends on them.
 
-use crate::closed_loop::{self, Setup, Summary};
-use crate::paper::roman;
-use crate::slave::{Fmu, Value};
-use std::path::Path;
+use super::ranking::ranking;
+use crate::master::closed_loop::{self, Setup, Summary};
+use crate::master::importer::{Fmu, Value};
+use fmu_controller::params::ControlCase;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 /// One variation: a name, the step size and the controller parameters it changes.
@@ -62,59 +63,40 @@ pub fn default_variants() -> Vec<Variant> {
 /// The outcome of one case of one variant.
 pub struct Outcome {
     pub variant: usize,
-    pub case: i32,
+    pub case: ControlCase,
     pub result: Result<Summary, String>,
 }
 
 /// Runs every variant for every case, on `threads` worker threads.
 pub fn run(fmu_dir: &Path, variants: &[Variant], threads: usize) -> Result<Vec<Outcome>, String> {
-    let jobs: Vec<(usize, i32)> = (0..variants.len())
-        .flat_map(|v| (1..=5).map(move |c| (v, c)))
+    let jobs: Vec<(usize, ControlCase)> = (0..variants.len())
+        .flat_map(|v| ControlCase::ALL.map(move |c| (v, c)))
         .collect();
     let next = Mutex::new(0usize);
     let outcomes = Mutex::new(Vec::with_capacity(jobs.len()));
-    let plant_path = fmu_dir.join("LuGreMover.fmu");
-    let controller_path = fmu_dir.join("AdaptiveController.fmu");
+    let worker = || -> Result<(), String> {
+        let plant = Fmu::load(&fmu_dir.join(crate::package::PLANT.archive_name()))?;
+        let controller = Fmu::load(&fmu_dir.join(crate::package::CONTROLLER.archive_name()))?;
+        loop {
+            let job = {
+                let mut n = next.lock().expect("no panic holds it");
+                *n += 1;
+                jobs.get(*n - 1).copied()
+            };
+            let Some((variant, case)) = job else {
+                return Ok(());
+            };
+            let result = run_one(&plant, &controller, &variants[variant], case);
+            let outcome = Outcome {
+                variant,
+                case,
+                result,
+            };
+            outcomes.lock().expect("no panic holds it").push(outcome);
+        }
+    };
     std::thread::scope(|s| -> Result<(), String> {
-        let workers: Vec<_> = (0..threads.max(1))
-            .map(|_| {
-                s.spawn(|| -> Result<(), String> {
-                    let plant = Fmu::load(&plant_path)?;
-                    let controller = Fmu::load(&controller_path)?;
-                    loop {
-                        let job = {
-                            let mut n = next.lock().expect("no panic holds it");
-                            let j = jobs.get(*n).copied();
-                            *n += 1;
-                            j
-                        };
-                        let Some((v, case)) = job else { return Ok(()) };
-                        let var = &variants[v];
-                        let mut setup = Setup::paper(case, var.h);
-                        for (name, value) in &var.controller {
-                            setup.controller.push(((*name).to_owned(), *value));
-                        }
-                        let result =
-                            closed_loop::cosimulate(&plant, &controller, &setup, &mut |_| {})
-                                .map(|trace| Summary::of(&trace));
-                        eprintln!(
-                            "  {:<40} case {:>3}: {}",
-                            var.name,
-                            roman(case),
-                            match &result {
-                                Ok(s) => format!("IRMS(30 s) = {:.6} m", s.irms30),
-                                Err(e) => format!("failed: {e}"),
-                            }
-                        );
-                        outcomes.lock().expect("no panic holds it").push(Outcome {
-                            variant: v,
-                            case,
-                            result,
-                        });
-                    }
-                })
-            })
-            .collect();
+        let workers: Vec<_> = (0..threads.max(1)).map(|_| s.spawn(worker)).collect();
         for w in workers {
             w.join()
                 .map_err(|_| "a sweep worker panicked".to_owned())??;
@@ -122,51 +104,92 @@ pub fn run(fmu_dir: &Path, variants: &[Variant], threads: usize) -> Result<Vec<O
         Ok(())
     })?;
     let mut outcomes = outcomes.into_inner().expect("workers are done");
-    outcomes.sort_by_key(|o| (o.variant, o.case));
+    outcomes.sort_by_key(|o| (o.variant, o.case.index()));
     Ok(outcomes)
 }
 
-/// sweep.csv: one row per variant and case.
-pub fn to_csv(variants: &[Variant], outcomes: &[Outcome]) -> String {
-    let mut s = format!("variant,h,case,{},status\n", Summary::HEADER);
+/// One case of one variant, with a progress line.
+fn run_one(
+    plant: &Fmu,
+    controller: &Fmu,
+    var: &Variant,
+    case: ControlCase,
+) -> Result<Summary, String> {
+    let mut setup = Setup::paper(case, var.h);
+    for (name, value) in &var.controller {
+        setup.controller.push(((*name).to_owned(), *value));
+    }
+    let result = closed_loop::cosimulate(plant, controller, &setup, &mut |_| {})
+        .map(|trace| Summary::of(&trace));
+    let what = match &result {
+        Ok(s) => format!("IRMS(30 s) = {:.6} m", s.irms30),
+        Err(e) => format!("failed: {e}"),
+    };
+    eprintln!("  {:<40} case {:>3}: {what}", var.name, case.roman());
+    result
+}
+
+/// The default sweep run and written as `out`/sweep.csv and `out`/sweep.md.
+pub fn run_and_write(fmu_dir: &Path, out: &Path, threads: usize) -> Result<Vec<PathBuf>, String> {
+    let variants = default_variants();
+    eprintln!(
+        "sweeping {} variants x {} cases on {threads} threads",
+        variants.len(),
+        ControlCase::ALL.len()
+    );
+    let outcomes = run(fmu_dir, &variants, threads)?;
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let mut written = Vec::new();
+    for (name, text) in [
+        ("sweep.csv", to_csv(&variants, &outcomes)?),
+        ("sweep.md", to_markdown(&variants, &outcomes)),
+    ] {
+        let path = out.join(name);
+        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// sweep.csv: one row per variant and case; a failed run has empty figures and its reason.
+pub fn to_csv(variants: &[Variant], outcomes: &[Outcome]) -> Result<String, String> {
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    let header = ["variant", "h", "case"]
+        .into_iter()
+        .chain(Summary::HEADER.split(','))
+        .chain(["status"]);
+    csv.write_record(header).map_err(|e| e.to_string())?;
     for o in outcomes {
         let v = &variants[o.variant];
+        let mut row = vec![
+            v.name.to_owned(),
+            format!("{:?}", v.h),
+            o.case.roman().to_owned(),
+        ];
         match &o.result {
-            Ok(sum) => s.push_str(&format!(
-                "\"{}\",{:?},{},{},ok\n",
-                v.name,
-                v.h,
-                roman(o.case),
-                sum.csv_row()
-            )),
-            Err(e) => s.push_str(&format!(
-                "\"{}\",{:?},{},{}\"failed: {}\"\n",
-                v.name,
-                v.h,
-                roman(o.case),
-                ",".repeat(8),
-                e.replace('"', "'")
-            )),
+            Ok(sum) => {
+                row.extend(sum.csv_row().split(',').map(str::to_owned));
+                row.push("ok".into());
+            }
+            Err(e) => {
+                row.extend(Summary::HEADER.split(',').map(|_| String::new()));
+                row.push(format!("failed: {e}"));
+            }
         }
+        csv.write_record(&row).map_err(|e| e.to_string())?;
     }
-    s
+    let bytes = csv.into_inner().map_err(|e| e.to_string())?;
+    String::from_utf8(bytes).map_err(|e| e.to_string())
 }
 
 /// The cases of one variant ranked by IRMS at 30 s (failed or non-finite runs last).
-pub fn ranking(outcomes: &[Outcome], variant: usize) -> Vec<(i32, f64)> {
-    let mut r: Vec<(i32, f64)> = outcomes
+pub fn ranked_cases(outcomes: &[Outcome], variant: usize) -> Vec<(ControlCase, f64)> {
+    let irms: Vec<(ControlCase, f64)> = outcomes
         .iter()
         .filter(|o| o.variant == variant)
-        .map(|o| {
-            (
-                o.case,
-                o.result.as_ref().map_or(f64::INFINITY, |s| s.irms30),
-            )
-        })
-        .map(|(c, x)| (c, if x.is_finite() { x } else { f64::INFINITY }))
+        .map(|o| (o.case, o.result.as_ref().map_or(f64::NAN, |s| s.irms30)))
         .collect();
-    r.sort_by(|a, b| a.1.total_cmp(&b.1));
-    r
+    ranking(&irms)
 }
 
 /// sweep.md: IRMS(30 s) per variant and case, and the ranking.
@@ -176,7 +199,7 @@ pub fn to_markdown(variants: &[Variant], outcomes: &[Outcome]) -> String {
     );
     for (v, var) in variants.iter().enumerate() {
         s.push_str(&format!("| {} |", var.name));
-        for case in 1..=5 {
+        for case in ControlCase::ALL {
             let cell = outcomes
                 .iter()
                 .find(|o| o.variant == v && o.case == case)
@@ -187,10 +210,10 @@ pub fn to_markdown(variants: &[Variant], outcomes: &[Outcome]) -> String {
                 });
             s.push_str(&format!(" {cell} |"));
         }
-        let order: Vec<&str> = ranking(outcomes, v)
+        let order: Vec<&str> = ranked_cases(outcomes, v)
             .iter()
-            .map(|(c, x)| if x.is_finite() { roman(*c) } else { "-" })
-            .filter(|r| *r != "-")
+            .filter(|(_, x)| x.is_finite())
+            .map(|(c, _)| c.roman())
             .collect();
         s.push_str(&format!(" {} |\n", order.join(" < ")));
     }
@@ -219,44 +242,42 @@ mod tests {
         let outcomes = vec![
             Outcome {
                 variant: 0,
-                case: 1,
+                case: ControlCase::from_index(1).unwrap(),
                 result: Ok(summary(0.3)),
             },
             Outcome {
                 variant: 0,
-                case: 2,
+                case: ControlCase::from_index(2).unwrap(),
                 result: Err("discarded".into()),
             },
             Outcome {
                 variant: 0,
-                case: 3,
+                case: ControlCase::from_index(3).unwrap(),
                 result: Ok(summary(0.01)),
             },
             Outcome {
                 variant: 0,
-                case: 4,
+                case: ControlCase::from_index(4).unwrap(),
                 result: Ok(summary(f64::NAN)),
             },
             Outcome {
                 variant: 0,
-                case: 5,
+                case: ControlCase::from_index(5).unwrap(),
                 result: Ok(summary(0.02)),
             },
         ];
-        let r: Vec<i32> = ranking(&outcomes, 0).iter().map(|x| x.0).collect();
+        let r: Vec<i64> = ranked_cases(&outcomes, 0)
+            .iter()
+            .map(|x| x.0.index())
+            .collect();
         assert_eq!(&r[..3], &[3, 5, 1]);
         let md = to_markdown(&[variant("v", 1e-3, &[])], &outcomes);
         assert!(
             md.contains("| v | 0.3000 | failed | 0.0100 | NaN | 0.0200 | III < V < I |"),
             "{md}"
         );
-        let csv = to_csv(&[variant("v", 1e-3, &[])], &outcomes);
-        assert!(
-            csv.lines()
-                .nth(2)
-                .unwrap()
-                .ends_with("\"failed: discarded\"")
-        );
+        let csv = to_csv(&[variant("v", 1e-3, &[])], &outcomes).unwrap();
+        assert!(csv.lines().nth(2).unwrap().ends_with("failed: discarded"));
         assert_eq!(
             csv.lines().nth(2).unwrap().matches(',').count(),
             csv.lines().next().unwrap().matches(',').count()

@@ -1,9 +1,14 @@
 //! The paper's sec. 4 end to end: both FMUs co-simulated for the five cases, the same loop
 //! integrated as one continuous system, and the results written as CSV, plots and a report.
 
-use crate::closed_loop::{self, Setup, Summary, Trace};
+pub mod plots;
+pub mod ranking;
+pub mod report;
+pub mod sweep;
+
 use crate::continuous;
-use crate::slave::Fmu;
+use crate::master::closed_loop::{self, Setup, Summary, Trace};
+use crate::master::importer::Fmu;
 use fmu_controller::params::{ControlCase, ControllerParams};
 use fmu_controller::reference::Reference;
 use fmu_plant::model::PlantParams;
@@ -22,25 +27,17 @@ pub struct Deviation {
 
 /// One case of the scenario: the co-simulated trace, its summary, and its deviation.
 pub struct CaseResult {
-    pub case: i32,
+    pub case: ControlCase,
     pub trace: Trace,
     pub summary: Summary,
     pub deviation: Deviation,
 }
 
-/// Roman numeral of a case.
-pub fn roman(case: i32) -> &'static str {
-    ["?", "I", "II", "III", "IV", "V"]
-        .get(case as usize)
-        .copied()
-        .unwrap_or("?")
-}
-
 /// Compares a co-simulated trace with the continuous loop sampled at the same points.
-pub fn deviation(trace: &Trace, case: i32, h: f64) -> Result<Deviation, String> {
+pub fn deviation(trace: &Trace, case: ControlCase, h: f64) -> Result<Deviation, String> {
     let t_end = trace.rows.last().map_or(0.0, |r| r[closed_loop::col("t")]);
     let cp = ControllerParams {
-        case: ControlCase::from_index(i64::from(case))?,
+        case,
         ..Default::default()
     };
     let states = continuous::integrate(&PlantParams::default(), &cp, h, t_end, 1e-10)?;
@@ -77,14 +74,14 @@ pub fn deviation(trace: &Trace, case: i32, h: f64) -> Result<Deviation, String> 
 }
 
 /// Runs the scenario for `cases` at step `h`, two cases at a time.
-pub fn run(fmu_dir: &Path, cases: &[i32], h: f64) -> Result<Vec<CaseResult>, String> {
-    let plant_path = fmu_dir.join("LuGreMover.fmu");
-    let controller_path = fmu_dir.join("AdaptiveController.fmu");
-    let run_case = |case: i32| -> Result<CaseResult, String> {
+pub fn run(fmu_dir: &Path, cases: &[ControlCase], h: f64) -> Result<Vec<CaseResult>, String> {
+    let plant_path = fmu_dir.join(crate::package::PLANT.archive_name());
+    let controller_path = fmu_dir.join(crate::package::CONTROLLER.archive_name());
+    let run_case = |case: ControlCase| -> Result<CaseResult, String> {
         let plant = Fmu::load(&plant_path)?;
         let controller = Fmu::load(&controller_path)?;
         let setup = Setup::paper(case, h);
-        let name = roman(case);
+        let name = case.roman();
         let mut last = -1;
         let trace = closed_loop::cosimulate(&plant, &controller, &setup, &mut |t| {
             let pct = (100.0 * t / setup.t_end).round() as i32;
@@ -136,17 +133,20 @@ pub fn write_tables(out: &Path, results: &[CaseResult]) -> Result<Vec<PathBuf>, 
     };
     let mut files = Vec::new();
     for r in results {
-        files.push(write(&format!("case{}.csv", r.case), r.trace.to_csv())?);
+        files.push(write(
+            &format!("case{}.csv", r.case.index()),
+            r.trace.to_csv(),
+        )?);
     }
     let mut summary = format!("case,{}\n", Summary::HEADER);
     let mut dev =
         String::from("case,irms30_cosim,irms30_continuous,irms30_rel_diff,max_abs_dx,max_abs_de\n");
     for r in results {
-        summary.push_str(&format!("{},{}\n", roman(r.case), r.summary.csv_row()));
+        summary.push_str(&format!("{},{}\n", r.case.roman(), r.summary.csv_row()));
         let d = &r.deviation;
         dev.push_str(&format!(
             "{},{:?},{:?},{:?},{:?},{:?}\n",
-            roman(r.case),
+            r.case.roman(),
             r.summary.irms30,
             d.irms30_continuous,
             d.irms30_rel,
@@ -163,7 +163,7 @@ pub fn write_tables(out: &Path, results: &[CaseResult]) -> Result<Vec<PathBuf>, 
 /// report.md (which links to both); returns the files written.
 pub fn write_all(out: &Path, results: &[CaseResult], h: f64) -> Result<Vec<PathBuf>, String> {
     let mut files = write_tables(out, results)?;
-    files.extend(crate::plots::write_figures(out, results)?);
-    files.push(crate::report::write_report(out, results, h)?);
+    files.extend(plots::write_figures(out, results)?);
+    files.push(report::write_report(out, results, h)?);
     Ok(files)
 }

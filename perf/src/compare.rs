@@ -18,12 +18,12 @@ use super::driver::{
     self, CFirstOrder, CRodas4, FmuPlant, PlantStepper, RustPlant, max_abs_diff, median,
 };
 use super::ffi::{CPlantLibrary, FmuLibrary};
-use crate::closed_loop::{self, Setup};
-use crate::continuous;
-use crate::package;
-use crate::slave::Fmu;
 use fmu_controller::params::{ControlCase, ControllerParams};
 use fmu_plant::model::{Plant, PlantParams};
+use lugre_servo::continuous;
+use lugre_servo::master::closed_loop::{self, Setup};
+use lugre_servo::master::importer::Fmu;
+use lugre_servo::package;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -269,7 +269,10 @@ pub fn run(opts: Options) -> Result<String, String> {
     let (n_first, err_first) = first_order_substeps(&c_lib, &cp, h, &us, &x_ref, ACCURACY_TARGET)?;
     eprintln!("bench-compare: the first-order scheme needs {n_first} substeps per 1 ms step");
 
-    let fmu_lib = FmuLibrary::load(&fmu_dir.join("LuGreMover.fmu"), &bench_dir)?;
+    let fmu_lib = FmuLibrary::load(
+        &fmu_dir.join(lugre_servo::package::PLANT.archive_name()),
+        &bench_dir,
+    )?;
     let mut xs = vec![0.0; us.len()];
     let names = [
         "(a) LuGreMover.fmu, C ABI (dlopen)".to_owned(),
@@ -494,8 +497,8 @@ pub fn scenario(
     h: f64,
     t_end: f64,
 ) -> Result<Vec<closed_loop::Trace>, String> {
-    let plant = Fmu::load(&fmu_dir.join("LuGreMover.fmu"))?;
-    let controller = Fmu::load(&fmu_dir.join("AdaptiveController.fmu"))?;
+    let plant = Fmu::load(&fmu_dir.join(lugre_servo::package::PLANT.archive_name()))?;
+    let controller = Fmu::load(&fmu_dir.join(lugre_servo::package::CONTROLLER.archive_name()))?;
     cases
         .iter()
         .map(|&case| {

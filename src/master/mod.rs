@@ -1,0 +1,117 @@
+//! The co-simulation master: the Gauss-Seidel exchange of the closed loop written once
+//! ([`exchange`], [`step_both`], [`run`]), generic over how an FMU is reached ([`Slave`]); the
+//! `fmi` importer as this crate's way to reach them ([`importer`]); the closed loop and the
+//! open-loop runs built on it, and the FMUs' log shown on standard error.
+
+pub mod closed_loop;
+pub mod fmu_log;
+pub mod importer;
+pub mod open_loop;
+pub mod profiles;
+
+use fmu_controller::variables::ControllerVar as C;
+use fmu_plant::variables::PlantVar as P;
+
+/// An FMU instance in step mode, however it is reached (the `fmi` importer, the raw C ABI, the
+/// models in plain Rust): what the exchange needs of it.
+pub trait Slave {
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), String>;
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String>;
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String>;
+}
+
+/// The loop's connections by value reference, from the two FMUs' variable declarations.
+pub mod wiring {
+    use super::{C, P};
+    pub const PLANT_XV: [u32; 2] = [P::X.vr(), P::Vel.vr()];
+    pub const PLANT_U: [u32; 1] = [P::U.vr()];
+    pub const PLANT_A: [u32; 1] = [P::A.vr()];
+    pub const CONTROLLER_XV: [u32; 2] = [C::X.vr(), C::Vel.vr()];
+    pub const CONTROLLER_U: [u32; 1] = [C::U.vr()];
+    pub const CONTROLLER_A: [u32; 1] = [C::A.vr()];
+}
+
+/// What crossed the connections at one communication point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Exchanged {
+    pub x: f64,
+    pub v: f64,
+    /// u(t_k), held by the plant over the step.
+    pub u: f64,
+    pub a: f64,
+}
+
+/// The Gauss-Seidel exchange at t_k: read x, v from the plant (states, no feedthrough), set them
+/// into the controller, read u (direct feedthrough from x and v), set it into the plant, read
+/// the plant's a (direct feedthrough from u) and set it into the controller.
+pub fn exchange<Pl: Slave + ?Sized, Co: Slave + ?Sized>(
+    plant: &mut Pl,
+    controller: &mut Co,
+) -> Result<Exchanged, String> {
+    let (mut xv, mut u, mut a) = ([0.0; 2], [0.0], [0.0]);
+    plant.get_real(&wiring::PLANT_XV, &mut xv)?;
+    controller.set_real(&wiring::CONTROLLER_XV, &xv)?;
+    controller.get_real(&wiring::CONTROLLER_U, &mut u)?;
+    plant.set_real(&wiring::PLANT_U, &u)?;
+    plant.get_real(&wiring::PLANT_A, &mut a)?;
+    controller.set_real(&wiring::CONTROLLER_A, &a)?;
+    Ok(Exchanged {
+        x: xv[0],
+        v: xv[1],
+        u: u[0],
+        a: a[0],
+    })
+}
+
+/// Communication point k of a run from 0 with step h, computed as fmpy does (k h, not a sum of
+/// steps), so every master passes the same currentCommunicationPoint.
+pub fn communication_point(k: usize, h: f64) -> f64 {
+    k as f64 * h
+}
+
+/// The step from t_k to t_{k+1}, so that the steps land exactly on the points.
+pub fn step_size(k: usize, h: f64) -> f64 {
+    communication_point(k + 1, h) - communication_point(k, h)
+}
+
+/// Both FMUs over [t_k, t_{k+1}], plant first.
+pub fn step_both<Pl: Slave + ?Sized, Co: Slave + ?Sized>(
+    plant: &mut Pl,
+    controller: &mut Co,
+    k: usize,
+    h: f64,
+) -> Result<(), String> {
+    let t = communication_point(k, h);
+    let dt = step_size(k, h);
+    plant.do_step(t, dt)?;
+    controller.do_step(t, dt)
+}
+
+/// The closed loop from t = 0 over `n` steps of `h`: at every point t_0 ... t_n the exchange,
+/// then `record(k, t_k, plant, controller, exchanged)`, then (but after t_n) both steps.
+pub fn run<Pl: Slave, Co: Slave>(
+    plant: &mut Pl,
+    controller: &mut Co,
+    h: f64,
+    n: usize,
+    mut record: impl FnMut(usize, f64, &mut Pl, &mut Co, &Exchanged) -> Result<(), String>,
+) -> Result<(), String> {
+    for k in 0..=n {
+        let exchanged = exchange(plant, controller)?;
+        record(k, communication_point(k, h), plant, controller, &exchanged)?;
+        if k < n {
+            step_both(plant, controller, k, h)?;
+        }
+    }
+    Ok(())
+}
+
+/// The number of steps of `h` in [0, t_end], after checking both.
+pub fn steps(h: f64, t_end: f64) -> Result<usize, String> {
+    if !(h > 0.0 && t_end > 0.0 && h.is_finite() && t_end.is_finite()) {
+        return Err(format!(
+            "need h > 0 and t_end > 0, got h = {h}, t_end = {t_end}"
+        ));
+    }
+    Ok((t_end / h).round() as usize)
+}
