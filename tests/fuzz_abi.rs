@@ -36,14 +36,14 @@ use fmu_plant::PlantFmu;
 use model_description::{Causality, Kind, Variable};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence, TestCaseError, TestRunner};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::{Cell, RefCell};
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::ffi::{CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
+use test_support::alloc::net_bytes;
 
 /// The longest one FMI call may take (a doStep of up to 1e300 s is bounded by max_substeps):
 /// 10 s, or `FUZZ_CALL_BUDGET` seconds (scripts/valgrind.sh gives more under valgrind).
@@ -66,48 +66,8 @@ const DEFAULT_CASES: u32 = 1000;
 // ---------------------------------------------------------------------------------------------
 // Heap accounting: net bytes allocated by this thread, for the leak check of each case.
 
-struct Counting;
-
-thread_local! {
-    static NET_BYTES: Cell<i64> = const { Cell::new(0) };
-}
-
-fn note(delta: i64) {
-    // try_with: thread-locals may be gone while a thread shuts down.
-    let _ = NET_BYTES.try_with(|n| n.set(n.get() + delta));
-}
-
-// SAFETY: every method forwards its arguments unchanged to `System`; the accounting touches only
-// a const-initialised thread-local.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note(layout.size() as i64);
-        // SAFETY: the caller's contract, passed on.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note(layout.size() as i64);
-        // SAFETY: the caller's contract, passed on.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        note(-(layout.size() as i64));
-        // SAFETY: the caller's contract, passed on.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note(new_size as i64 - layout.size() as i64);
-        // SAFETY: the caller's contract, passed on.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn net_bytes() -> i64 {
-    NET_BYTES.with(Cell::get)
-}
+static ALLOC: test_support::alloc::Counting = test_support::alloc::Counting;
 
 // ---------------------------------------------------------------------------------------------
 // Log capture: fmi-sys's C logger formats the message and hands it to the `log` crate on the

@@ -1,8 +1,8 @@
 //! fmi2DoStep, fmi2GetReal and fmi2SetReal of both FMUs, called through the functions their
 //! cdylibs export (`fmi2_slave::abi`), must not touch the heap: a master may call them from a
-//! real-time thread. A counting global allocator (this test binary's own) counts the
-//! allocations made by this thread while counting is on: over thousands of steps of the plant
-//! alone, across a load step, and of the closed loop in every control case.
+//! real-time thread. A counting global allocator (test-support's, installed in this binary)
+//! counts the allocations made by this thread inside each counted call: over thousands of steps
+//! of the plant alone, across a load step, and of the closed loop in every control case.
 //!
 //! Debug logging is off, as a real-time master runs: with logAll or logEvents on, the FMUs
 //! format messages (a load step, a parameter report), and formatting allocates; the last test
@@ -19,61 +19,11 @@ use fmu_controller::ControllerFmu;
 use fmu_controller::variables::ControllerVar as C;
 use fmu_plant::PlantFmu;
 use fmu_plant::variables::PlantVar as P;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ptr::null;
-
-struct Counting;
-
-thread_local! {
-    static ON: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<u64> = const { Cell::new(0) };
-}
-
-fn note() {
-    // try_with: thread-locals may be gone while a thread shuts down.
-    let _ = ON.try_with(|on| {
-        if on.get() {
-            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        }
-    });
-}
-
-// SAFETY: every method forwards its arguments unchanged to `System`; the counting touches only
-// const-initialised thread-locals.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: the caller's contract, passed on.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: the caller's contract, passed on.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        // SAFETY: the caller's contract, passed on.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: the caller's contract, passed on.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use test_support::alloc::counted;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Runs `f` with counting on; returns its result and the allocations it made.
-fn counted<T>(f: impl FnOnce() -> T) -> (T, u64) {
-    COUNT.with(|c| c.set(0));
-    ON.with(|on| on.set(true));
-    let r = f();
-    ON.with(|on| on.set(false));
-    (r, COUNT.with(Cell::get))
-}
+static ALLOC: test_support::alloc::Counting = test_support::alloc::Counting;
 
 /// Calls counted and allocations seen, over a run.
 #[derive(Default)]

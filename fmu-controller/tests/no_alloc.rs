@@ -1,6 +1,6 @@
 //! `Controller::outputs` and `Controller::step` must not touch the heap (they run inside doStep).
-//! A counting global allocator counts allocations made by this thread while counting is on.
-//! This file is the crate's only `unsafe`: the `GlobalAlloc` impl, which forwards to `System`.
+//! A counting global allocator (test-support's, installed in this test binary only) counts the
+//! allocations this thread makes inside the calls under test.
 
 mod common;
 
@@ -8,63 +8,14 @@ use fmu_controller::controller::{Controller, ControllerInputs};
 use fmu_controller::params::{
     ControlCase, ControllerParams, MassRegressor, MeasurementHold, Projection,
 };
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    static ON: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<u64> = const { Cell::new(0) };
-}
-
-fn note() {
-    // try_with: thread-locals may be gone while a thread shuts down.
-    let _ = ON.try_with(|on| {
-        if on.get() {
-            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        }
-    });
-}
-
-// SAFETY: every method forwards its arguments unchanged to `System`, which upholds the
-// `GlobalAlloc` contract; the counting touches only const-initialised thread-locals.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: same layout contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: as above.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        // SAFETY: ptr was allocated by System with layout (all allocations go through here).
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: as above.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use test_support::alloc::counted;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations_during(f: impl FnOnce()) -> u64 {
-    COUNT.with(|c| c.set(0));
-    ON.with(|on| on.set(true));
-    f();
-    ON.with(|on| on.set(false));
-    COUNT.with(|c| c.get())
-}
+static ALLOC: test_support::alloc::Counting = test_support::alloc::Counting;
 
 /// Counts allocations inside `f` only, so the test's own plant and bookkeeping are not counted.
 fn count(total: &mut u64, f: impl FnOnce()) {
-    *total += allocations_during(f);
+    *total += counted(f).1;
 }
 
 #[test]
@@ -136,9 +87,9 @@ fn outputs_and_step_do_not_allocate() {
         ..Default::default()
     };
     let mut failed = false;
-    let n = allocations_during(|| failed = c.step(0.0, 10.0, &inputs, 1.0).is_err());
+    let (_, n) = counted(|| failed = c.step(0.0, 10.0, &inputs, 1.0).is_err());
     assert!(failed);
     assert_eq!(n, 0, "{n} allocations on the TooManySteps path");
     // The counter works: a Vec allocates.
-    assert!(allocations_during(|| drop(std::hint::black_box(vec![1u8; 16]))) >= 1);
+    assert!(counted(|| drop(std::hint::black_box(vec![1u8; 16]))).1 >= 1);
 }
