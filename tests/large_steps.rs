@@ -4,10 +4,10 @@
 //!
 //! A 10 s step holds the input for 10 s, so the plant under a sine force is compared with an
 //! independent reference that holds it too: DOPRI5 (rtol 1e-12) on the paper's eq. 1-6, written
-//! again here, split at the load steps. In the closed loop at 10 s the mover reaches km/s, where
-//! the explicit reference would need ~1e9 steps (the bristle rate grows with |v|), so there each
-//! FMU is compared with a twin instance at a far tighter tolerance (plant rtol 1e-12, controller
-//! 1e-9) fed the same inputs: convergence, not independence.
+//! again in test-support, split at the load steps. In the closed loop at 10 s the mover reaches
+//! km/s, where the explicit reference would need ~1e9 steps (the bristle rate grows with |v|), so
+//! there each FMU is compared with a twin instance at a far tighter tolerance (plant rtol 1e-12,
+//! controller 1e-9) fed the same inputs: convergence, not independence.
 
 mod common;
 
@@ -21,62 +21,12 @@ use fmu_controller::ControllerFmu;
 use fmu_controller::variables::ControllerVar as C;
 use fmu_plant::PlantFmu;
 use fmu_plant::variables::PlantVar as P;
-use nalgebra::{SMatrix, SVector};
-use ode::OdeSystem;
+use nalgebra::SVector;
 use std::time::{Duration, Instant};
+use test_support::lugre::{paper_mass, reference_step};
 
 /// The longest one doStep may take, however long the step (debug build, loaded machine).
 const STEP_BUDGET: Duration = Duration::from_secs(20);
-
-const SIGMA0: f64 = 1.0e5;
-const SIGMA1: f64 = 316.22776601683796;
-const SIGMA2: f64 = 0.4;
-const FC: f64 = 1.0;
-const FS: f64 = 1.5;
-const VS: f64 = 0.001;
-const M0: f64 = 1.0;
-
-/// Eq. 1-6 with u and the mass held: y = [x, v, z].
-struct Mover {
-    u: f64,
-    mass: f64,
-}
-
-impl OdeSystem<3> for Mover {
-    fn rhs(&self, _t: f64, y: &SVector<f64, 3>) -> SVector<f64, 3> {
-        let (v, z) = (y[1], y[2]);
-        let g = FC + (FS - FC) * (-(v / VS).powi(2)).exp();
-        let theta = M0 / self.mass;
-        let z_dot = v - theta * SIGMA0 * v.abs() / g * z;
-        let friction = SIGMA0 * z + SIGMA1 * z_dot + SIGMA2 * v;
-        SVector::from([v, (self.u - friction) / self.mass, z_dot])
-    }
-    fn jacobian(&self, _t: f64, _y: &SVector<f64, 3>) -> SMatrix<f64, 3, 3> {
-        unreachable!("the explicit reference needs no Jacobian")
-    }
-}
-
-/// The paper's load schedule: 1 kg, 2 kg from 10 s, 3 kg from 20 s.
-fn mass_at(t: f64) -> f64 {
-    M0 + if t >= 10.0 { 1.0 } else { 0.0 } + if t >= 20.0 { 1.0 } else { 0.0 }
-}
-
-/// The reference over [t, t + h] with u held, split at the load steps.
-fn reference_step(y: &mut SVector<f64, 3>, t: f64, h: f64, u: f64) {
-    let mut a = t;
-    for b in [10.0, 20.0, t + h] {
-        if b <= a || b > t + h {
-            continue;
-        }
-        let sys = Mover {
-            u,
-            mass: mass_at(a),
-        };
-        ode::reference::dopri5(&sys, a, b, y, 1e-12, &[1e-13, 1e-13, 1e-16], 500_000_000)
-            .expect("reference integration");
-        a = b;
-    }
-}
 
 /// A doStep, timed against the budget.
 fn timed_step<M: fmi2_slave::Model>(
@@ -124,7 +74,7 @@ fn plant_step(plant: &Raw<PlantFmu>, y: &mut SVector<f64, 3>, t: f64, h: f64, u:
     let (s, took) = timed_step(plant, t, h);
     match s {
         OK => {
-            reference_step(y, t, h, u);
+            reference_step(y, t, h, u, &paper_mass);
             let (x, v) = (get1(plant, P::X.vr()), get1(plant, P::Vel.vr()));
             let (ex, ev) = (rel(x, y[0]), rel(v, y[1]));
             println!(

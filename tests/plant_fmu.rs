@@ -1,42 +1,14 @@
 //! The packaged LuGreMover.fmu through the `fmi` importer: archive layout, accuracy against an
-//! independent reference, and the FMI behaviour on bad input.
+//! independent reference (test-support's eq. 1-6, written again from the paper), and the FMI
+//! behaviour on bad input.
 
 mod common;
 
 use common::*;
 use fmi::fmi2::instance::Common;
-use nalgebra::{SMatrix, SVector};
-use ode::OdeSystem;
+use nalgebra::SVector;
 use std::io::Read;
-
-/// The paper's eq. 1-6, written again here from the paper so the reference does not share code
-/// with the FMU: y = [x, v, z], u and the extra load held.
-struct Reference {
-    u: f64,
-    mass: f64,
-}
-
-const SIGMA0: f64 = 1.0e5;
-const SIGMA1: f64 = 316.22776601683796;
-const SIGMA2: f64 = 0.4;
-const FC: f64 = 1.0;
-const FS: f64 = 1.5;
-const VS: f64 = 0.001;
-const M0: f64 = 1.0;
-
-impl OdeSystem<3> for Reference {
-    fn rhs(&self, _t: f64, y: &SVector<f64, 3>) -> SVector<f64, 3> {
-        let (v, z) = (y[1], y[2]);
-        let g = FC + (FS - FC) * (-(v / VS).powi(2)).exp();
-        let theta = M0 / self.mass;
-        let z_dot = v - theta * SIGMA0 * v.abs() / g * z;
-        let friction = SIGMA0 * z + SIGMA1 * z_dot + SIGMA2 * v;
-        SVector::from([v, (self.u - friction) / self.mass, z_dot])
-    }
-    fn jacobian(&self, _t: f64, _y: &SVector<f64, 3>) -> SMatrix<f64, 3, 3> {
-        unreachable!("the explicit reference needs no Jacobian")
-    }
-}
+use test_support::lugre;
 
 /// The paper's load schedule (1 kg, 2 kg from 10 s, 3 kg from 20 s), or none.
 #[derive(Clone, Copy)]
@@ -48,10 +20,8 @@ enum Load {
 impl Load {
     fn mass_at(self, t: f64) -> f64 {
         match self {
-            Load::Paper => {
-                M0 + if t >= 10.0 { 1.0 } else { 0.0 } + if t >= 20.0 { 1.0 } else { 0.0 }
-            }
-            Load::None => M0,
+            Load::Paper => lugre::paper_mass(t),
+            Load::None => lugre::M0,
         }
     }
 
@@ -60,23 +30,6 @@ impl Load {
             Load::Paper => &[],
             Load::None => &[("load1_mass", 0.0), ("load2_mass", 0.0)],
         }
-    }
-}
-
-/// Integrates the reference over [t, t+h] with u held, split at the load steps.
-fn reference_step(y: &mut SVector<f64, 3>, t: f64, h: f64, u: f64, load: Load) {
-    let mut a = t;
-    for b in [10.0, 20.0, t + h] {
-        if b <= a || b > t + h {
-            continue;
-        }
-        let sys = Reference {
-            u,
-            mass: load.mass_at(a),
-        };
-        ode::reference::dopri5(&sys, a, b, y, 1e-12, &[1e-13, 1e-13, 1e-16], 50_000_000)
-            .expect("reference integration");
-        a = b;
     }
 }
 
@@ -94,7 +47,7 @@ fn compare(force: impl Fn(f64) -> f64, load: Load, t_end: f64, h: f64) -> (f64, 
         let u = force(t);
         inst.set_real(&[vu], &[u]).unwrap();
         step(&inst, t, h);
-        reference_step(&mut y, t, h, u, load);
+        lugre::reference_step(&mut y, t, h, u, &|t| load.mass_at(t));
         ex = ex.max((get(&mut inst, vx) - y[0]).abs());
         ev = ev.max((get(&mut inst, vv) - y[1]).abs());
     }

@@ -1,131 +1,32 @@
-//! A tiny LuGre mover for closed-loop tests of the controller, independent of the fmu-plant crate:
-//! M(t) v' = u - F, F = sigma0 z + sigma1 z' + sigma2 v, z' = v - theta sigma0 |v|/g(v) z,
-//! theta = M(0)/M(t) (eq 1-6), integrated with u held over each step, and a Gauss-Seidel master:
-//! read x, v; get u (direct feedthrough); set u into the plant; read a; step both.
+//! A tiny LuGre mover for closed-loop tests of the controller, independent of the fmu-plant crate
+//! (test-support's eq. 1-6 with Table 1: M(t) v' = u - F, F = sigma0 z + sigma1 z' + sigma2 v,
+//! z' = v - theta sigma0 |v|/g(v) z, theta = M(0)/M(t)), integrated with u held over each step,
+//! and a Gauss-Seidel master: read x, v; get u (direct feedthrough); set u into the plant; read
+//! a; step both.
 
 #![allow(dead_code)]
 
 use fmu_controller::controller::{Controller, ControllerInputs};
 use fmu_controller::params::ControllerParams;
-use nalgebra::{SMatrix, SVector};
-use ode::{Limits, OdeSystem, Rosenbrock, Tolerance};
+use nalgebra::SVector;
+use ode::{Limits, Rosenbrock, Tolerance};
+use test_support::lugre::{Mover, paper_mass};
 
-#[derive(Clone, Copy)]
-pub struct Lugre {
-    pub sigma0: f64,
-    pub sigma1: f64,
-    pub sigma2: f64,
-    pub fc: f64,
-    pub fs: f64,
-    pub vs: f64,
-}
-
-impl Lugre {
-    pub fn table1() -> Self {
-        Lugre {
-            sigma0: 1e5,
-            sigma1: 1e5_f64.sqrt(),
-            sigma2: 0.4,
-            fc: 1.0,
-            fs: 1.5,
-            vs: 1e-3,
-        }
-    }
-    fn g(&self, v: f64) -> f64 {
-        self.fc + (self.fs - self.fc) * (-(v / self.vs).powi(2)).exp()
-    }
-    /// |v| / g(v) and its derivative in v.
-    fn phi(&self, v: f64) -> (f64, f64) {
-        let g = self.g(v);
-        let dg =
-            (self.fs - self.fc) * (-(v / self.vs).powi(2)).exp() * (-2.0 * v / self.vs.powi(2));
-        (v.abs() / g, v.signum() / g - v.abs() * dg / (g * g))
-    }
-}
-
-/// States x, v, z with u, M and theta held over a step.
-struct Mover {
-    f: Lugre,
-    m: f64,
-    theta: f64,
-    u: f64,
-}
-
-impl Mover {
-    fn z_dot(&self, v: f64, z: f64) -> f64 {
-        v - self.theta * self.f.sigma0 * self.f.phi(v).0 * z
-    }
-    fn accel(&self, y: &SVector<f64, 3>) -> f64 {
-        let (v, z) = (y[1], y[2]);
-        let f = self.f.sigma0 * z + self.f.sigma1 * self.z_dot(v, z) + self.f.sigma2 * v;
-        (self.u - f) / self.m
-    }
-}
-
-impl OdeSystem<3> for Mover {
-    fn rhs(&self, _t: f64, y: &SVector<f64, 3>) -> SVector<f64, 3> {
-        SVector::<f64, 3>::new(y[1], self.accel(y), self.z_dot(y[1], y[2]))
-    }
-    fn jacobian(&self, _t: f64, y: &SVector<f64, 3>) -> SMatrix<f64, 3, 3> {
-        let (v, z) = (y[1], y[2]);
-        let (phi, dphi) = self.f.phi(v);
-        let k = self.theta * self.f.sigma0;
-        let (zd_v, zd_z) = (1.0 - k * z * dphi, -k * phi);
-        let s = &self.f;
-        SMatrix::<f64, 3, 3>::new(
-            0.0,
-            1.0,
-            0.0,
-            0.0,
-            (-s.sigma1 * zd_v - s.sigma2) / self.m,
-            (-s.sigma0 - s.sigma1 * zd_z) / self.m,
-            0.0,
-            zd_v,
-            zd_z,
-        )
-    }
-    fn time_derivative(&self, _t: f64, _y: &SVector<f64, 3>) -> SVector<f64, 3> {
-        SVector::zeros()
-    }
-}
-
+/// The plant's states [x, v, z], integrated by the stiff solver with u and M held over a step.
 pub struct Plant {
-    pub f: Lugre,
-    pub m0: f64,
     pub y: SVector<f64, 3>,
     solver: Rosenbrock<3>,
-}
-
-/// The paper's load schedule: 1 kg, 2 kg from 10 s, 3 kg from 20 s.
-pub fn paper_mass(t: f64) -> f64 {
-    if t < 10.0 {
-        1.0
-    } else if t < 20.0 {
-        2.0
-    } else {
-        3.0
-    }
 }
 
 impl Plant {
     pub fn new() -> Self {
         Plant {
-            f: Lugre::table1(),
-            m0: 1.0,
             y: SVector::zeros(),
             solver: Rosenbrock::new(),
         }
     }
-    fn mover(&self, m: f64, u: f64) -> Mover {
-        Mover {
-            f: self.f,
-            m,
-            theta: self.m0 / m,
-            u,
-        }
-    }
     pub fn accel(&self, m: f64, u: f64) -> f64 {
-        self.mover(m, u).accel(&self.y)
+        Mover { u, mass: m }.accel(&self.y)
     }
     /// Friction force at the current state for the applied u.
     pub fn friction(&self, m: f64, u: f64) -> f64 {
@@ -138,7 +39,7 @@ impl Plant {
         };
         self.solver
             .integrate(
-                &self.mover(m, u),
+                &Mover { u, mass: m },
                 t,
                 t + h,
                 &mut self.y,
