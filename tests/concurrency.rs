@@ -5,8 +5,6 @@
 
 mod common;
 
-use common::raw::{C_OUT, P_OUT};
-
 use common::raw::*;
 use common::unique_name;
 use fmu_controller::ControllerFmu;
@@ -67,10 +65,10 @@ impl Loop {
         assert_eq!(self.ctrl.get(&[C::U.vr()], &mut u), OK);
         assert_eq!(self.plant.set(&[P::U.vr()], &u), OK);
         let mut p = [0.0; 7];
-        assert_eq!(self.plant.get(&P_OUT.map(P::vr), &mut p), OK);
+        assert_eq!(self.plant.get(&plant_outputs(), &mut p), OK);
         assert_eq!(self.ctrl.set(&[C::A.vr()], &p[2..3]), OK);
         let mut c = [0.0; 9];
-        assert_eq!(self.ctrl.get(&C_OUT.map(C::vr), &mut c), OK);
+        assert_eq!(self.ctrl.get(&controller_outputs(), &mut c), OK);
         let dt = (k + 1) as f64 * H - t;
         assert_eq!(self.plant.step(t, dt), OK);
         assert_eq!(self.ctrl.step(t, dt), OK);

@@ -3,8 +3,6 @@
 
 mod common;
 
-use common::raw::{C_OUT, P_OUT};
-
 use common::raw::*;
 use common::{assert_logged, unique_name};
 use fmu_controller::ControllerFmu;
@@ -39,10 +37,10 @@ impl Loop {
         assert_eq!(self.ctrl.get(&[C::U.vr()], &mut u), OK);
         assert_eq!(self.plant.set(&[P::U.vr()], &u), OK);
         let mut p = [0.0; 7];
-        assert_eq!(self.plant.get(&P_OUT.map(P::vr), &mut p), OK);
+        assert_eq!(self.plant.get(&plant_outputs(), &mut p), OK);
         assert_eq!(self.ctrl.set(&[C::A.vr()], &p[2..3]), OK);
         let mut c = [0.0; 9];
-        assert_eq!(self.ctrl.get(&C_OUT.map(C::vr), &mut c), OK);
+        assert_eq!(self.ctrl.get(&controller_outputs(), &mut c), OK);
         assert_eq!(self.plant.step(t, (k + 1) as f64 * H - t), OK);
         assert_eq!(self.ctrl.step(t, (k + 1) as f64 * H - t), OK);
         p.iter().chain(&c).copied().collect()

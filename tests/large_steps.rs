@@ -11,8 +11,6 @@
 
 mod common;
 
-use common::raw::{C_OUT, P_OUT};
-
 use common::raw::*;
 use common::{assert_logged, unique_name};
 use fmi2_slave::abi;
@@ -191,19 +189,11 @@ fn steps_of_a_thousand_to_a_million_seconds_end_in_bounded_time() {
         match s {
             OK => {
                 let mut out = [0.0; 9];
-                let vrs = [
-                    C::U,
-                    C::E,
-                    C::Xd,
-                    C::FHat,
-                    C::ZHat,
-                    C::Theta1Hat,
-                    C::Theta2Hat,
-                    C::MHat,
-                    C::ZM,
-                ]
-                .map(C::vr);
-                assert_eq!(ctrl.get(&vrs, &mut out), OK, "outputs after an OK step");
+                assert_eq!(
+                    ctrl.get(&controller_outputs(), &mut out),
+                    OK,
+                    "outputs after an OK step"
+                );
                 assert!(out.iter().all(|x| x.is_finite()));
                 println!(
                     "controller: h = {h:e}: OK in {took:?}, u = {:.6e} N",
@@ -289,7 +279,7 @@ fn closed_loop_at_ten_seconds(case: i32) -> (usize, usize, f64, f64) {
         &[(C::Rtol.vr(), 1e-9)],
         &[(C::Case.vr(), case), (C::MaxSubsteps.vr(), 1_000_000)],
     );
-    let (p_out, c_out) = (P_OUT.map(P::vr), C_OUT.map(C::vr));
+    let (p_out, c_out) = (plant_outputs(), controller_outputs());
     let h = 10.0;
     let (mut plant_ok, mut ctrl_ok, mut worst_p, mut worst_c) = (0, 0, 0.0f64, 0.0f64);
     for k in 0..3 {

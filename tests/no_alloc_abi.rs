@@ -10,8 +10,6 @@
 
 mod common;
 
-use common::raw::{C_OUT, P_OUT};
-
 use common::raw::*;
 use common::unique_name;
 use fmi2_slave::abi;
@@ -53,7 +51,7 @@ fn quiet<M: fmi2_slave::Model>(r: &Raw<M>) {
 fn plant_step_get_and_set_do_not_allocate_across_a_load_step() {
     let plant = Raw::<PlantFmu>::started(&unique_name("noalloc-plant"), &[], &[]);
     quiet(&plant);
-    let (vu, outs) = ([P::U.vr()], P_OUT.map(P::vr));
+    let (vu, outs) = ([P::U.vr()], plant_outputs());
     let mut tally = Tally::default();
     let mut y = [0.0; 7];
     let h = 1e-3;
@@ -92,12 +90,12 @@ fn the_closed_loop_does_not_allocate_in_any_case() {
         quiet(&plant);
         quiet(&ctrl);
         let mut tally = Tally::default();
-        let (p_xv, p_u, p_out) = ([P::X.vr(), P::Vel.vr()], [P::U.vr()], P_OUT.map(P::vr));
+        let (p_xv, p_u, p_out) = ([P::X.vr(), P::Vel.vr()], [P::U.vr()], plant_outputs());
         let (c_xv, c_a, c_u, c_out) = (
             [C::X.vr(), C::Vel.vr()],
             [C::A.vr()],
             [C::U.vr()],
-            C_OUT.map(C::vr),
+            controller_outputs(),
         );
         let (mut xv, mut u, mut p, mut c) = ([0.0; 2], [0.0], [0.0; 7], [0.0; 9]);
         let h = 1e-3;

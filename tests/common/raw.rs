@@ -4,24 +4,31 @@
 use fmi2_slave::Model;
 use fmi2_slave::abi;
 use fmi2_slave::sys::*;
-use fmu_controller::variables::ControllerVar as C;
-use fmu_plant::variables::PlantVar as P;
+use fmu_controller::ControllerFmu;
+use fmu_plant::PlantFmu;
+use model_description::Causality;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 
-/// Every output of the plant and of the controller, in a fixed order, for comparing traces.
-pub const P_OUT: [P; 7] = [P::X, P::Vel, P::A, P::F, P::Z, P::M, P::Theta];
-pub const C_OUT: [C; 9] = [
-    C::U,
-    C::E,
-    C::Xd,
-    C::FHat,
-    C::ZHat,
-    C::Theta1Hat,
-    C::Theta2Hat,
-    C::MHat,
-    C::ZM,
-];
+/// Value references of `names` in `M`'s description, in that order; panics on a name that is
+/// not one of its outputs.
+pub fn output_vrs<M: Model, const N: usize>(names: [&str; N]) -> [u32; N] {
+    let description = &M::info().description;
+    names.map(|name| match description.find(name) {
+        Some((vr, v)) if v.causality == Causality::Output => vr,
+        _ => panic!("{} has no output {name}", description.model_name),
+    })
+}
+
+/// Every output of the plant ([`test_support::outputs::PLANT`]), for comparing traces.
+pub fn plant_outputs() -> [u32; 7] {
+    output_vrs::<PlantFmu, 7>(test_support::outputs::PLANT)
+}
+
+/// Every output of the controller ([`test_support::outputs::CONTROLLER`]).
+pub fn controller_outputs() -> [u32; 9] {
+    output_vrs::<ControllerFmu, 9>(test_support::outputs::CONTROLLER)
+}
 
 pub const OK: fmi2Status = fmi2Status_fmi2OK;
 pub const WARNING: fmi2Status = fmi2Status_fmi2Warning;
