@@ -19,16 +19,8 @@ fn run_with(p: &Profile, h: f64, tol: Tolerance<3>) -> (Vec<[f64; 3]>, Stats) {
         load: p.load,
         ..PlantParams::default()
     };
-    let mut plant = Plant::new(params, 0.0, 0.0).unwrap().with_tolerance(tol);
-    let n = (p.t_end / h).round() as usize;
-    let mut out = vec![plant.state()];
-    let mut stats = Stats::default();
-    for k in 0..n {
-        let (t0, t1) = (comm_time(k, h), comm_time(k + 1, h));
-        let r = plant.step(t0, t1 - t0, (p.u)(t0), 0.0).unwrap();
-        stats.accumulate(&r.stats);
-        out.push(plant.state());
-    }
+    let plant = Plant::new(params, 0.0, 0.0).unwrap().with_tolerance(tol);
+    let (out, stats, _) = step_through(plant, p, h);
     (out, stats)
 }
 

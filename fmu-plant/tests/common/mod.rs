@@ -31,7 +31,13 @@ pub fn run_plant(params: PlantParams, p: &Profile, h: f64) -> (Vec<[f64; 3]>, St
         load: p.load,
         ..params
     };
-    let mut plant = Plant::new(params, 0.0, 0.0).expect("valid parameters");
+    let plant = Plant::new(params, 0.0, 0.0).expect("valid parameters");
+    step_through(plant, p, h)
+}
+
+/// Steps `plant` through the profile `p` at communication step h: the states [x, v, z] at
+/// every communication point, the integrator's work, and the most substeps in one step.
+pub fn step_through(mut plant: Plant, p: &Profile, h: f64) -> (Vec<[f64; 3]>, Stats, u32) {
     let n = (p.t_end / h).round() as usize;
     let mut out = Vec::with_capacity(n + 1);
     out.push(plant.state());
