@@ -4,14 +4,12 @@
 //!
 //! A 10 s step holds the input for 10 s, so the plant under a sine force is compared with an
 //! independent reference that holds it too: DOPRI5 (rtol 1e-12) on the paper's eq. 1-6, written
-//! again here, split at the load steps. In the closed loop at 10 s the mover reaches km/s, where
-//! the explicit reference would need ~1e9 steps (the bristle rate grows with |v|), so there each
-//! FMU is compared with a twin instance at a far tighter tolerance (plant rtol 1e-12, controller
-//! 1e-9) fed the same inputs: convergence, not independence.
+//! again in test-support, split at the load steps. In the closed loop at 10 s the mover reaches
+//! km/s, where the explicit reference would need ~1e9 steps (the bristle rate grows with |v|), so
+//! there each FMU is compared with a twin instance at a far tighter tolerance (plant rtol 1e-12,
+//! controller 1e-9) fed the same inputs: convergence, not independence.
 
 mod common;
-
-use common::raw::{C_OUT, P_OUT};
 
 use common::raw::*;
 use common::{assert_logged, unique_name};
@@ -21,62 +19,12 @@ use fmu_controller::ControllerFmu;
 use fmu_controller::variables::ControllerVar as C;
 use fmu_plant::PlantFmu;
 use fmu_plant::variables::PlantVar as P;
-use nalgebra::{SMatrix, SVector};
-use ode::OdeSystem;
+use nalgebra::SVector;
 use std::time::{Duration, Instant};
+use test_support::lugre::{paper_mass, reference_step};
 
 /// The longest one doStep may take, however long the step (debug build, loaded machine).
 const STEP_BUDGET: Duration = Duration::from_secs(20);
-
-const SIGMA0: f64 = 1.0e5;
-const SIGMA1: f64 = 316.22776601683796;
-const SIGMA2: f64 = 0.4;
-const FC: f64 = 1.0;
-const FS: f64 = 1.5;
-const VS: f64 = 0.001;
-const M0: f64 = 1.0;
-
-/// Eq. 1-6 with u and the mass held: y = [x, v, z].
-struct Mover {
-    u: f64,
-    mass: f64,
-}
-
-impl OdeSystem<3> for Mover {
-    fn rhs(&self, _t: f64, y: &SVector<f64, 3>) -> SVector<f64, 3> {
-        let (v, z) = (y[1], y[2]);
-        let g = FC + (FS - FC) * (-(v / VS).powi(2)).exp();
-        let theta = M0 / self.mass;
-        let z_dot = v - theta * SIGMA0 * v.abs() / g * z;
-        let friction = SIGMA0 * z + SIGMA1 * z_dot + SIGMA2 * v;
-        SVector::from([v, (self.u - friction) / self.mass, z_dot])
-    }
-    fn jacobian(&self, _t: f64, _y: &SVector<f64, 3>) -> SMatrix<f64, 3, 3> {
-        unreachable!("the explicit reference needs no Jacobian")
-    }
-}
-
-/// The paper's load schedule: 1 kg, 2 kg from 10 s, 3 kg from 20 s.
-fn mass_at(t: f64) -> f64 {
-    M0 + if t >= 10.0 { 1.0 } else { 0.0 } + if t >= 20.0 { 1.0 } else { 0.0 }
-}
-
-/// The reference over [t, t + h] with u held, split at the load steps.
-fn reference_step(y: &mut SVector<f64, 3>, t: f64, h: f64, u: f64) {
-    let mut a = t;
-    for b in [10.0, 20.0, t + h] {
-        if b <= a || b > t + h {
-            continue;
-        }
-        let sys = Mover {
-            u,
-            mass: mass_at(a),
-        };
-        ode::reference::dopri5(&sys, a, b, y, 1e-12, &[1e-13, 1e-13, 1e-16], 500_000_000)
-            .expect("reference integration");
-        a = b;
-    }
-}
 
 /// A doStep, timed against the budget.
 fn timed_step<M: fmi2_slave::Model>(
@@ -124,7 +72,7 @@ fn plant_step(plant: &Raw<PlantFmu>, y: &mut SVector<f64, 3>, t: f64, h: f64, u:
     let (s, took) = timed_step(plant, t, h);
     match s {
         OK => {
-            reference_step(y, t, h, u);
+            reference_step(y, t, h, u, &paper_mass);
             let (x, v) = (get1(plant, P::X.vr()), get1(plant, P::Vel.vr()));
             let (ex, ev) = (rel(x, y[0]), rel(v, y[1]));
             println!(
@@ -241,19 +189,11 @@ fn steps_of_a_thousand_to_a_million_seconds_end_in_bounded_time() {
         match s {
             OK => {
                 let mut out = [0.0; 9];
-                let vrs = [
-                    C::U,
-                    C::E,
-                    C::Xd,
-                    C::FHat,
-                    C::ZHat,
-                    C::Theta1Hat,
-                    C::Theta2Hat,
-                    C::MHat,
-                    C::ZM,
-                ]
-                .map(C::vr);
-                assert_eq!(ctrl.get(&vrs, &mut out), OK, "outputs after an OK step");
+                assert_eq!(
+                    ctrl.get(&controller_outputs(), &mut out),
+                    OK,
+                    "outputs after an OK step"
+                );
                 assert!(out.iter().all(|x| x.is_finite()));
                 println!(
                     "controller: h = {h:e}: OK in {took:?}, u = {:.6e} N",
@@ -339,7 +279,7 @@ fn closed_loop_at_ten_seconds(case: i32) -> (usize, usize, f64, f64) {
         &[(C::Rtol.vr(), 1e-9)],
         &[(C::Case.vr(), case), (C::MaxSubsteps.vr(), 1_000_000)],
     );
-    let (p_out, c_out) = (P_OUT.map(P::vr), C_OUT.map(C::vr));
+    let (p_out, c_out) = (plant_outputs(), controller_outputs());
     let h = 10.0;
     let (mut plant_ok, mut ctrl_ok, mut worst_p, mut worst_c) = (0, 0, 0.0f64, 0.0f64);
     for k in 0..3 {
