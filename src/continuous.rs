@@ -1,5 +1,5 @@
 //! The paper's closed loop as one continuous system (plant and controller states together, u
-//! and a evaluated continuously, no sampling), integrated at tight tolerance: the reference
+//! and a evaluated continuously, no sampling), integrated at tight tolerance: the loop
 //! that every co-simulation result is reported against.
 //!
 //! It reuses the plant's and the controller's plain-Rust equations (not their integrators):
@@ -88,7 +88,7 @@ impl OdeSystem<N> for Loop<'_> {
     }
 
     fn jacobian(&self, _t: f64, _y: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-        unreachable!("integrated with the explicit reference method")
+        unreachable!("integrated with the explicit Dormand-Prince method")
     }
 }
 
@@ -102,7 +102,7 @@ pub fn integrate(
     rtol: f64,
 ) -> Result<Vec<[f64; N]>, String> {
     if controller_params.external_reference {
-        return Err("the continuous reference uses the internal reference trajectory".into());
+        return Err("the continuous loop uses the internal reference trajectory".into());
     }
     let plant = Plant::new(*plant_params, 0.0, 0.0)?;
     let controller = Controller::new(controller_params.clone())?;
@@ -136,7 +136,7 @@ pub fn integrate(
                 m_ext: 0.0,
                 t_mass: 0.5 * (a + b),
             };
-            ode::reference::dopri5(&sys, a, b, &mut y, rtol, &atol, 10_000_000)
+            ode::dopri5::dopri5(&sys, a, b, &mut y, rtol, &atol, 10_000_000)
                 .map_err(|e| format!("continuous loop at t = {a}: {e}"))?;
             a = b;
         }
@@ -151,7 +151,7 @@ mod tests {
     use fmu_controller::params::ControlCase;
 
     #[test]
-    fn the_reference_is_converged_at_its_tolerance() {
+    fn the_continuous_loop_is_converged_at_its_tolerance() {
         // Tightening the tolerance 100x moves the trajectory by far less than the co-simulation
         // deviations it is used to measure (1e-5 m and up).
         let cp = ControllerParams {

@@ -5,14 +5,14 @@
 //! - [`Rosenbrock`]: RODAS4 (Hairer & Wanner), a 6-stage, order 4(3), L-stable and stiffly
 //!   accurate Rosenbrock method with error control. Linear algebra on nalgebra static matrices,
 //!   so `integrate` never touches the heap.
-//! - [`reference::dopri5`]: an explicit Dormand-Prince 5(4) integrator for tests: a different
+//! - [`dopri5::dopri5`]: an explicit Dormand-Prince 5(4) integrator for tests: a different
 //!   method family, so agreement between the two is evidence, not a tautology.
 
 use nalgebra::{SMatrix, SVector};
 use std::fmt;
 
 mod linalg;
-pub mod reference;
+pub mod dopri5;
 mod rodas4;
 mod rosenbrock;
 

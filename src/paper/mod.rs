@@ -90,7 +90,7 @@ pub fn run(fmu_dir: &Path, cases: &[ControlCase], h: f64) -> Result<Vec<CaseResu
                 last = pct;
             }
         })?;
-        eprintln!("  case {name:>3}: continuous reference");
+        eprintln!("  case {name:>3}: continuous loop");
         let deviation = deviation(&trace, case, h)?;
         let summary = Summary::of(&trace);
         eprintln!(

@@ -128,7 +128,7 @@ pub fn reference_step(
             u,
             mass: mass_at(a),
         };
-        ode::reference::dopri5(
+        ode::dopri5::dopri5(
             &mover,
             a,
             b,

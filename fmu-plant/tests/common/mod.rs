@@ -84,7 +84,7 @@ pub fn run_reference_with(
         loop {
             let e = params.load.next_event(s, t1).unwrap_or(t1);
             let sys: MoverDynamics = plant.dynamics(s, u, 0.0);
-            ode::reference::dopri5(&sys, s, e, &mut y, rtol, &atol, 100_000_000)
+            ode::dopri5::dopri5(&sys, s, e, &mut y, rtol, &atol, 100_000_000)
                 .unwrap_or_else(|err| panic!("reference {} at t = {s}: {err}", p.name));
             if e == t1 {
                 break;

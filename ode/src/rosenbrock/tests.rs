@@ -1,4 +1,4 @@
-use crate::reference::dopri5;
+use crate::dopri5::dopri5;
 use crate::{Limits, OdeError, OdeSystem, Rosenbrock, Tolerance};
 use nalgebra::{Matrix2, SMatrix, SVector, Vector1, Vector2};
 
@@ -135,7 +135,7 @@ fn stiff_linear_system_matches_exact_solution() {
 }
 
 #[test]
-fn van_der_pol_stiff_matches_reference() {
+fn van_der_pol_stiff_matches_dopri5() {
     let sys = VanDerPol { eps: 1e-4 };
     let (t0, t1) = (0.0, 2.0);
     let mut y_ref = Vector2::new(2.0, -2.0 / 3.0);

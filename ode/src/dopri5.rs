@@ -1,4 +1,4 @@
-//! Test-grade explicit reference integrator: Dormand-Prince 5(4) with error control.
+//! Dormand-Prince 5(4), explicit, with error control: the integrator the checks use.
 //!
 //! Independent of the Rosenbrock code on purpose (explicit Runge-Kutta family, its own error norm
 //! and step control, no Jacobian): tests compare the two. It is slow on stiff problems (its
