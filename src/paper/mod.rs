@@ -5,6 +5,8 @@ pub mod plots;
 pub mod ranking;
 pub mod report;
 pub mod sweep;
+#[cfg(test)]
+mod testdata;
 
 use crate::continuous;
 use crate::master::closed_loop::{self, Setup, Summary, Trace};

@@ -521,7 +521,7 @@ fn column_before<'a>(trace: &'a Trace, column: &str, t_end: f64) -> impl Iterato
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::paper::plots::testdata;
+    use crate::paper::testdata;
     use ControlCase::*;
 
     /// Case `n` (1-5).
