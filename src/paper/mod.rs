@@ -35,6 +35,14 @@ pub struct CaseResult {
     pub deviation: Deviation,
 }
 
+/// The last time any case reached.
+fn end_time(results: &[CaseResult]) -> f64 {
+    results
+        .iter()
+        .filter_map(|r| r.trace.rows.last().map(|row| row[closed_loop::col("t")]))
+        .fold(0.0, f64::max)
+}
+
 /// Compares a co-simulated trace with the continuous loop sampled at the same points.
 pub fn deviation(trace: &Trace, case: ControlCase, h: f64) -> Result<Deviation, String> {
     let t_end = trace.rows.last().map_or(0.0, |r| r[closed_loop::col("t")]);
