@@ -1,0 +1,109 @@
+//! The system of the SSP: its two components (the FMUs), the connections between them, and the
+//! connectors each component declares.
+
+use fmi2_slave::FmuInfo;
+use model_description::{Causality, Kind, ModelDescription};
+
+/// One FMU of the system.
+pub struct Component {
+    /// Element name in the SSD (and prefix of its parameters' hierarchical names).
+    pub name: &'static str,
+    pub info: &'static FmuInfo,
+}
+
+impl Component {
+    pub fn model_identifier(&self) -> &'static str {
+        self.info.description.model_identifier
+    }
+
+    /// Where the FMU lies inside the package.
+    pub fn source(&self) -> String {
+        format!("resources/{}.fmu", self.model_identifier())
+    }
+}
+
+/// The components, in the order the SSD lists them (fmpy steps them in this order).
+pub fn components() -> [Component; 2] {
+    [
+        Component {
+            name: "plant",
+            info: fmu_plant::fmu_info(),
+        },
+        Component {
+            name: "controller",
+            info: fmu_controller::fmu_info(),
+        },
+    ]
+}
+
+/// (start element, start connector, end element, end connector).
+pub const CONNECTIONS: [(&str, &str, &str, &str); 4] = [
+    ("plant", "x", "controller", "x"),
+    ("plant", "v", "controller", "v"),
+    ("plant", "a", "controller", "a"),
+    ("controller", "u", "plant", "u"),
+];
+
+fn kind_name(c: Causality) -> Option<&'static str> {
+    match c {
+        Causality::Input => Some("input"),
+        Causality::Output => Some("output"),
+        _ => None,
+    }
+}
+
+/// The connectors of `comp`: its connected inputs and all its outputs, in declaration order,
+/// as (name, kind, unit).
+pub(super) fn connectors(
+    comp: &Component,
+) -> Vec<(&'static str, &'static str, Option<&'static str>)> {
+    comp.info
+        .description
+        .variables
+        .iter()
+        .filter(|v| match v.causality {
+            Causality::Output => true,
+            Causality::Input => CONNECTIONS
+                .iter()
+                .any(|&(_, _, e, c)| e == comp.name && c == v.name),
+            _ => false,
+        })
+        .filter_map(|v| {
+            let unit = match v.kind {
+                Kind::Real { unit } => unit,
+                _ => None,
+            };
+            Some((v.name, kind_name(v.causality)?, unit))
+        })
+        .collect()
+}
+
+/// The description of the component named `elem`.
+pub(super) fn description_of<'a>(
+    comps: &'a [Component],
+    elem: &str,
+) -> Result<&'a ModelDescription, String> {
+    comps
+        .iter()
+        .find(|c| c.name == elem)
+        .map(|c| &c.info.description)
+        .ok_or_else(|| format!("no component '{elem}'"))
+}
+
+/// Checks that every connection joins an output to an input of the FMUs' descriptions.
+pub(super) fn check_connections(comps: &[Component]) -> Result<(), String> {
+    for &(se, sc, ee, ec) in &CONNECTIONS {
+        let out = description_of(comps, se)?
+            .find(sc)
+            .map(|(_, v)| v.causality);
+        let inp = description_of(comps, ee)?
+            .find(ec)
+            .map(|(_, v)| v.causality);
+        if out != Some(Causality::Output) || inp != Some(Causality::Input) {
+            return Err(format!(
+                "connection {se}.{sc} -> {ee}.{ec} does not join an output to an input"
+            ));
+        }
+    }
+    Ok(())
+}
