@@ -24,6 +24,43 @@ fn causality(c: Causality) -> &'static str {
 /// The whole page. `body_html` is the model's hand-written part (trusted HTML from the FMU
 /// crate); everything from the description is escaped.
 pub fn index_html(md: &ModelDescription, guid: &str, body_html: &str) -> String {
+    let rows = variable_rows(md);
+    let enums = enumeration_sections(md);
+    let de = &md.default_experiment;
+    format!(
+        r#"<!DOCTYPE html>
+<html lang="en">
+<head><meta charset="utf-8"><title>{name}</title>
+<style>body{{font-family:sans-serif;max-width:60em;margin:auto}} table{{border-collapse:collapse}} td,th{{border:1px solid #999;padding:2px 6px;text-align:left}} pre{{background:#f4f4f4;padding:6px}}</style>
+</head>
+<body>
+<h1>{name}</h1>
+<p>{description}</p>
+<p>FMI 2.0 co-simulation, modelIdentifier <code>{id}</code>, GUID <code>{guid}</code>, version {version}.
+Default experiment: {start:?} s to {stop:?} s, communication step {step:?} s.</p>
+{body_html}
+<h2>Variables</h2>
+<table>
+<tr><th>name</th><th>value reference</th><th>causality</th><th>type</th><th>unit</th><th>default</th><th>bounds</th><th>description</th></tr>
+{rows}</table>
+{enums}
+</body>
+</html>
+"#,
+        name = escape(md.model_name),
+        description = escape(md.description),
+        id = escape(md.model_identifier),
+        guid = escape(guid),
+        version = escape(md.version),
+        start = de.start_time,
+        stop = de.stop_time,
+        step = de.step_size,
+    )
+}
+
+/// One table row per variable: name, value reference, causality, type, unit, default, bounds,
+/// description.
+fn variable_rows(md: &ModelDescription) -> String {
     let mut rows = String::new();
     for (vr, v) in md.variables.iter().enumerate() {
         let (ty, unit) = match v.kind {
@@ -57,6 +94,11 @@ pub fn index_html(md: &ModelDescription, guid: &str, body_html: &str) -> String 
             escape(v.description)
         ));
     }
+    rows
+}
+
+/// One heading and item list per enumeration type.
+fn enumeration_sections(md: &ModelDescription) -> String {
     let mut enums = String::new();
     for e in &md.enumerations {
         enums.push_str(&format!(
@@ -73,34 +115,5 @@ pub fn index_html(md: &ModelDescription, guid: &str, body_html: &str) -> String 
         }
         enums.push_str("</ol>\n");
     }
-    let de = &md.default_experiment;
-    format!(
-        r#"<!DOCTYPE html>
-<html lang="en">
-<head><meta charset="utf-8"><title>{name}</title>
-<style>body{{font-family:sans-serif;max-width:60em;margin:auto}} table{{border-collapse:collapse}} td,th{{border:1px solid #999;padding:2px 6px;text-align:left}} pre{{background:#f4f4f4;padding:6px}}</style>
-</head>
-<body>
-<h1>{name}</h1>
-<p>{description}</p>
-<p>FMI 2.0 co-simulation, modelIdentifier <code>{id}</code>, GUID <code>{guid}</code>, version {version}.
-Default experiment: {start:?} s to {stop:?} s, communication step {step:?} s.</p>
-{body_html}
-<h2>Variables</h2>
-<table>
-<tr><th>name</th><th>value reference</th><th>causality</th><th>type</th><th>unit</th><th>default</th><th>bounds</th><th>description</th></tr>
-{rows}</table>
-{enums}
-</body>
-</html>
-"#,
-        name = escape(md.model_name),
-        description = escape(md.description),
-        id = escape(md.model_identifier),
-        guid = escape(guid),
-        version = escape(md.version),
-        start = de.start_time,
-        stop = de.stop_time,
-        step = de.step_size,
-    )
+    enums
 }
