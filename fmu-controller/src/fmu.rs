@@ -222,3 +222,14 @@ impl Model for ControllerFmu {
         m.restore_dynamic_state(state)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn start_values_are_the_default_parameters() {
+        let params = <ControllerFmu as Model>::new().params();
+        assert_eq!(params, Ok(ControllerParams::default()));
+    }
+}

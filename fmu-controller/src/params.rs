@@ -38,7 +38,7 @@ impl ControlCase {
     }
 
     /// The paper's number of this case, 1 to 5.
-    pub fn index(self) -> i64 {
+    pub const fn index(self) -> i64 {
         match self {
             ControlCase::Pid => 1,
             ControlCase::FixedCompensator => 2,
@@ -144,6 +144,13 @@ pub enum MassRegressor {
     ControlInput,
 }
 
+impl MassRegressor {
+    /// Its item in the FMU's enumeration `MassRegressor`, numbered from 1 in declaration order.
+    pub const fn item(self) -> i32 {
+        self as i32 + 1
+    }
+}
+
 /// How the controller sees the measured x, v inside a communication step [t_k, t_k + h].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum MeasurementHold {
@@ -156,6 +163,13 @@ pub enum MeasurementHold {
     /// sigma1 k e path then turns the O(v h) jump of e at each sample into an O(sigma1 k v h)
     /// jump of F_hat; the adaptive cases are 12-25% off the continuous loop at h = 1 ms.
     Held,
+}
+
+impl MeasurementHold {
+    /// Its item in the FMU's enumeration `MeasurementHold`, numbered from 1 in declaration order.
+    pub const fn item(self) -> i32 {
+        self as i32 + 1
+    }
 }
 
 /// Optional projection of an adaptive estimate onto `[min, max]`.
@@ -239,41 +253,48 @@ pub struct ControllerParams {
     pub max_substeps: u32,
 }
 
+impl ControllerParams {
+    /// The paper's scenario (Table 1, sec. 4) with the default readings of README, "Readings of
+    /// the paper": the one source of the controller's defaults, both of `Default` and of the FMU's
+    /// start values. sigma1 is sqrt(1e5) written out (`f64::sqrt` is not a const fn).
+    pub const DEFAULT: ControllerParams = ControllerParams {
+        case: ControlCase::MassEstimator,
+        Kp: 3.0,
+        Kd: 6.0,
+        Ki: 4.0,
+        tau: 0.1,
+        E: 1.0,
+        ref_offset: 1.0,
+        ref_amplitude: 1.0,
+        ref_omega: 0.1 * std::f64::consts::PI,
+        ref_phase: 1.5 * std::f64::consts::PI,
+        external_reference: false,
+        measurement_hold: MeasurementHold::Extrapolated,
+        M0: 1.0,
+        sigma0: 1e5,
+        sigma1: 316.22776601683796,
+        sigma2: 0.4,
+        Fc: 1.0,
+        Fs: 1.5,
+        vs: 0.001,
+        k: 1.0,
+        gamma1: 5e5,
+        gamma2: 1.038,
+        z_m_includes_sigma2: false,
+        mass_regressor: MassRegressor::NetForce,
+        theta1_projection: Projection::disabled(0.1, 10.0),
+        theta2_projection: Projection::disabled(0.1, 10.0),
+        z_hat0: 0.0,
+        theta1_hat0: 1.0,
+        theta2_hat0: 1.0,
+        rtol: 1e-6,
+        max_substeps: 100_000,
+    };
+}
+
 impl Default for ControllerParams {
     fn default() -> Self {
-        ControllerParams {
-            case: ControlCase::MassEstimator,
-            Kp: 3.0,
-            Kd: 6.0,
-            Ki: 4.0,
-            tau: 0.1,
-            E: 1.0,
-            ref_offset: 1.0,
-            ref_amplitude: 1.0,
-            ref_omega: 0.1 * std::f64::consts::PI,
-            ref_phase: 1.5 * std::f64::consts::PI,
-            external_reference: false,
-            measurement_hold: MeasurementHold::Extrapolated,
-            M0: 1.0,
-            sigma0: 1e5,
-            sigma1: 1e5_f64.sqrt(),
-            sigma2: 0.4,
-            Fc: 1.0,
-            Fs: 1.5,
-            vs: 0.001,
-            k: 1.0,
-            gamma1: 5e5,
-            gamma2: 1.038,
-            z_m_includes_sigma2: false,
-            mass_regressor: MassRegressor::NetForce,
-            theta1_projection: Projection::disabled(0.1, 10.0),
-            theta2_projection: Projection::disabled(0.1, 10.0),
-            z_hat0: 0.0,
-            theta1_hat0: 1.0,
-            theta2_hat0: 1.0,
-            rtol: 1e-6,
-            max_substeps: 100_000,
-        }
+        Self::DEFAULT
     }
 }
 
@@ -368,6 +389,11 @@ impl ControllerParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn default_sigma1_is_sqrt_1e5() {
+        assert_eq!(ControllerParams::DEFAULT.sigma1, 1e5f64.sqrt());
+    }
 
     #[test]
     fn defaults_are_table_1_and_valid() {

@@ -1,7 +1,12 @@
 //! The controller FMU's variables, declared once: the runtime's value table and the
 //! modelDescription.xml both come from here.
 
+use crate::params::ControllerParams;
 use model_description::{EnumerationType, Variable as V, variables};
+
+/// The parameters' start values: the controller's defaults, so that an FMU left at its start
+/// values runs `ControllerParams::default()`.
+const D: ControllerParams = ControllerParams::DEFAULT;
 
 /// `case`: the five schemes of the paper's sec. 4.
 pub const CASE_TYPE: EnumerationType = EnumerationType {
@@ -64,53 +69,53 @@ variables! {
         MHat => V::output_real("M_hat", "kg", "Mass that scales H(s): M0 (I-III), M0/theta1_hat (IV), 1/theta2_hat (V)"),
         ZM => V::output_real("z_m", "m", "Filtered bristle model z_m = u_f - a_f (eq 18-19)").depends(&["v"]),
         // Scheme
-        Case => V::parameter_enumeration("case", "ControlCase", 5, "Control scheme I-V"),
+        Case => V::parameter_enumeration("case", "ControlCase", D.case.index() as i32, "Control scheme I-V"),
         // H(s) = E (Kp + Kd s + Ki/(tau s + 1)), eq 31
-        Kp => V::parameter_real("Kp", 3.0, "1/s2", "Proportional gain of H(s) (u = -M_hat H(s) e)"),
-        Kd => V::parameter_real("Kd", 6.0, "1/s", "Derivative gain of H(s)"),
-        Ki => V::parameter_real("Ki", 4.0, "1/s2", "Gain of the lag term Ki/(tau s + 1), as printed (not a pure integrator)"),
-        Tau => V::parameter_real("tau", 0.1, "s", "Time constant of the lag term (> 0)"),
-        EGain => V::parameter_real("E", 1.0, "", "E(s) of eq 31, never given in the paper: a constant gain"),
+        Kp => V::parameter_real("Kp", D.Kp, "1/s2", "Proportional gain of H(s) (u = -M_hat H(s) e)"),
+        Kd => V::parameter_real("Kd", D.Kd, "1/s", "Derivative gain of H(s)"),
+        Ki => V::parameter_real("Ki", D.Ki, "1/s2", "Gain of the lag term Ki/(tau s + 1), as printed (not a pure integrator)"),
+        Tau => V::parameter_real("tau", D.tau, "s", "Time constant of the lag term (> 0)"),
+        EGain => V::parameter_real("E", D.E, "", "E(s) of eq 31, never given in the paper: a constant gain"),
         // Reference xd(t) = offset + amplitude sin(omega t + phase)
-        RefOffset => V::parameter_real("ref_offset", 1.0, "m", "Offset of the internal reference"),
-        RefAmplitude => V::parameter_real("ref_amplitude", 1.0, "m", "Amplitude of the internal reference"),
-        RefOmega => V::parameter_real("ref_omega", 0.3141592653589793, "1/s", "Angular frequency of the internal reference (0.1 pi)"),
-        RefPhase => V::parameter_real("ref_phase", 4.71238898038469, "1", "Phase of the internal reference (1.5 pi rad)"),
-        ExternalReference => V::parameter_boolean("external_reference", false,
+        RefOffset => V::parameter_real("ref_offset", D.ref_offset, "m", "Offset of the internal reference"),
+        RefAmplitude => V::parameter_real("ref_amplitude", D.ref_amplitude, "m", "Amplitude of the internal reference"),
+        RefOmega => V::parameter_real("ref_omega", D.ref_omega, "1/s", "Angular frequency of the internal reference (0.1 pi)"),
+        RefPhase => V::parameter_real("ref_phase", D.ref_phase, "1", "Phase of the internal reference (1.5 pi rad)"),
+        ExternalReference => V::parameter_boolean("external_reference", D.external_reference,
             "Take xd, xd', xd'' from the inputs x_ref, v_ref, a_ref instead of the internal sinusoid"),
-        MeasurementHold => V::parameter_enumeration("measurement_hold", "MeasurementHold", 1,
+        MeasurementHold => V::parameter_enumeration("measurement_hold", "MeasurementHold", D.measurement_hold.item(),
             "How x and v are seen inside a communication step"),
         // Nominal plant
-        M0 => V::parameter_real("M0", 1.0, "kg", "Nominal (initial) mover mass M(0) (> 0)").bounds(Some(0.0), None),
-        Sigma0 => V::parameter_real("sigma0", 1.0e5, "N/m", "Nominal bristle stiffness (> 0)").bounds(Some(0.0), None),
-        Sigma1 => V::parameter_real("sigma1", 316.22776601683796, "N.s/m",
+        M0 => V::parameter_real("M0", D.M0, "kg", "Nominal (initial) mover mass M(0) (> 0)").bounds(Some(0.0), None),
+        Sigma0 => V::parameter_real("sigma0", D.sigma0, "N/m", "Nominal bristle stiffness (> 0)").bounds(Some(0.0), None),
+        Sigma1 => V::parameter_real("sigma1", D.sigma1, "N.s/m",
             "Nominal bristle damping; default sqrt(1e5) (Table 1 prints sqrt(1000,000))").bounds(Some(0.0), None),
-        Sigma2 => V::parameter_real("sigma2", 0.4, "N.s/m", "Nominal viscous coefficient").bounds(Some(0.0), None),
-        Fc => V::parameter_real("Fc", 1.0, "N", "Nominal Coulomb level").bounds(Some(0.0), None),
-        Fs => V::parameter_real("Fs", 1.5, "N", "Nominal stiction level (>= Fc)").bounds(Some(0.0), None),
-        Vs => V::parameter_real("vs", 0.001, "m/s", "Nominal Stribeck velocity (> 0)").bounds(Some(0.0), None),
+        Sigma2 => V::parameter_real("sigma2", D.sigma2, "N.s/m", "Nominal viscous coefficient").bounds(Some(0.0), None),
+        Fc => V::parameter_real("Fc", D.Fc, "N", "Nominal Coulomb level").bounds(Some(0.0), None),
+        Fs => V::parameter_real("Fs", D.Fs, "N", "Nominal stiction level (>= Fc)").bounds(Some(0.0), None),
+        Vs => V::parameter_real("vs", D.vs, "m/s", "Nominal Stribeck velocity (> 0)").bounds(Some(0.0), None),
         // Observer and adaptation
-        K => V::parameter_real("k", 1.0, "1/s", "Observer gain k > 0 of eq 8/16, never given in the paper; results depend strongly on it")
+        K => V::parameter_real("k", D.k, "1/s", "Observer gain k > 0 of eq 8/16, never given in the paper; results depend strongly on it")
             .bounds(Some(0.0), None),
-        Gamma1 => V::parameter_real("gamma1", 5.0e5, "1/m2", "Adaptation gain of eq 17").bounds(Some(0.0), None),
-        Gamma2 => V::parameter_real("gamma2", 1.038, "", "Adaptation gain of eq 28 (unit s3/(kg2 m2) with the net-force regressor)").bounds(Some(0.0), None),
-        ZmIncludesSigma2 => V::parameter_boolean("z_m_includes_sigma2", false,
+        Gamma1 => V::parameter_real("gamma1", D.gamma1, "1/m2", "Adaptation gain of eq 17").bounds(Some(0.0), None),
+        Gamma2 => V::parameter_real("gamma2", D.gamma2, "", "Adaptation gain of eq 28 (unit s3/(kg2 m2) with the net-force regressor)").bounds(Some(0.0), None),
+        ZmIncludesSigma2 => V::parameter_boolean("z_m_includes_sigma2", D.z_m_includes_sigma2,
             "Include the viscous term in the filtered model (eq 18-19 leave it out)"),
-        MassRegressor => V::parameter_enumeration("mass_regressor", "MassRegressor", 1, "Regressor phi of the mass estimator"),
-        Theta1Projection => V::parameter_boolean("theta1_projection", false, "Project theta1_hat onto [theta1_min, theta1_max]"),
-        Theta1Min => V::parameter_real("theta1_min", 0.1, "1", "Lower projection bound of theta1_hat"),
-        Theta1Max => V::parameter_real("theta1_max", 10.0, "1", "Upper projection bound of theta1_hat"),
-        Theta2Projection => V::parameter_boolean("theta2_projection", false, "Project theta2_hat onto [theta2_min, theta2_max]"),
-        Theta2Min => V::parameter_real("theta2_min", 0.1, "1/kg", "Lower projection bound of theta2_hat"),
-        Theta2Max => V::parameter_real("theta2_max", 10.0, "1/kg", "Upper projection bound of theta2_hat"),
+        MassRegressor => V::parameter_enumeration("mass_regressor", "MassRegressor", D.mass_regressor.item(), "Regressor phi of the mass estimator"),
+        Theta1Projection => V::parameter_boolean("theta1_projection", D.theta1_projection.enabled, "Project theta1_hat onto [theta1_min, theta1_max]"),
+        Theta1Min => V::parameter_real("theta1_min", D.theta1_projection.min, "1", "Lower projection bound of theta1_hat"),
+        Theta1Max => V::parameter_real("theta1_max", D.theta1_projection.max, "1", "Upper projection bound of theta1_hat"),
+        Theta2Projection => V::parameter_boolean("theta2_projection", D.theta2_projection.enabled, "Project theta2_hat onto [theta2_min, theta2_max]"),
+        Theta2Min => V::parameter_real("theta2_min", D.theta2_projection.min, "1/kg", "Lower projection bound of theta2_hat"),
+        Theta2Max => V::parameter_real("theta2_max", D.theta2_projection.max, "1/kg", "Upper projection bound of theta2_hat"),
         // Initial estimates
-        ZHat0 => V::parameter_real("z_hat0", 0.0, "m", "Initial z_hat"),
-        Theta1Hat0 => V::parameter_real("theta1_hat0", 1.0, "1", "Initial theta1_hat"),
-        Theta2Hat0 => V::parameter_real("theta2_hat0", 1.0, "1/kg", "Initial theta2_hat; the paper uses 1/M0"),
+        ZHat0 => V::parameter_real("z_hat0", D.z_hat0, "m", "Initial z_hat"),
+        Theta1Hat0 => V::parameter_real("theta1_hat0", D.theta1_hat0, "1", "Initial theta1_hat"),
+        Theta2Hat0 => V::parameter_real("theta2_hat0", D.theta2_hat0, "1/kg", "Initial theta2_hat; the paper uses 1/M0"),
         // Integrator
-        Rtol => V::parameter_real("rtol", 1.0e-6, "1", "Relative tolerance of the stiff integrator inside doStep")
+        Rtol => V::parameter_real("rtol", D.rtol, "1", "Relative tolerance of the stiff integrator inside doStep")
             .bounds(Some(1.0e-14), Some(1.0e-2)),
-        MaxSubsteps => V::parameter_integer("max_substeps", 100_000,
+        MaxSubsteps => V::parameter_integer("max_substeps", D.max_substeps as i32,
             "Most integrator substeps in one doStep; beyond it doStep returns fmi2Discard")
             .bounds(Some(1.0), Some(1.0e7)),
     }

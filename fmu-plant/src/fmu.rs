@@ -163,3 +163,13 @@ impl Model for PlantFmu {
         m.restore_dynamic_state(state)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn start_values_are_the_default_parameters() {
+        assert_eq!(<PlantFmu as Model>::new().params(), PlantParams::default());
+    }
+}

@@ -30,24 +30,26 @@ pub struct LoadSchedule {
 }
 
 impl Default for LoadSchedule {
-    /// The paper's: +1 kg at 10 s, +1 kg at 20 s.
     fn default() -> Self {
-        Self {
-            steps: [
-                LoadStep {
-                    time: 10.0,
-                    mass: 1.0,
-                },
-                LoadStep {
-                    time: 20.0,
-                    mass: 1.0,
-                },
-            ],
-        }
+        Self::PAPER
     }
 }
 
 impl LoadSchedule {
+    /// The paper's scenario (sec. 4): +1 kg at 10 s, +1 kg at 20 s.
+    pub const PAPER: LoadSchedule = LoadSchedule {
+        steps: [
+            LoadStep {
+                time: 10.0,
+                mass: 1.0,
+            },
+            LoadStep {
+                time: 20.0,
+                mass: 1.0,
+            },
+        ],
+    };
+
     /// No load changes: M(t) = M0 + m_ext.
     pub const NONE: LoadSchedule = LoadSchedule {
         steps: [LoadStep::NONE; 2],

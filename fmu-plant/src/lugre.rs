@@ -23,16 +23,22 @@ pub struct LugreParams {
     pub vs: f64,
 }
 
+impl LugreParams {
+    /// The paper's Table 1. sigma1 is sqrt(1e5) written out (`f64::sqrt` is not a const fn): Table 1
+    /// prints sqrt(1000,000), the source it cites (Canudas de Wit et al. 1995) uses sqrt(1e5).
+    pub const TABLE1: LugreParams = LugreParams {
+        sigma0: 1e5,
+        sigma1: 316.22776601683796,
+        sigma2: 0.4,
+        fc: 1.0,
+        fs: 1.5,
+        vs: 0.001,
+    };
+}
+
 impl Default for LugreParams {
     fn default() -> Self {
-        Self {
-            sigma0: 1e5,
-            sigma1: 1e5f64.sqrt(),
-            sigma2: 0.4,
-            fc: 1.0,
-            fs: 1.5,
-            vs: 0.001,
-        }
+        Self::TABLE1
     }
 }
 
@@ -141,6 +147,11 @@ impl LugreParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn table1_sigma1_is_sqrt_1e5() {
+        assert_eq!(LugreParams::TABLE1.sigma1, 1e5f64.sqrt());
+    }
 
     #[test]
     fn defaults_are_table_1() {

@@ -61,20 +61,24 @@ pub struct PlantParams {
 
 impl Default for PlantParams {
     fn default() -> Self {
-        Self {
-            lugre: LugreParams::default(),
-            m0: 1.0,
-            load: LoadSchedule::default(),
-            x0: 0.0,
-            v0: 0.0,
-            z0: 0.0,
-            rtol: DEFAULT_RTOL,
-            max_substeps: 100_000,
-        }
+        Self::DEFAULT
     }
 }
 
 impl PlantParams {
+    /// The paper's Table 1 and sec. 4 scenario, at rest at the origin: the one source of the
+    /// plant's defaults, both of `Default` and of the FMU's start values.
+    pub const DEFAULT: PlantParams = PlantParams {
+        lugre: LugreParams::TABLE1,
+        m0: 1.0,
+        load: LoadSchedule::PAPER,
+        x0: 0.0,
+        v0: 0.0,
+        z0: 0.0,
+        rtol: DEFAULT_RTOL,
+        max_substeps: 100_000,
+    };
+
     /// Checks every parameter; the message names the parameter and its value.
     pub fn validate(&self) -> Result<(), String> {
         self.lugre.validate()?;

@@ -1,7 +1,12 @@
 //! The plant FMU's variables, declared once: the runtime's value table and the
 //! modelDescription.xml both come from here.
 
+use crate::model::PlantParams;
 use model_description::{Variable as V, variables};
+
+/// The parameters' start values: the plant's defaults, so that an FMU left at its start values
+/// simulates `PlantParams::default()`.
+const D: PlantParams = PlantParams::DEFAULT;
 
 variables! {
     /// Value references of the LuGreMover FMU.
@@ -22,31 +27,31 @@ variables! {
         Theta => V::output_real("theta", "1", "Normal-force scale of the friction, theta = M0/M(t)")
             .depends(&["m_load"]),
         // LuGre friction parameters (paper Table 1)
-        Sigma0 => V::parameter_real("sigma0", 1.0e5, "N/m", "Bristle stiffness sigma0 (> 0)")
+        Sigma0 => V::parameter_real("sigma0", D.lugre.sigma0, "N/m", "Bristle stiffness sigma0 (> 0)")
             .bounds(Some(0.0), None),
-        Sigma1 => V::parameter_real("sigma1", 316.22776601683796, "N.s/m",
+        Sigma1 => V::parameter_real("sigma1", D.lugre.sigma1, "N.s/m",
             "Bristle damping sigma1 (>= 0); default sqrt(1e5) as in Canudas de Wit et al. 1995 (Table 1 prints sqrt(1000,000))")
             .bounds(Some(0.0), None),
-        Sigma2 => V::parameter_real("sigma2", 0.4, "N.s/m", "Viscous friction coefficient sigma2 (>= 0)")
+        Sigma2 => V::parameter_real("sigma2", D.lugre.sigma2, "N.s/m", "Viscous friction coefficient sigma2 (>= 0)")
             .bounds(Some(0.0), None),
-        Fc => V::parameter_real("Fc", 1.0, "N", "Coulomb friction level Fc (> 0)").bounds(Some(0.0), None),
-        Fs => V::parameter_real("Fs", 1.5, "N", "Stiction force level Fs (>= Fc)").bounds(Some(0.0), None),
-        Vs => V::parameter_real("vs", 0.001, "m/s", "Stribeck velocity vs (> 0)").bounds(Some(0.0), None),
+        Fc => V::parameter_real("Fc", D.lugre.fc, "N", "Coulomb friction level Fc (> 0)").bounds(Some(0.0), None),
+        Fs => V::parameter_real("Fs", D.lugre.fs, "N", "Stiction force level Fs (>= Fc)").bounds(Some(0.0), None),
+        Vs => V::parameter_real("vs", D.lugre.vs, "m/s", "Stribeck velocity vs (> 0)").bounds(Some(0.0), None),
         // Mass and load schedule
-        M0 => V::parameter_real("M0", 1.0, "kg", "Initial mover mass M(0) (> 0)").bounds(Some(0.0), None),
-        Load1Time => V::parameter_real("load1_time", 10.0, "s", "Time of the first load step"),
-        Load1Mass => V::parameter_real("load1_mass", 1.0, "kg", "Mass added at load1_time (0: no step; negative: unloading)"),
-        Load2Time => V::parameter_real("load2_time", 20.0, "s", "Time of the second load step"),
-        Load2Mass => V::parameter_real("load2_mass", 1.0, "kg", "Mass added at load2_time (0: no step; negative: unloading)"),
+        M0 => V::parameter_real("M0", D.m0, "kg", "Initial mover mass M(0) (> 0)").bounds(Some(0.0), None),
+        Load1Time => V::parameter_real("load1_time", D.load.steps[0].time, "s", "Time of the first load step"),
+        Load1Mass => V::parameter_real("load1_mass", D.load.steps[0].mass, "kg", "Mass added at load1_time (0: no step; negative: unloading)"),
+        Load2Time => V::parameter_real("load2_time", D.load.steps[1].time, "s", "Time of the second load step"),
+        Load2Mass => V::parameter_real("load2_mass", D.load.steps[1].mass, "kg", "Mass added at load2_time (0: no step; negative: unloading)"),
         // Initial state
-        X0 => V::parameter_real("x0", 0.0, "m", "Initial position"),
-        V0 => V::parameter_real("v0", 0.0, "m/s", "Initial velocity"),
-        Z0 => V::parameter_real("z0", 0.0, "m", "Initial bristle deflection"),
+        X0 => V::parameter_real("x0", D.x0, "m", "Initial position"),
+        V0 => V::parameter_real("v0", D.v0, "m/s", "Initial velocity"),
+        Z0 => V::parameter_real("z0", D.z0, "m", "Initial bristle deflection"),
         // Integrator
-        Rtol => V::parameter_real("rtol", crate::model::DEFAULT_RTOL, "1",
+        Rtol => V::parameter_real("rtol", D.rtol, "1",
             "Relative tolerance of the error-controlled stiff integrator inside doStep")
             .bounds(Some(1.0e-14), Some(1.0e-2)),
-        MaxSubsteps => V::parameter_integer("max_substeps", 100_000,
+        MaxSubsteps => V::parameter_integer("max_substeps", D.max_substeps as i32,
             "Most integrator substeps in one doStep; beyond it doStep returns fmi2Discard")
             .bounds(Some(1.0), Some(1.0e7)),
     }
