@@ -14,7 +14,8 @@
 //!   only a `ParameterSet` passed as its `parameter_set` argument (to every component whose
 //!   name prefixes the parameter name). The check in `fmpy-checks/test_ssp.py` passes the
 //!   parsed binding back in. Without it the FMUs' start values apply, which are the same
-//!   values (the controller's `case` starts at 5 = V), so the result does not change.
+//!   values (the binding is read from them; the controller's `case` starts at 5 = V), so the
+//!   result does not change.
 //! - It sets an Enumeration variable with `setInteger(int(value))`, so `controller.case` is
 //!   bound as `ssv:Integer value="5"`: an `ssv:Enumeration value="V"` would fail in `int()`.
 //!   Booleans it converts as `value != 0.0`, which is true for any string: none are bound.
@@ -51,7 +52,7 @@ pub const SSD_ENTRY: &str = "SystemStructure.ssd";
 /// Renders SystemStructure.ssd.
 pub fn render_ssd() -> Result<String, String> {
     let comps = components();
-    let params = paper_parameters();
+    let params = paper_parameters()?;
     system::check_connections(&comps)?;
     parameters::check_bindings(&comps, &params)?;
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
@@ -230,7 +231,7 @@ mod tests {
             .filter(|(ns, l, _)| ns == NS_SSV && l == "Parameter")
             .map(|(_, _, e)| e)
             .collect();
-        assert_eq!(params.len(), paper_parameters().len());
+        assert_eq!(params.len(), paper_parameters().unwrap().len());
         let case = els
             .iter()
             .position(|(_, _, e)| {

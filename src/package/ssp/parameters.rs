@@ -1,7 +1,11 @@
 //! The system-level parameter binding of the SSP: the paper's scenario as hierarchical names
 //! (`plant.sigma0`, `controller.case`, ...) and values.
+//!
+//! The values are the FMUs' own start values, which are their crates' defaults (Table 1 and the
+//! sec. 4 scenario, case V): written nowhere here, so the binding and an importer that ignores it
+//! (fmpy's `simulate_ssp` unless it is passed in) simulate the same scenario.
 
-use super::system::{Component, description_of};
+use super::system::{Component, components, description_of};
 use model_description::Kind;
 
 /// A bound parameter value.
@@ -11,53 +15,77 @@ pub enum ParamValue {
     Integer(i32),
 }
 
-/// The paper's scenario, case V (sec. 4, Table 1), as (hierarchical name, value). sigma1 is
-/// sqrt(1e5), the reading of README, "Readings of the paper" item 1; the controller's nominal friction
-/// parameters and M0 are the plant's.
-pub fn paper_parameters() -> Vec<(String, ParamValue)> {
-    use ParamValue::{Integer, Real};
-    let friction = [
-        ("sigma0", 1e5),
-        ("sigma1", 1e5f64.sqrt()),
-        ("sigma2", 0.4),
-        ("Fc", 1.0),
-        ("Fs", 1.5),
-        ("vs", 1e-3),
-        ("M0", 1.0),
-    ];
-    let mut p: Vec<(String, ParamValue)> = Vec::new();
-    for (n, x) in friction {
-        p.push((format!("plant.{n}"), Real(x)));
+/// The variables the binding sets, by component, in the order the SSD lists them: what the
+/// paper's Table 1 and sec. 4 fix. The controller's nominal friction parameters and M0 are the
+/// plant's.
+const BOUND: [(&str, &[&str]); 2] = [
+    (
+        "plant",
+        &[
+            "sigma0",
+            "sigma1",
+            "sigma2",
+            "Fc",
+            "Fs",
+            "vs",
+            "M0",
+            "load1_time",
+            "load1_mass",
+            "load2_time",
+            "load2_mass",
+        ],
+    ),
+    (
+        "controller",
+        &[
+            "case",
+            "sigma0",
+            "sigma1",
+            "sigma2",
+            "Fc",
+            "Fs",
+            "vs",
+            "M0",
+            "gamma1",
+            "gamma2",
+            "Kp",
+            "Kd",
+            "Ki",
+            "tau",
+            "ref_offset",
+            "ref_amplitude",
+            "ref_omega",
+            "ref_phase",
+        ],
+    ),
+];
+
+/// The paper's scenario, case V (sec. 4, Table 1), as (hierarchical name, value), read from the
+/// start values the FMUs declare.
+pub fn paper_parameters() -> Result<Vec<(String, ParamValue)>, String> {
+    let comps = components();
+    let mut params = Vec::new();
+    for (elem, vars) in BOUND {
+        let description = description_of(&comps, elem)?;
+        for &var in vars {
+            let name = format!("{elem}.{var}");
+            let (_, v) = description
+                .find(var)
+                .ok_or_else(|| format!("parameter '{name}': {elem} has no variable '{var}'"))?;
+            let start = v
+                .start
+                .ok_or_else(|| format!("parameter '{name}' has no start value"))?;
+            let value = match v.kind {
+                Kind::Real { .. } => ParamValue::Real(start),
+                // fmpy sets an Enumeration with setInteger(int(value)): bound as an Integer.
+                Kind::Integer | Kind::Enumeration { .. } => ParamValue::Integer(start as i32),
+                // fmpy reads a bound Boolean as `value != 0.0`, true for any string.
+                Kind::Boolean => return Err(format!("parameter '{name}': Booleans are not bound")),
+            };
+            params.push((name, value));
+        }
     }
-    for (n, x) in [
-        ("load1_time", 10.0),
-        ("load1_mass", 1.0),
-        ("load2_time", 20.0),
-        ("load2_mass", 1.0),
-    ] {
-        p.push((format!("plant.{n}"), Real(x)));
-    }
-    p.push(("controller.case".into(), Integer(5)));
-    for (n, x) in friction {
-        p.push((format!("controller.{n}"), Real(x)));
-    }
-    let pi = std::f64::consts::PI;
-    for (n, x) in [
-        ("gamma1", 5e5),
-        ("gamma2", 1.038),
-        ("Kp", 3.0),
-        ("Kd", 6.0),
-        ("Ki", 4.0),
-        ("tau", 0.1),
-        // xd(t) = 1 + sin(0.1 pi t + 1.5 pi)
-        ("ref_offset", 1.0),
-        ("ref_amplitude", 1.0),
-        ("ref_omega", 0.1 * pi),
-        ("ref_phase", 1.5 * pi),
-    ] {
-        p.push((format!("controller.{n}"), Real(x)));
-    }
-    p
+    Ok(params)
 }
 
 /// Checks that every bound parameter is a settable variable of its component, of a fitting type.
@@ -86,22 +114,45 @@ pub(super) fn check_bindings(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::package::ssp::system::components;
+    use fmu_controller::params::{ControlCase, ControllerParams};
+    use fmu_plant::model::PlantParams;
+
+    fn bound(params: &[(String, ParamValue)], name: &str) -> ParamValue {
+        params
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("{name} is not bound"))
+            .1
+    }
 
     #[test]
-    fn bound_values_are_the_fmus_start_values() {
-        // So an importer that ignores the binding (fmpy's simulate_ssp unless it is passed in)
-        // simulates the same scenario.
-        let comps = components();
-        for (name, value) in paper_parameters() {
-            let (elem, var) = name.split_once('.').unwrap();
-            let comp = comps.iter().find(|c| c.name == elem).unwrap();
-            let (_, v) = comp.info.description.find(var).unwrap();
-            let bound = match value {
-                ParamValue::Real(x) => x,
-                ParamValue::Integer(i) => f64::from(i),
-            };
-            assert_eq!(v.start, Some(bound), "{name}");
+    fn the_binding_is_the_paper_scenario_of_the_defaults() {
+        let params = paper_parameters().unwrap();
+        check_bindings(&components(), &params).unwrap();
+        let (p, c) = (PlantParams::default(), ControllerParams::default());
+        assert_eq!(
+            bound(&params, "controller.case"),
+            ParamValue::Integer(ControlCase::MassEstimator.index() as i32)
+        );
+        assert_eq!(
+            bound(&params, "plant.sigma1"),
+            ParamValue::Real(p.lugre.sigma1)
+        );
+        assert_eq!(
+            bound(&params, "plant.load2_time"),
+            ParamValue::Real(p.load.steps[1].time)
+        );
+        assert_eq!(
+            bound(&params, "controller.ref_omega"),
+            ParamValue::Real(c.ref_omega)
+        );
+        // Two crates declare Table 1: the controller's nominal plant must be the plant.
+        for var in ["sigma0", "sigma1", "sigma2", "Fc", "Fs", "vs", "M0"] {
+            assert_eq!(
+                bound(&params, &format!("plant.{var}")),
+                bound(&params, &format!("controller.{var}")),
+                "{var}"
+            );
         }
     }
 }
