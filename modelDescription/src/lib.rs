@@ -10,7 +10,7 @@ mod variable;
 mod xml;
 
 pub use guid::content_guid;
-pub use units::{BaseUnit, unit_definition};
+pub use units::{BaseUnit, UnitElements, unit_definition, write_unit_definitions};
 pub use variable::{Causality, Initial, Kind, Variability, Variable};
 
 /// A named log category of `<LogCategories>`.

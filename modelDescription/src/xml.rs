@@ -1,7 +1,8 @@
 //! Rendering a [`ModelDescription`] as FMI 2.0 XML with quick-xml.
 
 use crate::{
-    Causality, DescriptionError, Initial, Kind, ModelDescription, Variability, unit_definition,
+    Causality, DescriptionError, Initial, Kind, ModelDescription, UnitElements, Variability,
+    write_unit_definitions,
 };
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, Event};
@@ -127,31 +128,7 @@ fn write_units(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result<()>
     if used.is_empty() {
         return Ok(());
     }
-    w.create_element("UnitDefinitions")
-        .write_inner_content(|w| {
-            for u in used {
-                let b = unit_definition(u).expect("checked by ModelDescription::check");
-                w.create_element("Unit")
-                    .with_attribute(("name", u))
-                    .write_inner_content(|w| {
-                        let mut el = w.create_element("BaseUnit");
-                        let (kg, m, s) = (b.kg.to_string(), b.m.to_string(), b.s.to_string());
-                        if b.kg != 0 {
-                            el = el.with_attribute(("kg", kg.as_str()));
-                        }
-                        if b.m != 0 {
-                            el = el.with_attribute(("m", m.as_str()));
-                        }
-                        if b.s != 0 {
-                            el = el.with_attribute(("s", s.as_str()));
-                        }
-                        el.write_empty()?;
-                        Ok(())
-                    })?;
-            }
-            Ok(())
-        })?;
-    Ok(())
+    write_unit_definitions(w, UnitElements::FMI2, &used)
 }
 
 fn write_types(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result<()> {

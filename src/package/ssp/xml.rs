@@ -3,7 +3,7 @@
 
 use super::parameters::ParamValue;
 use super::system::{CONNECTIONS, Component, connectors};
-use model_description::unit_definition;
+use model_description::{UnitElements, write_unit_definitions};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, Event};
 use std::io;
@@ -11,6 +11,13 @@ use std::io;
 pub(super) const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 pub(super) const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+
+/// The SSD's `<ssd:Units><ssc:Unit><ssc:BaseUnit/>`.
+const SSP_UNITS: UnitElements = UnitElements {
+    list: "ssd:Units",
+    unit: "ssc:Unit",
+    base_unit: "ssc:BaseUnit",
+};
 
 /// Shortest text that reads back as the same f64.
 fn real(x: f64) -> String {
@@ -168,25 +175,5 @@ fn write_units(comps: &[Component], w: &mut Writer<Vec<u8>>) -> io::Result<()> {
             }
         }
     }
-    w.create_element("ssd:Units").write_inner_content(|w| {
-        for u in units {
-            let base = unit_definition(u).ok_or_else(|| {
-                io::Error::new(io::ErrorKind::InvalidData, format!("unknown unit '{u}'"))
-            })?;
-            w.create_element("ssc:Unit")
-                .with_attribute(("name", u))
-                .write_inner_content(|w| {
-                    let mut el = w.create_element("ssc:BaseUnit");
-                    for (name, exp) in [("kg", base.kg), ("m", base.m), ("s", base.s)] {
-                        if exp != 0 {
-                            el = el.with_attribute((name, exp.to_string().as_str()));
-                        }
-                    }
-                    el.write_empty()?;
-                    Ok(())
-                })?;
-        }
-        Ok(())
-    })?;
-    Ok(())
+    write_unit_definitions(w, SSP_UNITS, &units)
 }
