@@ -127,7 +127,7 @@ fn per_case(results: &[CaseResult], y_label: &str, columns: &[(&str, Stroke, &st
     results
         .iter()
         .map(|r| {
-            let title = format!("case {}", r.case.to_string());
+            let title = format!("case {}", r.case);
             let mut panel = Panel::new(Some(title), y_label, Vec::new());
             for &(column, stroke, name) in columns {
                 push_unless_constant(&mut panel, r, column, stroke, name);
