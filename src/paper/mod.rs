@@ -5,6 +5,8 @@ pub mod plots;
 pub mod ranking;
 pub mod report;
 pub mod sweep;
+#[cfg(test)]
+mod testdata;
 
 use crate::continuous;
 use crate::master::closed_loop::{self, Setup, Summary, Trace};
@@ -31,6 +33,14 @@ pub struct CaseResult {
     pub trace: Trace,
     pub summary: Summary,
     pub deviation: Deviation,
+}
+
+/// The last time any case reached.
+fn end_time(results: &[CaseResult]) -> f64 {
+    results
+        .iter()
+        .filter_map(|r| r.trace.rows.last().map(|row| row[closed_loop::col("t")]))
+        .fold(0.0, f64::max)
 }
 
 /// Compares a co-simulated trace with the continuous loop sampled at the same points.
