@@ -79,7 +79,7 @@ impl Trace {
     /// it reads back exactly.
     pub fn to_csv(&self) -> String {
         let mut csv = csv::Writer::from_writer(Vec::new());
-        let rows = self.rows.iter().map(|r| r.map(|x| format!("{x:?}")));
+        let rows = self.rows.iter().map(|r| r.map(csv_number));
         std::iter::once(COLUMNS.map(String::from))
             .chain(rows)
             .try_for_each(|r| csv.write_record(r))
@@ -194,7 +194,17 @@ pub struct Summary {
 }
 
 impl Summary {
-    pub const HEADER: &str = "irms10,irms20,irms30,max_abs_e,M_hat_final,theta1_hat_final,theta2_hat_final,friction_err_rms";
+    /// The column names of [`Summary::values`].
+    pub const COLUMNS: [&str; 8] = [
+        "irms10",
+        "irms20",
+        "irms30",
+        "max_abs_e",
+        "M_hat_final",
+        "theta1_hat_final",
+        "theta2_hat_final",
+        "friction_err_rms",
+    ];
 
     /// irmsT = sqrt((1/T) integral_0^T e^2 dt) by the trapezoid rule on the trace (NaN if the
     /// run is shorter than T); friction_err_rms the same over the whole run for F - F_hat.
@@ -235,9 +245,9 @@ impl Summary {
         }
     }
 
-    pub fn csv_row(&self) -> String {
-        format!(
-            "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
+    /// The figures in the order of [`Summary::COLUMNS`].
+    pub fn values(&self) -> [f64; 8] {
+        [
             self.irms10,
             self.irms20,
             self.irms30,
@@ -245,9 +255,14 @@ impl Summary {
             self.m_hat_final,
             self.theta1_hat_final,
             self.theta2_hat_final,
-            self.friction_err_rms
-        )
+            self.friction_err_rms,
+        ]
     }
+}
+
+/// A number as CSV writes it: the shortest text that reads back to the same f64.
+pub fn csv_number(x: f64) -> String {
+    format!("{x:?}")
 }
 
 #[cfg(test)]

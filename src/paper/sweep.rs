@@ -3,7 +3,7 @@
 //! depends on them.
 
 use super::ranking::ranking;
-use crate::master::closed_loop::{self, Setup, Summary};
+use crate::master::closed_loop::{self, Setup, Summary, csv_number};
 use crate::master::importer::{Fmu, Value};
 use fmu_controller::params::ControlCase;
 use std::path::{Path, PathBuf};
@@ -156,7 +156,7 @@ pub fn to_csv(variants: &[Variant], outcomes: &[Outcome]) -> Result<String, Stri
     let mut csv = csv::Writer::from_writer(Vec::new());
     let header = ["variant", "h", "case"]
         .into_iter()
-        .chain(Summary::HEADER.split(','))
+        .chain(Summary::COLUMNS)
         .chain(["status"]);
     csv.write_record(header).map_err(|e| e.to_string())?;
     for o in outcomes {
@@ -168,11 +168,11 @@ pub fn to_csv(variants: &[Variant], outcomes: &[Outcome]) -> Result<String, Stri
         ];
         match &o.result {
             Ok(sum) => {
-                row.extend(sum.csv_row().split(',').map(str::to_owned));
+                row.extend(sum.values().map(csv_number));
                 row.push("ok".into());
             }
             Err(e) => {
-                row.extend(Summary::HEADER.split(',').map(|_| String::new()));
+                row.extend(Summary::COLUMNS.map(|_| String::new()));
                 row.push(format!("failed: {e}"));
             }
         }

@@ -1,7 +1,7 @@
 //! Synthetic results for the tests of the figures and of the report.
 
 use crate::master::closed_loop::{COLUMNS, Summary, Trace, col};
-use crate::paper::{CaseResult, Deviation};
+use crate::paper::results::{CaseResult, Deviation};
 use fmu_controller::params::ControlCase;
 
 /// A made-up run of `case` over [0, t_end] at step h whose error is `scale` sin(t): all

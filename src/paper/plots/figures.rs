@@ -2,7 +2,7 @@
 //! panels.
 
 use super::series::{Constant, Figure, Panel, Series, Stroke, constant_value, extent, points};
-use crate::paper::CaseResult;
+use crate::paper::results::CaseResult;
 use fmu_controller::params::ControlCase;
 use plotters::style::{BLACK, RGBColor};
 

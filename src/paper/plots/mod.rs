@@ -16,7 +16,7 @@ mod figures;
 mod font;
 mod series;
 
-use crate::paper::CaseResult;
+use crate::paper::results::CaseResult;
 use std::path::{Path, PathBuf};
 
 pub use draw::pieces;

@@ -4,7 +4,7 @@
 use super::format::num;
 use crate::master::closed_loop::{Trace, col};
 use crate::paper::ranking::ranking;
-use crate::paper::{CaseResult, end_time};
+use crate::paper::results::{CaseResult, end_time};
 use fmu_controller::params::ControlCase;
 use std::fmt::Write as _;
 

@@ -14,7 +14,7 @@ mod notes;
 mod scenario;
 mod tables;
 
-use crate::paper::CaseResult;
+use crate::paper::results::CaseResult;
 use std::path::{Path, PathBuf};
 
 pub use claim::{Claim, Lead, claim_at_final, lead};

@@ -3,7 +3,7 @@
 
 use super::format::num;
 use crate::master::closed_loop::{Trace, col};
-use crate::paper::CaseResult;
+use crate::paper::results::CaseResult;
 use fmu_controller::params::{ControlCase, ControllerParams, MassRegressor, MeasurementHold};
 use fmu_controller::spr;
 use fmu_plant::model::PlantParams;

@@ -2,7 +2,7 @@
 //! reference and the run.
 
 use super::format::num;
-use crate::paper::{CaseResult, end_time};
+use crate::paper::results::{CaseResult, end_time};
 use fmu_controller::params::ControllerParams;
 use fmu_plant::model::PlantParams;
 use std::fmt::Write as _;

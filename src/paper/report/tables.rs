@@ -3,8 +3,8 @@
 
 use super::format::num;
 use crate::master::closed_loop::col;
-use crate::paper::CaseResult;
 use crate::paper::plots::FIGURES;
+use crate::paper::results::CaseResult;
 use std::fmt::Write as _;
 
 /// IRMS, largest error and final estimates of every case.
