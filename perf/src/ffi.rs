@@ -1,14 +1,15 @@
-//! Every foreign call of the performance tools, in one place: the packaged FMUs loaded from
-//! their archives with `dlopen` (fmi-sys's `Fmi2Binding`) and called through their C ABI, and
-//! the hand-written C plant of `bench/c/` loaded with libloading. Each `unsafe` is one call with
+//! Every foreign call of the performance tools, in one place: the packaged FMUs imported by the
+//! `fmi` crate and called through their C ABI (fmi-sys's `Fmi2Binding`), and the hand-written C
+//! plant of `perf/c/` loaded with libloading. Each `unsafe` is one call with
 //! its SAFETY line; everything else in `perf` is safe Rust.
 
+use fmi::fmi2::import::Fmi2Import;
+use fmi::traits::FmiImport;
 use fmi_sys::fmi2::*;
+use lugre_servo::master::Slave;
 use std::ffi::{CString, c_void};
-use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::ptr::{NonNull, null, null_mut};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 type DoStepFn = unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
 type SetRealFn = unsafe extern "C" fn(
@@ -24,9 +25,15 @@ type GetRealFn = unsafe extern "C" fn(
     *mut fmi2Real,
 ) -> fmi2Status;
 
-/// An FMU's shared library, extracted from its .fmu archive and loaded.
+/// An FMU's shared library, reached through its raw C ABI: the `fmi` crate unpacks the archive,
+/// parses the model description and loads the library; the three calls of the hot loops are
+/// kept as plain function pointers so that a step costs one indirect call.
 pub struct FmuLibrary {
+    /// Declared before `import` so that it is dropped first: the library file lives in the
+    /// import's temporary folder.
     binding: Fmi2Binding,
+    /// Owns the unpacked archive (deleted when dropped).
+    _import: Fmi2Import,
     guid: CString,
     model_identifier: String,
     do_step: DoStepFn,
@@ -34,54 +41,22 @@ pub struct FmuLibrary {
     get_real: GetRealFn,
 }
 
-/// Reads one entry of a zip archive.
-fn read_entry(zip: &mut zip::ZipArchive<std::fs::File>, name: &str) -> Result<Vec<u8>, String> {
-    let mut entry = zip.by_name(name).map_err(|e| format!("{name}: {e}"))?;
-    let mut bytes = Vec::new();
-    entry
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("{name}: {e}"))?;
-    Ok(bytes)
-}
-
-/// The value of `attr="..."` in the first tag of `xml` that has it.
-fn attribute<'a>(xml: &'a str, attr: &str) -> Option<&'a str> {
-    let key = format!(" {attr}=\"");
-    let start = xml.find(&key)? + key.len();
-    let len = xml[start..].find('"')?;
-    Some(&xml[start..start + len])
-}
-
 impl FmuLibrary {
-    /// Opens the archive `fmu`, reads the GUID and model identifier from its
-    /// modelDescription.xml, writes `binaries/linux64/<id>.so` under `work_dir` (a new file per
-    /// load: a library mapped by this process is never overwritten) and loads it.
-    pub fn load(fmu: &Path, work_dir: &Path) -> Result<FmuLibrary, String> {
-        static LOADS: AtomicUsize = AtomicUsize::new(0);
-        let file =
-            std::fs::File::open(fmu).map_err(|e| format!("cannot open {}: {e}", fmu.display()))?;
-        let mut zip = zip::ZipArchive::new(file).map_err(|e| format!("{}: {e}", fmu.display()))?;
-        let xml = String::from_utf8(read_entry(&mut zip, "modelDescription.xml")?)
-            .map_err(|e| format!("modelDescription.xml: {e}"))?;
-        let guid = attribute(&xml, "guid").ok_or("modelDescription.xml has no guid")?;
-        let id = attribute(
-            &xml[xml.find("<CoSimulation").unwrap_or(0)..],
-            "modelIdentifier",
-        )
-        .ok_or("modelDescription.xml has no CoSimulation modelIdentifier")?
-        .to_owned();
-        let so = read_entry(&mut zip, &format!("binaries/linux64/{id}.so"))?;
-        std::fs::create_dir_all(work_dir)
-            .map_err(|e| format!("cannot create {}: {e}", work_dir.display()))?;
-        let n = LOADS.fetch_add(1, Ordering::Relaxed);
-        let path: PathBuf = work_dir.join(format!("{id}-{}-{n}.so", std::process::id()));
-        std::fs::write(&path, so).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        // SAFETY: the library is one of this project's FMUs, whose initialisers have no preconditions.
-        let binding = unsafe { Fmi2Binding::new(&path) }
-            .map_err(|e| format!("dlopen {}: {e}", path.display()))?;
-        // The mapping stays valid; the file is not needed any more.
-        let _ = std::fs::remove_file(&path);
-        let missing = |name: &str| format!("{id}.so does not export {name}");
+    /// Imports the archive `fmu` (a temporary folder of its own per load, so a library this
+    /// process has mapped is never overwritten) and loads the co-simulation library.
+    pub fn load(fmu: &Path) -> Result<FmuLibrary, String> {
+        let import = fmi::import::from_path::<Fmi2Import>(fmu)
+            .map_err(|e| format!("cannot import {}: {e}", fmu.display()))?;
+        let description = import.model_description();
+        let id = description
+            .co_simulation
+            .as_ref()
+            .ok_or_else(|| format!("{} is not a co-simulation FMU", fmu.display()))?
+            .model_identifier
+            .clone();
+        let guid = CString::new(description.guid.as_str()).map_err(|e| e.to_string())?;
+        let binding = FmiImport::binding(&import, &id).map_err(|e| format!("loading {id}: {e}"))?;
+        let missing = |name: &str| format!("{id} does not export {name}");
         let do_step = *binding
             .fmi2DoStep
             .as_ref()
@@ -96,7 +71,8 @@ impl FmuLibrary {
             .map_err(|_| missing("fmi2GetReal"))?;
         Ok(FmuLibrary {
             binding,
-            guid: CString::new(guid).map_err(|e| e.to_string())?,
+            _import: import,
+            guid,
             model_identifier: id,
             do_step,
             set_real,
@@ -147,8 +123,8 @@ impl FmuLibrary {
     }
 }
 
-/// An instance of a loaded FMU. Status codes are returned as they are, so that the hot loops
-/// make no allocation; `check` turns one into an error message.
+/// An instance of a loaded FMU. The `raw_*` calls return the status as it is; `check` turns one
+/// into an error message, and the [`Slave`] implementation does so for the master.
 pub struct FmuInstance<'a> {
     lib: &'a FmuLibrary,
     c: fmi2Component,
@@ -176,7 +152,7 @@ impl FmuInstance<'_> {
         let s = unsafe { b.fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0) };
         self.check(s, "fmi2SetupExperiment")?;
         for &(vr, x) in reals {
-            self.check(self.set_real(&[vr], &[x]), "fmi2SetReal")?;
+            self.check(self.raw_set_real(&[vr], &[x]), "fmi2SetReal")?;
         }
         for &(vr, i) in integers {
             // SAFETY: a live instance and one-element arrays.
@@ -199,22 +175,25 @@ impl FmuInstance<'_> {
         self.initialize(reals, integers)
     }
 
+    /// fmi2SetReal, its status as it is.
     #[inline]
-    pub fn set_real(&self, vrs: &[u32], values: &[f64]) -> fmi2Status {
+    pub fn raw_set_real(&self, vrs: &[u32], values: &[f64]) -> fmi2Status {
         let n = vrs.len().min(values.len());
         // SAFETY: both arrays hold at least n elements.
         unsafe { (self.lib.set_real)(self.c, vrs.as_ptr(), n, values.as_ptr()) }
     }
 
+    /// fmi2GetReal, its status as it is.
     #[inline]
-    pub fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
+    pub fn raw_get_real(&self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
         let n = vrs.len().min(out.len());
         // SAFETY: both arrays hold at least n elements.
         unsafe { (self.lib.get_real)(self.c, vrs.as_ptr(), n, out.as_mut_ptr()) }
     }
 
+    /// fmi2DoStep (noSetFMUStatePriorToCurrentPoint true), its status as it is.
     #[inline]
-    pub fn do_step(&self, t: f64, h: f64) -> fmi2Status {
+    pub fn raw_do_step(&self, t: f64, h: f64) -> fmi2Status {
         // SAFETY: a live instance; scalar arguments only.
         unsafe { (self.lib.do_step)(self.c, t, h, 1) }
     }
@@ -242,6 +221,26 @@ impl FmuInstance<'_> {
     }
 }
 
+/// The raw instance in the one Gauss-Seidel master; an error message is made only on failure,
+/// so the loop allocates nothing while the FMUs succeed.
+impl Slave for FmuInstance<'_> {
+    #[inline]
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), String> {
+        self.check(self.raw_get_real(vrs, out), "fmi2GetReal")
+    }
+
+    #[inline]
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
+        self.check(self.raw_set_real(vrs, values), "fmi2SetReal")
+    }
+
+    #[inline]
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        self.check(self.raw_do_step(t, h), "fmi2DoStep")
+            .map_err(|e| format!("{e} at t = {t}"))
+    }
+}
+
 impl Drop for FmuInstance<'_> {
     fn drop(&mut self) {
         // SAFETY: a live instance, freed once.
@@ -249,7 +248,7 @@ impl Drop for FmuInstance<'_> {
     }
 }
 
-/// The C plant of `bench/c/lugre_plant.c`, loaded from the shared library the harness built.
+/// The C plant of `perf/c/lugre_plant.c`, loaded from the shared library the harness built.
 pub struct CPlantLibrary {
     _lib: libloading::Library,
     new: extern "C" fn(*const f64, u32) -> *mut c_void,
@@ -262,12 +261,12 @@ pub struct CPlantLibrary {
 
 impl CPlantLibrary {
     pub fn load(path: &Path) -> Result<CPlantLibrary, String> {
-        // SAFETY: the library is bench/c/lugre_plant.c, which has no initialisers.
+        // SAFETY: the library is perf/c/lugre_plant.c, which has no initialisers.
         let lib = unsafe { libloading::Library::new(path) }
             .map_err(|e| format!("dlopen {}: {e}", path.display()))?;
         macro_rules! sym {
             ($name:literal) => {
-                // SAFETY: the type is the C declaration of that symbol in bench/c/lugre_plant.c.
+                // SAFETY: the type is the C declaration of that symbol in perf/c/lugre_plant.c.
                 *unsafe { lib.get(concat!($name, "\0").as_bytes()) }
                     .map_err(|e| format!("{}: {e}", $name))?
             };
@@ -284,7 +283,7 @@ impl CPlantLibrary {
     }
 
     /// A plant with the parameters in the order of lugre_plant.c's enum (see
-    /// [`crate::perf::driver::c_params`]).
+    /// [`crate::driver::c_params`]).
     pub fn plant(&self, params: &[f64]) -> Result<CPlant<'_>, String> {
         let p = (self.new)(params.as_ptr(), params.len() as u32);
         let p = NonNull::new(p).ok_or("lp_new refused the parameters")?;
