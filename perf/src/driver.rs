@@ -1,10 +1,8 @@
-//! One driver loop for every plant implementation, the closed loop run in plain Rust (to record
-//! the thrust the plant sees, and the work per step), and the tight references that accuracy is
-//! measured against.
+//! One open-loop driver for every plant implementation (the thrust recorded from the closed loop
+//! applied step by step), the tight reference that their accuracy is measured against, and the
+//! statistics the tables use.
 
-use super::ffi::{CPlant, FmuInstance};
-use fmu_controller::controller::{Controller, ControllerInputs};
-use fmu_controller::params::{ControlCase, ControllerParams};
+use crate::ffi::{CPlant, FmuInstance};
 use fmu_plant::model::{MoverDynamics, Plant, PlantParams};
 use fmu_plant::variables::PlantVar;
 use nalgebra::SVector;
@@ -29,9 +27,9 @@ impl PlantStepper for FmuPlant<'_> {
     fn step(&mut self, t: f64, h: f64, u: f64) -> Result<[f64; 2], String> {
         let ok = fmi_sys::fmi2::fmi2Status_fmi2OK;
         let mut xv = [0.0; 2];
-        if self.inst.set_real(&U_VR, &[u]) != ok
-            || self.inst.do_step(t, h) != ok
-            || self.inst.get_real(&XV_VR, &mut xv) != ok
+        if self.inst.raw_set_real(&U_VR, &[u]) != ok
+            || self.inst.raw_do_step(t, h) != ok
+            || self.inst.raw_get_real(&XV_VR, &mut xv) != ok
         {
             return Err(format!("LuGreMover FMU failed at t = {t}"));
         }
@@ -51,7 +49,7 @@ impl PlantStepper for RustPlant {
     }
 }
 
-/// The hand-written C RODAS4 of bench/c/lugre_plant.c.
+/// The hand-written C RODAS4 of perf/c/lugre_plant.c.
 pub struct CRodas4<'a>(pub CPlant<'a>);
 
 impl PlantStepper for CRodas4<'_> {
@@ -65,7 +63,9 @@ impl PlantStepper for CRodas4<'_> {
     }
 }
 
-/// The C first-order scheme of DESIGN.md sec. 3 with `n` substeps per step.
+/// The C first-order scheme with `n` equal substeps per step: the bristle state by its exact
+/// exponential update for frozen v, then a semi-implicit update of v (viscous term implicit)
+/// and x (with the new v).
 pub struct CFirstOrder<'a> {
     pub plant: CPlant<'a>,
     pub n: u32,
@@ -123,61 +123,6 @@ pub fn c_params(p: &PlantParams) -> [f64; 16] {
     ]
 }
 
-/// What the plain-Rust closed loop saw at one communication step.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct LoopStep {
-    /// Controller inputs at t_k (x, v, a measured from the plant).
-    pub inputs: ControllerInputs,
-    /// u(t_k), held over the step.
-    pub u: f64,
-    /// v at the end of the step.
-    pub v_end: f64,
-    pub plant_substeps: u32,
-    pub controller_substeps: u32,
-    /// Wall time of the two steps [ns].
-    pub step_ns: u32,
-}
-
-/// The paper's closed loop for `case` with the project's plant and controller in plain Rust,
-/// Gauss-Seidel as src/closed_loop.rs (x, v -> controller, u -> plant, a -> controller, step
-/// both); one [`LoopStep`] per communication step.
-pub fn plain_loop(case: i32, h: f64, t_end: f64) -> Result<Vec<LoopStep>, String> {
-    let mut plant = Plant::new(PlantParams::default(), 0.0, 0.0)?;
-    let mut ctrl = Controller::new(ControllerParams {
-        case: ControlCase::from_index(i64::from(case))?,
-        ..Default::default()
-    })?;
-    let n = (t_end / h).round() as usize;
-    let mut out = Vec::with_capacity(n);
-    for k in 0..n {
-        let t = k as f64 * h;
-        let dt = (k + 1) as f64 * h - t;
-        let y = plant.state();
-        let mut inputs = ControllerInputs {
-            x: y[0],
-            v: y[1],
-            ..Default::default()
-        };
-        let u = ctrl.outputs(t, &inputs).u;
-        inputs.a = plant.outputs(t, u, 0.0).a;
-        let start = Instant::now();
-        let pr = plant.step(t, dt, u, 0.0).map_err(|e| e.to_string())?;
-        let cr = ctrl
-            .step(t, dt, &inputs, u)
-            .map_err(|e| format!("controller at t = {t}: {e}"))?;
-        let ns = start.elapsed().as_nanos().min(u128::from(u32::MAX)) as u32;
-        out.push(LoopStep {
-            inputs,
-            u,
-            v_end: plant.state()[1],
-            plant_substeps: pr.substeps(),
-            controller_substeps: cr.stats.steps(),
-            step_ns: ns,
-        });
-    }
-    Ok(out)
-}
-
 /// The open-loop plant under `us` (held over each step) integrated tightly by the project's
 /// independent explicit reference (DOPRI5, rtol 1e-12), split at load steps, the displacement
 /// integrated within each step as the FMU does; x(t_{k+1}) for each k.
@@ -225,60 +170,4 @@ pub fn median(xs: &mut [f64]) -> f64 {
     } else {
         0.5 * (xs[n / 2 - 1] + xs[n / 2])
     }
-}
-
-/// The paper's scenario through the raw C ABI, FMU loading included: both .fmu archives
-/// unpacked and dlopen'ed, then for each case a fresh instance pair stepped Gauss-Seidel
-/// (x, v -> controller, u -> plant, a -> controller, doStep both, as src/closed_loop.rs);
-/// x(t_k) for k = 0..=n per case.
-pub fn raw_scenario(
-    fmu_dir: &std::path::Path,
-    work_dir: &std::path::Path,
-    cases: &[i32],
-    h: f64,
-    t_end: f64,
-) -> Result<Vec<Vec<f64>>, String> {
-    use fmu_controller::variables::ControllerVar as C;
-    let ok = fmi_sys::fmi2::fmi2Status_fmi2OK;
-    let plant_lib = super::ffi::FmuLibrary::load(
-        &fmu_dir.join(lugre_servo::package::PLANT.archive_name()),
-        work_dir,
-    )?;
-    let ctrl_lib = super::ffi::FmuLibrary::load(
-        &fmu_dir.join(lugre_servo::package::CONTROLLER.archive_name()),
-        work_dir,
-    )?;
-    let (xv_c, u_c, a_c) = ([C::X.vr(), C::Vel.vr()], [C::U.vr()], [C::A.vr()]);
-    let a_p = [PlantVar::A.vr()];
-    let n = (t_end / h).round() as usize;
-    let mut out = Vec::with_capacity(cases.len());
-    for &case in cases {
-        let plant = plant_lib.instantiate("plant")?;
-        let ctrl = ctrl_lib.instantiate("controller")?;
-        plant.initialize(&[], &[])?;
-        ctrl.initialize(&[], &[(C::Case.vr(), case)])?;
-        let mut xs = Vec::with_capacity(n + 1);
-        let (mut xv, mut u, mut a) = ([0.0; 2], [0.0], [0.0]);
-        for k in 0..=n {
-            let t = k as f64 * h;
-            let exchanged = plant.get_real(&XV_VR, &mut xv) == ok
-                && ctrl.set_real(&xv_c, &xv) == ok
-                && ctrl.get_real(&u_c, &mut u) == ok
-                && plant.set_real(&U_VR, &u) == ok
-                && plant.get_real(&a_p, &mut a) == ok
-                && ctrl.set_real(&a_c, &a) == ok;
-            if !exchanged {
-                return Err(format!("case {case}: exchange failed at t = {t}"));
-            }
-            xs.push(xv[0]);
-            if k < n {
-                let dt = (k + 1) as f64 * h - t;
-                if plant.do_step(t, dt) != ok || ctrl.do_step(t, dt) != ok {
-                    return Err(format!("case {case}: doStep failed at t = {t}"));
-                }
-            }
-        }
-        out.push(xs);
-    }
-    Ok(out)
 }
