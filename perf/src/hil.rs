@@ -1,20 +1,19 @@
-//! `lugre-servo hil`: the closed loop stepped against the wall clock at a fixed period, as a
+//! `lugre-perf hil`: the closed loop stepped against the wall clock at a fixed period, as a
 //! hardware-in-the-loop rig would run it, with the doStep latency distribution and the deadline
 //! misses; and the work bound per step (worst substep count and latency) over the paper's
 //! scenario.
 //!
 //! Period k is released at start + k T. The loop sleeps until `spin` before the release, then
-//! spins to it, does the period's work (Gauss-Seidel exchange as src/closed_loop.rs, then the
-//! plant's and the controller's fmi2DoStep through the C ABI), and records four latencies into
+//! spins to it, does the period's work (the master's Gauss-Seidel exchange, then the plant's and
+//! the controller's fmi2DoStep, all through the C ABI), and records five latencies into
 //! buffers allocated before the loop. Period k misses its deadline when its work ends after the
 //! release of period k + 1; a late period does not shift the schedule (the next one starts at
 //! once if its release has passed).
 
-use super::driver;
-use super::ffi::{FmuInstance, FmuLibrary};
-use fmi_sys::fmi2::fmi2Status_fmi2OK as OK;
-use fmu_controller::variables::ControllerVar as C;
-use fmu_plant::variables::PlantVar as P;
+use crate::plain_loop::plain_loop;
+use crate::scenario;
+use fmu_controller::params::ControlCase;
+use lugre_servo::master::{self, Slave};
 use lugre_servo::package;
 use std::fmt::Write as _;
 use std::time::{Duration, Instant};
@@ -25,8 +24,7 @@ pub struct Options {
     pub period: f64,
     /// Simulated (= wall-clock) time [s].
     pub seconds: f64,
-    /// Control case 1-5.
-    pub case: i32,
+    pub case: ControlCase,
     /// How long before each release the loop stops sleeping and spins.
     pub spin: Duration,
 }
@@ -76,9 +74,96 @@ fn quantiles(ns: &mut [u32]) -> [f64; 4] {
     [rank(0.5), rank(0.99), rank(0.999), ns[n - 1]].map(|x| f64::from(x) * 1e-3)
 }
 
-struct Instances<'a> {
-    plant: FmuInstance<'a>,
-    ctrl: FmuInstance<'a>,
+/// The latency series, in the report's order; buffers of one sample per period, filled before
+/// the loop so that not even a first-touch page fault happens in it.
+fn latency_series(n: usize) -> [Series; 5] {
+    [
+        "plant fmi2DoStep",
+        "controller fmi2DoStep",
+        "period work (exchange + both doSteps)",
+        "response (release to work done)",
+        "wake-up lateness (release to start)",
+    ]
+    .map(|name| Series {
+        name,
+        ns: vec![0; n],
+    })
+}
+
+/// What the real-time loop measured.
+struct RealTimeRun {
+    series: [Series; 5],
+    /// Periods whose work ended after the next release.
+    misses: usize,
+    /// Runs of consecutive misses: a stall of the thread makes the periods after it late until
+    /// the loop has caught up.
+    episodes: usize,
+    /// Periods whose own work took longer than the period.
+    overruns: usize,
+    wall: Duration,
+}
+
+/// Sleeps until `spin` before `release`, then spins to it.
+fn wait_for(release: Instant, spin: Duration) {
+    let now = Instant::now();
+    if release > now + spin {
+        std::thread::sleep(release - now - spin);
+    }
+    while Instant::now() < release {
+        std::hint::spin_loop();
+    }
+}
+
+/// `n` periods of `h` against the wall clock: at each release the master's exchange, then the
+/// plant's and the controller's doStep, each timed.
+fn real_time_loop<Pl: Slave, Co: Slave>(
+    plant: &mut Pl,
+    controller: &mut Co,
+    h: f64,
+    n: usize,
+    spin: Duration,
+) -> Result<RealTimeRun, String> {
+    let mut series = latency_series(n);
+    let period = Duration::from_secs_f64(h);
+    let (mut misses, mut episodes, mut overruns, mut missed_last) = (0, 0, 0, false);
+    let start = Instant::now();
+    for k in 0..n {
+        let release = start + period * k as u32;
+        wait_for(release, spin);
+        let t0 = Instant::now();
+        let (t, dt) = (master::communication_point(k, h), master::step_size(k, h));
+        let exchanged = master::exchange(plant, controller);
+        let t1 = Instant::now();
+        let plant_step = plant.do_step(t, dt);
+        let t2 = Instant::now();
+        let controller_step = controller.do_step(t, dt);
+        let t3 = Instant::now();
+        exchanged
+            .and(plant_step)
+            .and(controller_step)
+            .map_err(|e| format!("the loop failed at t = {t}: {e}"))?;
+        for (sr, d) in
+            series
+                .iter_mut()
+                .zip([t2 - t1, t3 - t2, t3 - t0, t3 - release, t0 - release])
+        {
+            sr.ns[k] = to_ns(d);
+        }
+        let missed = t3 > release + period;
+        if missed {
+            misses += 1;
+            episodes += usize::from(!missed_last);
+        }
+        missed_last = missed;
+        overruns += usize::from(t3 - t0 > period);
+    }
+    Ok(RealTimeRun {
+        series,
+        misses,
+        episodes,
+        overruns,
+        wall: start.elapsed(),
+    })
 }
 
 /// The closed loop in real time; the report as markdown.
@@ -97,140 +182,62 @@ pub fn run(opts: Options) -> Result<String, String> {
     let fmu_dir = package::default_fmu_dir();
     eprintln!("hil: packaging the FMUs into {}", fmu_dir.display());
     package::package_all(&fmu_dir)?;
-    let work = package::target_dir().join("bench");
-    let plant_lib = FmuLibrary::load(
-        &fmu_dir.join(lugre_servo::package::PLANT.archive_name()),
-        &work,
-    )?;
-    let ctrl_lib = FmuLibrary::load(
-        &fmu_dir.join(lugre_servo::package::CONTROLLER.archive_name()),
-        &work,
-    )?;
-    let fmus = Instances {
-        plant: plant_lib.instantiate("plant")?,
-        ctrl: ctrl_lib.instantiate("controller")?,
-    };
-    fmus.plant.initialize(&[], &[])?;
-    fmus.ctrl.initialize(&[], &[(C::Case.vr(), case)])?;
+    let (plant_lib, ctrl_lib) = scenario::load_raw(&fmu_dir)?;
+    let mut plant = plant_lib.instantiate("plant")?;
+    let mut ctrl = ctrl_lib.instantiate("controller")?;
+    plant.initialize(&[], &[])?;
+    ctrl.initialize(&[], &scenario::controller_integers(case))?;
 
     let n = (seconds / h).round() as usize;
     let baseline = clock_gaps(Duration::from_secs(2));
-    // Buffers filled before the loop, so that not even a first-touch page fault happens in it.
-    let mut series = [
-        Series {
-            name: "plant fmi2DoStep",
-            ns: vec![0; n],
-        },
-        Series {
-            name: "controller fmi2DoStep",
-            ns: vec![0; n],
-        },
-        Series {
-            name: "period work (exchange + both doSteps)",
-            ns: vec![0; n],
-        },
-        Series {
-            name: "response (release to work done)",
-            ns: vec![0; n],
-        },
-        Series {
-            name: "wake-up lateness (release to start)",
-            ns: vec![0; n],
-        },
-    ];
-    let period = Duration::from_secs_f64(h);
     eprintln!(
         "hil: case {case}, period {h} s, {n} periods ({seconds} s of wall-clock time), spin {} us",
         spin.as_micros()
     );
-    let (xv_p, xv_c) = ([P::X.vr(), P::Vel.vr()], [C::X.vr(), C::Vel.vr()]);
-    let (u_c, u_p, a_p, a_c) = ([C::U.vr()], [P::U.vr()], [P::A.vr()], [C::A.vr()]);
-    let mut misses = 0usize;
-    // Misses in a row form one episode (a stall of the thread makes the periods after it late
-    // until the loop has caught up); overruns are periods whose own work exceeded the period.
-    let (mut episodes, mut overruns, mut missed_last) = (0usize, 0usize, false);
     let load_before = load_average();
-    let mut failure = None;
-    let mut done = 0usize;
-    let start = Instant::now();
-    for k in 0..n {
-        let release = start + period * k as u32;
-        let now = Instant::now();
-        if release > now + spin {
-            std::thread::sleep(release - now - spin);
-        }
-        while Instant::now() < release {
-            std::hint::spin_loop();
-        }
-        let t0 = Instant::now();
-        let t = k as f64 * h;
-        let dt = (k + 1) as f64 * h - t;
-        let (mut xv, mut u, mut a) = ([0.0; 2], [0.0], [0.0]);
-        let (p, c) = (&fmus.plant, &fmus.ctrl);
-        let exchange = p.get_real(&xv_p, &mut xv) == OK
-            && c.set_real(&xv_c, &xv) == OK
-            && c.get_real(&u_c, &mut u) == OK
-            && p.set_real(&u_p, &u) == OK
-            && p.get_real(&a_p, &mut a) == OK
-            && c.set_real(&a_c, &a) == OK;
-        let t1 = Instant::now();
-        let sp = p.do_step(t, dt);
-        let t2 = Instant::now();
-        let sc = c.do_step(t, dt);
-        let t3 = Instant::now();
-        if !exchange || sp != OK || sc != OK {
-            failure = Some(format!(
-                "the loop failed at t = {t} (exchange ok: {exchange}, plant {sp}, controller {sc})"
-            ));
-            break;
-        }
-        series[0].ns[k] = to_ns(t2 - t1);
-        series[1].ns[k] = to_ns(t3 - t2);
-        series[2].ns[k] = to_ns(t3 - t0);
-        series[3].ns[k] = to_ns(t3 - release);
-        series[4].ns[k] = to_ns(t0 - release);
-        done = k + 1;
-        let missed = t3 > release + period;
-        if missed {
-            misses += 1;
-            episodes += usize::from(!missed_last);
-        }
-        missed_last = missed;
-        overruns += usize::from(t3 - t0 > period);
-    }
-    let wall = start.elapsed();
-    if let Some(f) = failure {
-        return Err(f);
-    }
-    for sr in series.iter_mut() {
-        sr.ns.truncate(done);
-    }
+    let mut measured = real_time_loop(&mut plant, &mut ctrl, h, n, spin)?;
+    let mut s = render(&mut measured, case, h, &load_before, baseline);
+    s.push_str(&work_bound(h)?);
+    Ok(s)
+}
 
+/// The latency table, the deadline misses and the machine's baseline as markdown.
+fn render(
+    m: &mut RealTimeRun,
+    case: ControlCase,
+    h: f64,
+    load_before: &str,
+    baseline: (Duration, usize),
+) -> String {
     let mut s = String::new();
     let w = &mut s;
-    let periods = series[0].ns.len();
+    let periods = m.series[0].ns.len();
     let _ = writeln!(
         w,
-        "## Real-time stepping: case {case}, period {} us, {periods} periods ({:.1} s wall clock)\n",
+        "## Real-time stepping: case {}, period {} us, {periods} periods ({:.1} s wall clock)\n",
+        case.index(),
         h * 1e6,
-        wall.as_secs_f64()
+        m.wall.as_secs_f64()
     );
     let _ = writeln!(w, "| latency [us] | median | p99 | p99.9 | max |");
     let _ = writeln!(w, "|---|---:|---:|---:|---:|");
-    for sr in series.iter_mut() {
-        let [m, p99, p999, max] = quantiles(&mut sr.ns);
+    for sr in m.series.iter_mut() {
+        let [med, p99, p999, max] = quantiles(&mut sr.ns);
         let _ = writeln!(
             w,
-            "| {} | {m:.2} | {p99:.2} | {p999:.2} | {max:.2} |",
+            "| {} | {med:.2} | {p99:.2} | {p999:.2} | {max:.2} |",
             sr.name
         );
     }
     let _ = writeln!(
         w,
-        "\ndeadline misses (work done after the next release): {misses} of {periods} ({:.4}%), \
-         in {episodes} episode(s) of consecutive misses; periods whose own work took longer \
-         than the period: {overruns}. Load average (1 min) before / after: {load_before} / {}.\n",
-        100.0 * misses as f64 / periods.max(1) as f64,
+        "\ndeadline misses (work done after the next release): {} of {periods} ({:.4}%), \
+         in {} episode(s) of consecutive misses; periods whose own work took longer \
+         than the period: {}. Load average (1 min) before / after: {load_before} / {}.\n",
+        m.misses,
+        100.0 * m.misses as f64 / periods.max(1) as f64,
+        m.episodes,
+        m.overruns,
         load_average()
     );
     let _ = writeln!(
@@ -241,8 +248,7 @@ pub fn run(opts: Options) -> Result<String, String> {
         baseline.0.as_secs_f64() * 1e6,
         baseline.1
     );
-    let _ = write!(w, "{}", work_bound(h)?);
-    Ok(s)
+    s
 }
 
 /// Worst-case and mean substeps per doStep, and the worst step latency, of the plant and the
@@ -260,8 +266,8 @@ pub fn work_bound(h: f64) -> Result<String, String> {
         "| case | plant substeps max | plant mean | controller substeps max | controller mean | worst step (both) [us] | p99.9 [us] |"
     );
     let _ = writeln!(w, "|---|---:|---:|---:|---:|---:|---:|");
-    for case in 1..=5 {
-        let steps = driver::plain_loop(case, h, 30.0)?;
+    for case in ControlCase::ALL {
+        let steps = plain_loop(case, h, 30.0)?;
         let n = steps.len().max(1) as f64;
         let pmax = steps.iter().map(|x| x.plant_substeps).max().unwrap_or(0);
         let cmax = steps
@@ -284,7 +290,7 @@ pub fn work_bound(h: f64) -> Result<String, String> {
         let _ = writeln!(
             w,
             "| {} | {pmax} | {pmean:.3} | {cmax} | {cmean:.3} | {max:.1} | {p999:.1} |",
-            crate::paper::roman(case)
+            case.roman()
         );
     }
     Ok(s)

@@ -3,7 +3,8 @@
 //! reversals and break-aways between them (the Stribeck regime, where the bristle state is
 //! stiffest relative to the motion).
 
-use super::driver::{self, LoopStep};
+use crate::plain_loop::{LoopStep, plain_loop};
+use fmu_controller::params::ControlCase;
 
 /// The regime of one communication step, from the velocity at both ends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -45,8 +46,8 @@ impl Phase {
 }
 
 /// The plain-Rust closed loop of `case` at step `h` over `t_end`, with the phase of each step.
-pub fn trajectory(case: i32, h: f64, t_end: f64) -> Result<Vec<(LoopStep, Phase)>, String> {
-    Ok(driver::plain_loop(case, h, t_end)?
+pub fn trajectory(case: ControlCase, h: f64, t_end: f64) -> Result<Vec<(LoopStep, Phase)>, String> {
+    Ok(plain_loop(case, h, t_end)?
         .into_iter()
         .map(|s| {
             let p = Phase::of(s.inputs.v, s.v_end);

@@ -1,0 +1,147 @@
+//! The harness's report as markdown: the plant table, the scenario table, and the three targets
+//! judged on them.
+
+use super::ACCURACY_TARGET;
+use super::plant_rows::PlantRow;
+use super::scenario_rows::ScenarioRow;
+use std::fmt::Write as _;
+
+/// Everything the report shows. `plant[0]` is the FMU and `scenario[0]` the raw C ABI master:
+/// the ratios are to them.
+pub struct Report<'a> {
+    pub plant: &'a [PlantRow],
+    pub scenario: &'a [ScenarioRow],
+    pub notes: &'a [String],
+    pub t_end: f64,
+    pub n_cases: usize,
+    /// Substeps of the first-order scheme.
+    pub n_first: u32,
+    /// Communication steps per case.
+    pub n_steps: usize,
+}
+
+pub fn render(r: &Report<'_>) -> String {
+    let mut s = String::new();
+    plant_table(&mut s, r);
+    scenario_table(&mut s, r);
+    targets(&mut s, r);
+    for n in r.notes {
+        let _ = writeln!(s, "- note: {n}");
+    }
+    s
+}
+
+fn plant_table(w: &mut String, r: &Report<'_>) {
+    let (t_end, n_steps) = (r.t_end, r.n_steps);
+    let fmu = &r.plant[0];
+    let _ = writeln!(
+        w,
+        "## Plant doStep, h = 1 ms, thrust of the paper's case V loop ({t_end} s, {n_steps} steps)\n"
+    );
+    let _ = writeln!(
+        w,
+        "| implementation | ns per doStep (median) | ratio to (a) | fastest round [ns] | ratio to (a) | max abs(x - x_ref) [m] | substeps per doStep |"
+    );
+    let _ = writeln!(w, "|---|---:|---:|---:|---:|---:|---:|");
+    for row in r.plant {
+        let sub = row.substeps.map_or("-".into(), |x| format!("{x:.3}"));
+        let _ = writeln!(
+            w,
+            "| {} | {:.0} | {:.2} | {:.0} | {:.2} | {:.2e} | {sub} |",
+            row.name,
+            row.ns_per_step,
+            row.ns_per_step / fmu.ns_per_step,
+            row.ns_min,
+            row.ns_min / fmu.ns_min,
+            row.max_err
+        );
+    }
+    let _ = writeln!(
+        w,
+        "\nx_ref: the same open-loop problem (u held over each step) by DOPRI5 at rtol 1e-12.\n"
+    );
+}
+
+fn scenario_table(w: &mut String, r: &Report<'_>) {
+    let (t_end, n_cases) = (r.t_end, r.n_cases);
+    let project = &r.scenario[0];
+    let steps = (r.n_steps * n_cases) as f64;
+    let _ = writeln!(
+        w,
+        "## Closed loop, paper scenario ({n_cases} case(s) x {t_end} s, h = 1 ms)\n"
+    );
+    let _ = writeln!(
+        w,
+        "| implementation | wall time [s] (median) | ns per 1 ms step | ratio to project | max abs(x - x_cont) [m] |"
+    );
+    let _ = writeln!(w, "|---|---:|---:|---:|---:|");
+    for row in r.scenario {
+        let _ = writeln!(
+            w,
+            "| {} | {:.4} | {:.0} | {:.3} | {:.2e} |",
+            row.name,
+            row.seconds,
+            row.seconds * 1e9 / steps,
+            row.seconds / project.seconds,
+            row.max_dx
+        );
+    }
+    let _ = writeln!(
+        w,
+        "\nx_cont: the project's continuous reference (lugre_servo::continuous, DOPRI5 rtol 1e-10).\n"
+    );
+}
+
+/// (1) the FMU against the C RODAS4, (2) against the C first-order scheme at the accuracy
+/// target, (3) the fastest scipy run at least as accurate as the co-simulation.
+fn targets(w: &mut String, r: &Report<'_>) {
+    let fmu = &r.plant[0];
+    let _ = writeln!(w, "## Targets\n");
+    if let Some(c) = r.plant.iter().find(|row| row.name.starts_with("(b)")) {
+        let ratio = fmu.ns_per_step / c.ns_per_step;
+        let fastest = fmu.ns_min / c.ns_min;
+        let _ = writeln!(
+            w,
+            "- (1) FMU doStep / C RODAS4 = {ratio:.2} on the medians, {fastest:.2} on the fastest rounds (target <= 1.2): {}",
+            verdict(ratio <= 1.2)
+        );
+    }
+    if let Some(f) = r.plant.iter().find(|row| row.name.starts_with("(b')")) {
+        let ratio = fmu.ns_per_step / f.ns_per_step;
+        let ok = ratio <= 0.5 && fmu.max_err <= ACCURACY_TARGET;
+        let _ = writeln!(
+            w,
+            "- (2) at {ACCURACY_TARGET:e} m: FMU ({:.1e} m) / C first-order with {} substeps ({:.1e} m) = {ratio:.3} (target <= 0.5): {}",
+            fmu.max_err,
+            r.n_first,
+            f.max_err,
+            verdict(ok)
+        );
+    }
+    let project = &r.scenario[0];
+    let comparable = r
+        .scenario
+        .iter()
+        .filter(|row| row.name.starts_with("(d)") && row.max_dx <= project.max_dx)
+        .min_by(|a, b| a.seconds.total_cmp(&b.seconds));
+    let _ = match comparable {
+        Some(row) => writeln!(
+            w,
+            "- (3) fastest scipy run at least as accurate as the co-simulation ({:.1e} m <= {:.1e} m): {}, {:.3}x the project's time (target >= 300x): {}",
+            row.max_dx,
+            project.max_dx,
+            row.name,
+            row.seconds / project.seconds,
+            verdict(row.seconds / project.seconds >= 300.0)
+        ),
+        None => writeln!(
+            w,
+            "- (3) no scipy run reached the co-simulation's accuracy ({:.1e} m): not decided",
+            project.max_dx
+        ),
+    };
+}
+
+fn verdict(ok: bool) -> &'static str {
+    if ok { "met" } else { "MISSED" }
+}

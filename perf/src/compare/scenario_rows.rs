@@ -1,0 +1,128 @@
+//! The scenario table: the paper's closed loop co-simulated from the .fmu archives, loading
+//! included, by the raw C ABI master and by the `fmi` importer master, then scipy's solve_ivp on
+//! the continuous loop over a ladder of methods and tolerances; accuracy of each against the
+//! project's continuous reference.
+
+use super::{Harness, python};
+use crate::driver::{max_abs_diff, median};
+use crate::scenario;
+use fmu_controller::params::{ControlCase, ControllerParams};
+use lugre_servo::continuous;
+use std::time::Instant;
+
+/// One row of the scenario table.
+pub struct ScenarioRow {
+    pub name: String,
+    pub seconds: f64,
+    pub max_dx: f64,
+}
+
+/// x(t_k) of the continuous loop of each case (DOPRI5, rtol 1e-10).
+fn continuous_reference(harness: &Harness, cases: &[ControlCase]) -> Result<Vec<Vec<f64>>, String> {
+    eprintln!(
+        "bench-compare: continuous reference, {} case(s) x {} s",
+        cases.len(),
+        harness.t_end
+    );
+    cases
+        .iter()
+        .map(|&case| {
+            let controller = ControllerParams {
+                case,
+                ..Default::default()
+            };
+            let ys = continuous::integrate(
+                &harness.plant_params,
+                &controller,
+                harness.h,
+                harness.t_end,
+                1e-10,
+            )?;
+            Ok(ys.iter().map(|y| y[0]).collect())
+        })
+        .collect()
+}
+
+/// Runs `cosimulate` `repeats` times; the median wall time, and the largest deviation of the
+/// first run's x traces from `x_cont`.
+fn time_cosimulation(
+    repeats: usize,
+    x_cont: &[Vec<f64>],
+    mut cosimulate: impl FnMut() -> Result<Vec<Vec<f64>>, String>,
+) -> Result<(f64, f64), String> {
+    let mut secs = Vec::with_capacity(repeats);
+    let mut max_dx = 0.0f64;
+    for r in 0..repeats {
+        let start = Instant::now();
+        let xs = cosimulate()?;
+        secs.push(start.elapsed().as_secs_f64());
+        if r == 0 {
+            for (x, xc) in xs.iter().zip(x_cont) {
+                max_dx = max_dx.max(max_abs_diff(x, xc));
+            }
+        }
+    }
+    Ok((median(&mut secs), max_dx))
+}
+
+/// scipy's methods and relative tolerances, coarse to fine.
+fn scipy_ladder(short: bool) -> &'static [(&'static str, &'static str)] {
+    if short {
+        &[("LSODA", "1e-4"), ("LSODA", "1e-6")]
+    } else {
+        &[
+            ("LSODA", "1e-3"),
+            ("LSODA", "1e-4"),
+            ("LSODA", "1e-5"),
+            ("LSODA", "1e-6"),
+            ("LSODA", "1e-8"),
+            ("BDF", "1e-4"),
+            ("BDF", "1e-6"),
+            ("Radau", "1e-4"),
+            ("Radau", "1e-6"),
+        ]
+    }
+}
+
+/// The rows, the raw C ABI master's first (the table's ratios are to it); a scipy run that
+/// could not run becomes a note.
+pub fn measure(harness: &Harness, notes: &mut Vec<String>) -> Result<Vec<ScenarioRow>, String> {
+    let (h, t_end, fmu_dir) = (harness.h, harness.t_end, &harness.fmu_dir);
+    let cases = harness.cases();
+    let x_cont = continuous_reference(harness, &cases)?;
+    eprintln!("bench-compare: co-simulating the scenario from the .fmu archives");
+    let repeats = if harness.opts.short { 3 } else { 5 };
+    let (importer_secs, importer_dx) = time_cosimulation(repeats, &x_cont, || {
+        let traces = scenario::fmi_importer(fmu_dir, &cases, h, t_end)?;
+        Ok(traces.iter().map(|t| t.column("x").collect()).collect())
+    })?;
+    let (raw_secs, raw_dx) = time_cosimulation(repeats, &x_cont, || {
+        scenario::raw_c_abi(fmu_dir, &cases, h, t_end)
+    })?;
+    let mut rows = vec![
+        ScenarioRow {
+            name: "(a) project FMUs, raw C ABI master (dlopen), loading included".into(),
+            seconds: raw_secs,
+            max_dx: raw_dx,
+        },
+        ScenarioRow {
+            name: "(a) project FMUs, `fmi` importer master (paper command), loading included"
+                .into(),
+            seconds: importer_secs,
+            max_dx: importer_dx,
+        },
+    ];
+    let case_list = cases
+        .iter()
+        .map(|c| c.index().to_string())
+        .collect::<Vec<_>>()
+        .join(",");
+    for &(method, rtol) in scipy_ladder(harness.opts.short) {
+        eprintln!("bench-compare: scipy {method} rtol {rtol}");
+        match python::scipy_row(harness, &case_list, method, rtol, &x_cont) {
+            Ok(row) => rows.push(row),
+            Err(e) => notes.push(format!("(d) scipy {method} rtol {rtol}: not run: {e}")),
+        }
+    }
+    Ok(rows)
+}
