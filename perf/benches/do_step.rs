@@ -1,6 +1,6 @@
 //! fmi2DoStep of both packaged FMUs through their C ABI (the .so extracted from the .fmu archive
 //! and dlopen'ed), at h = 1e-4, 1e-3 and 1e-2 s, in the stick, slip and reversal phases of the
-//! paper's loop (src/perf/phases.rs): both FMUs on case I, the controller on case V too.
+//! paper's loop (perf/src/phases.rs): both FMUs on case I, the controller on case V too.
 //!
 //! Each sample restores an FMU state saved just before a step of that phase on the real
 //! trajectory (fmi2SetFMUstate, not timed), then times that one fmi2DoStep. The states are up to
@@ -9,10 +9,13 @@
 //! of reading the clock around each call is measured at start-up and subtracted.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use fmu_controller::params::ControlCase;
 use fmu_controller::variables::ControllerVar as C;
 use fmu_plant::variables::PlantVar as P;
-use lugre_perf::ffi::{FmuInstance, FmuLibrary, FmuState};
+use lugre_perf::ffi::{FmuInstance, FmuState};
 use lugre_perf::phases::{self, Phase};
+use lugre_perf::plain_loop::LoopStep;
+use lugre_perf::scenario;
 use lugre_servo::package;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -51,7 +54,7 @@ struct Saved {
 fn snapshots(
     inst: &FmuInstance<'_>,
     vrs: &[u32],
-    traj: &[(lugre_perf::driver::LoopStep, Phase)],
+    traj: &[(LoopStep, Phase)],
     h: f64,
     input: impl Fn(usize) -> [f64; 3],
 ) -> [Vec<Saved>; 3] {
@@ -66,7 +69,11 @@ fn snapshots(
         let t = k as f64 * h;
         let dt = (k + 1) as f64 * h - t;
         let inputs = input(k);
-        assert_eq!(inst.set_real(vrs, &inputs[..vrs.len()]), ok, "set inputs");
+        assert_eq!(
+            inst.raw_set_real(vrs, &inputs[..vrs.len()]),
+            ok,
+            "set inputs"
+        );
         for (i, p) in picks.iter().enumerate() {
             if p.binary_search(&k).is_ok() {
                 let state = inst.get_state().expect("fmi2GetFMUstate");
@@ -78,7 +85,7 @@ fn snapshots(
                 });
             }
         }
-        assert_eq!(inst.do_step(t, dt), ok, "doStep at t = {t}");
+        assert_eq!(inst.raw_do_step(t, dt), ok, "doStep at t = {t}");
     }
     saved
 }
@@ -106,9 +113,9 @@ fn bench_fmu(
                 for i in 0..iters as usize {
                     let s = &states[i % states.len()];
                     inst.set_state(&s.state);
-                    inst.set_real(vrs, &s.inputs[..vrs.len()]);
+                    inst.raw_set_real(vrs, &s.inputs[..vrs.len()]);
                     let t0 = Instant::now();
-                    black_box(inst.do_step(s.t, s.dt));
+                    black_box(inst.raw_do_step(s.t, s.dt));
                     total += t0.elapsed();
                 }
                 total.saturating_sub(overhead * iters as u32)
@@ -121,14 +128,7 @@ fn bench_fmu(
 fn do_step(c: &mut Criterion) {
     let dir = package::target_dir().join("fmu-bench");
     package::package_all(&dir).expect("packaging the FMUs");
-    let work = package::target_dir().join("bench");
-    let plant_lib = FmuLibrary::load(&dir.join(lugre_servo::package::PLANT.archive_name()), &work)
-        .expect("plant");
-    let ctrl_lib = FmuLibrary::load(
-        &dir.join(lugre_servo::package::CONTROLLER.archive_name()),
-        &work,
-    )
-    .expect("ctrl");
+    let (plant_lib, ctrl_lib) = scenario::load_raw(&dir).expect("loading the FMUs");
     let overhead = timer_overhead();
     eprintln!(
         "clock read around each doStep: {} ns, subtracted",
@@ -138,10 +138,13 @@ fn do_step(c: &mut Criterion) {
     // loop has all three phases; case V, the adaptive controller, never sticks for a whole step,
     // and its controller is the costliest: both FMUs on case I, the controller on case V too.
     for h in [1e-4, 1e-3, 1e-2] {
-        for (case, with_plant) in [(1, true), (5, false)] {
+        for (case, with_plant) in [
+            (ControlCase::Pid, true),
+            (ControlCase::MassEstimator, false),
+        ] {
             let traj = phases::trajectory(case, h, 30.0).expect("plain-Rust loop");
             let count = |p| traj.iter().filter(|(_, q)| *q == p).count();
-            let name = lugre_servo::paper::roman(case);
+            let name = case.roman();
             eprintln!(
                 "case {name}, h = {h:e}: {} steps, stick {}, slip {}, reversal {}",
                 traj.len(),
@@ -161,7 +164,7 @@ fn do_step(c: &mut Criterion) {
                 }
             }
             let ctrl = ctrl_lib.instantiate("controller").expect("instantiate");
-            ctrl.initialize(&[], &[(C::Case.vr(), case)])
+            ctrl.initialize(&[], &scenario::controller_integers(case))
                 .expect("initialize");
             let cv = [C::X.vr(), C::Vel.vr(), C::A.vr()];
             let saved = snapshots(&ctrl, &cv, &traj, h, |k| {

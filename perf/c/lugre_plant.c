@@ -1,6 +1,6 @@
 /*
  * The LuGre mover (paper eq 1-6) stepped by hand-written C, for the comparison harness only
- * (never shipped in an FMU). Built by `lugre-servo bench-compare` with `cc -O2 -shared -fPIC`.
+ * (never shipped in an FMU). Built by `lugre-perf bench-compare` with `cc -O2 -shared -fPIC`.
  *
  * Two integrators behind one doStep-like call:
  *
@@ -9,9 +9,9 @@
  *   norm, initial-step estimate, Gustafsson step control, landing rule and carried step size,
  *   the displacement integrated within the step, the split at load-step times and the same
  *   tolerances. It takes the same substeps as the FMU, to rounding.
- * - lp_step_first_order: the simple scheme of DESIGN.md sec. 3 with n equal substeps: the
- *   bristle state by its exact exponential update for frozen v, then a semi-implicit update
- *   of v (viscous term implicit) and x (with the new v).
+ * - lp_step_first_order: a simple first-order scheme with n equal substeps: the bristle state
+ *   by its exact exponential update for frozen v, then a semi-implicit update of v (viscous
+ *   term implicit) and x (with the new v).
  *
  * The state is an opaque heap object made once by lp_new; no call allocates after that.
  */
@@ -422,7 +422,8 @@ int lp_step_rodas4(lp_plant *p, double t, double h, double u, unsigned *substeps
     }
 }
 
-/* The first-order scheme of DESIGN.md sec. 3 over one substep of size dt. */
+/* One substep of size dt of the first-order scheme: exact exponential update of z for frozen v,
+ * then semi-implicit v and x. */
 static void first_order_substep(lp_plant *p, double theta, double mass, double u, double dt) {
     double x = p->y[0], v = p->y[1], z = p->y[2];
     double r = bristle_rate(p, theta, v);

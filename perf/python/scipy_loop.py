@@ -1,6 +1,7 @@
 """The paper's continuous closed loop (plant eq 1-6 and the controller of cases I-V, no
 sampling) integrated by scipy's solve_ivp, for the comparison harness: the same equations as
-src/continuous.rs (the project's continuous reference), written again in Python.
+the project's continuous reference (src/continuous.rs of the lugre-servo crate), written again
+in Python.
 
 Usage: scipy_loop.py CASES T_END H METHOD RTOL X_OUT
 CASES is a comma list of 1-5. The loop is integrated in pieces between the load steps (10 s and

@@ -1,5 +1,5 @@
 """Steps a plant FMU with fmpy's FMU2Slave under a recorded thrust sequence, as the Rust driver
-of src/perf/driver.rs does: at t_k = k h, setReal(u_k), doStep(t_k, h), getReal(x, v).
+of perf/src/driver.rs does: at t_k = k h, setReal(u_k), doStep(t_k, h), getReal(x, v).
 
 Usage: step_fmpy.py FMU U_FILE H X_OUT
 U_FILE has one u per line; X_OUT gets x(t_{k+1}) per line. Prints one JSON line with the wall

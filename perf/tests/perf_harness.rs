@@ -1,23 +1,38 @@
 //! The comparison harness's implementations agree before they are timed: the hand-written C
-//! RODAS4 of bench/c/ takes the same substeps and lands on the same states as the project's
-//! plant, through its FMU's C ABI and in plain Rust; and the C first-order scheme converges to
-//! the tight reference.
+//! RODAS4 of perf/c/ takes the same substeps and lands on the same states as the project's
+//! plant, through its FMU's C ABI and in plain Rust; the C first-order scheme converges to the
+//! tight reference; and the two masters of the scenario (raw C ABI, `fmi` importer) agree.
 
-mod common;
-
+use fmu_controller::params::ControlCase;
 use fmu_plant::model::{Plant, PlantParams};
 use lugre_perf::driver::{
     self, CFirstOrder, CRodas4, FmuPlant, RustPlant, c_params, drive, max_abs_diff,
 };
 use lugre_perf::ffi::{CPlantLibrary, FmuLibrary};
+use lugre_perf::plain_loop::plain_loop;
+use lugre_perf::scenario;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+/// The folder with freshly packaged .fmu archives, packaged once per test binary (packaging
+/// builds the cdylibs first: `cargo test` does not build sibling cdylibs by itself).
+fn fmu_dir() -> PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = lugre_servo::package::target_dir().join("perf-test-c");
+        lugre_servo::package::package_all(&dir).expect("packaging the FMUs");
+        dir
+    })
+    .clone()
+}
 
 #[test]
 fn c_rodas4_fmu_and_plain_rust_take_the_same_steps_and_the_first_order_scheme_converges() {
     let h = 1e-3;
-    let loop_steps = driver::plain_loop(5, h, 2.0).unwrap();
+    let loop_steps = plain_loop(ControlCase::MassEstimator, h, 2.0).unwrap();
     let us: Vec<f64> = loop_steps.iter().map(|s| s.u).collect();
     let params = PlantParams::default();
-    let dir = lugre_servo::package::target_dir().join("fmu-test-perf");
+    let dir = lugre_servo::package::target_dir().join("perf-test-c");
     let c_path = lugre_perf::compare::build_c_library(&dir).unwrap();
     let c_lib = CPlantLibrary::load(&c_path).unwrap();
     std::fs::remove_file(&c_path).unwrap();
@@ -40,7 +55,8 @@ fn c_rodas4_fmu_and_plain_rust_take_the_same_steps_and_the_first_order_scheme_co
         let n = c.step_rodas4(t, (k + 1) as f64 * h - t, u).unwrap();
         assert_eq!(n, s.plant_substeps, "substeps of step {k}");
     }
-    let fmu = FmuLibrary::load(&common::fmu_path("LuGreMover"), &dir).unwrap();
+    let fmu =
+        FmuLibrary::load(&fmu_dir().join(lugre_servo::package::PLANT.archive_name())).unwrap();
     let inst = fmu.instantiate("perf").unwrap();
     inst.initialize(&[], &[]).unwrap();
     let mut x_fmu = vec![0.0; us.len()];
@@ -71,4 +87,17 @@ fn c_rodas4_fmu_and_plain_rust_take_the_same_steps_and_the_first_order_scheme_co
         errs[0] > 2.5 * errs[1] && errs[1] > 2.5 * errs[2],
         "{errs:?}"
     );
+}
+
+#[test]
+fn the_raw_c_abi_master_and_the_fmi_importer_master_give_the_same_trajectories() {
+    let cases = [ControlCase::Pid, ControlCase::MassEstimator];
+    let raw = scenario::raw_c_abi(&fmu_dir(), &cases, 1e-3, 1.0).unwrap();
+    let traces = scenario::fmi_importer(&fmu_dir(), &cases, 1e-3, 1.0).unwrap();
+    assert_eq!(raw.len(), 2);
+    for (x_raw, trace) in raw.iter().zip(&traces) {
+        let x: Vec<f64> = trace.column("x").collect();
+        assert_eq!(x_raw.len(), 1001);
+        assert_eq!(*x_raw, x, "same FMUs, same master, same numbers");
+    }
 }
