@@ -13,7 +13,7 @@ cargo run --release --locked -- package
 scripts/valgrind.sh target/fmu
 # The criterion benches must build; the comparison harness runs in its short mode (figures only,
 # it fails on errors, never on speed).
-cargo bench --no-run --locked
-cargo run --release --locked -- bench-compare --short
-cargo run --release --locked -- hil --period 1e-3 --seconds 1
+cargo bench -p lugre-perf --no-run --locked
+cargo run --release --locked -p lugre-perf -- bench-compare --short
+cargo run --release --locked -p lugre-perf -- hil --period 1e-3 --seconds 1
 fmpy-checks/.venv/bin/python -m pytest -q fmpy-checks
