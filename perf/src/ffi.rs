@@ -1,7 +1,7 @@
 //! Every foreign call of the performance tools, in one place: the packaged FMUs imported by the
 //! `fmi` crate and called through their C ABI (fmi-sys's `Fmi2Binding`), and the hand-written C
-//! plant of `perf/c/` loaded with libloading. Each `unsafe` is one call with
-//! its SAFETY line; everything else in `perf` is safe Rust.
+//! plant of `perf/c/` loaded with libloading. Each `unsafe` is one call with its SAFETY line;
+//! everything else in `perf` is safe Rust.
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::traits::FmiImport;

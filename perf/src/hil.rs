@@ -24,6 +24,7 @@ pub struct Options {
     pub period: f64,
     /// Simulated (= wall-clock) time [s].
     pub seconds: f64,
+    /// The controller's case.
     pub case: ControlCase,
     /// How long before each release the loop stops sleeping and spins.
     pub spin: Duration,
@@ -74,8 +75,9 @@ fn quantiles(ns: &mut [u32]) -> [f64; 4] {
     [rank(0.5), rank(0.99), rank(0.999), ns[n - 1]].map(|x| f64::from(x) * 1e-3)
 }
 
-/// The latency series, in the report's order; buffers of one sample per period, filled before
-/// the loop so that not even a first-touch page fault happens in it.
+/// The latency series, in the report's order; buffers of one sample per period, written in full
+/// before the loop so that not even a first-touch page fault happens in it (a zeroed `vec!` may
+/// get untouched pages from the allocator).
 fn latency_series(n: usize) -> [Series; 5] {
     [
         "plant fmi2DoStep",
@@ -86,7 +88,7 @@ fn latency_series(n: usize) -> [Series; 5] {
     ]
     .map(|name| Series {
         name,
-        ns: vec![0; n],
+        ns: vec![u32::MAX; n],
     })
 }
 
