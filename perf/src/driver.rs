@@ -141,7 +141,7 @@ pub fn tight_plant_reference(params: &PlantParams, h: f64, us: &[f64]) -> Result
         while a < t1 {
             let b = params.load.next_event(a, t1).unwrap_or(t1);
             let sys: MoverDynamics = plant.dynamics(a, u, 0.0);
-            ode::reference::dopri5(&sys, a, b, &mut y, rtol, &atol, 10_000_000)
+            ode::dopri5::dopri5(&sys, a, b, &mut y, rtol, &atol, 10_000_000)
                 .map_err(|e| format!("reference at t = {a}: {e}"))?;
             a = b;
         }
