@@ -8,38 +8,74 @@ use crate::{OdeError, OdeSystem, Stats};
 use nalgebra::SVector;
 
 // Dormand & Prince (1980), "A family of embedded Runge-Kutta formulae", J. Comp. Appl. Math. 6.
-const C2: f64 = 1.0 / 5.0;
-const C3: f64 = 3.0 / 10.0;
-const C4: f64 = 4.0 / 5.0;
-const C5: f64 = 8.0 / 9.0;
+/// Nodes of stages 2 to 5 (stages 6 and 7 sit at t + h).
+const C: [f64; 4] = [1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0];
+/// Stage 2's coefficient, and the rows of stages 3 to 6 (the lower triangle of the tableau).
 const A21: f64 = 1.0 / 5.0;
-const A31: f64 = 3.0 / 40.0;
-const A32: f64 = 9.0 / 40.0;
-const A41: f64 = 44.0 / 45.0;
-const A42: f64 = -56.0 / 15.0;
-const A43: f64 = 32.0 / 9.0;
-const A51: f64 = 19372.0 / 6561.0;
-const A52: f64 = -25360.0 / 2187.0;
-const A53: f64 = 64448.0 / 6561.0;
-const A54: f64 = -212.0 / 729.0;
-const A61: f64 = 9017.0 / 3168.0;
-const A62: f64 = -355.0 / 33.0;
-const A63: f64 = 46732.0 / 5247.0;
-const A64: f64 = 49.0 / 176.0;
-const A65: f64 = -5103.0 / 18656.0;
-// 5th-order weights (also the last stage's row: first same as last).
-const B1: f64 = 35.0 / 384.0;
-const B3: f64 = 500.0 / 1113.0;
-const B4: f64 = 125.0 / 192.0;
-const B5: f64 = -2187.0 / 6784.0;
-const B6: f64 = 11.0 / 84.0;
-// b - b_hat (b_hat: the embedded 4th-order weights).
-const E1: f64 = 71.0 / 57600.0;
-const E3: f64 = -71.0 / 16695.0;
-const E4: f64 = 71.0 / 1920.0;
-const E5: f64 = -17253.0 / 339200.0;
-const E6: f64 = 22.0 / 525.0;
-const E7: f64 = -1.0 / 40.0;
+const A: [&[f64]; 4] = [
+    &[3.0 / 40.0, 9.0 / 40.0],
+    &[44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0],
+    &[
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+    ],
+    &[
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+    ],
+];
+/// The 5th-order weights by stage index (b2 = 0; also stage 7's row: first same as last).
+const B: [(usize, f64); 5] = [
+    (0, 35.0 / 384.0),
+    (2, 500.0 / 1113.0),
+    (3, 125.0 / 192.0),
+    (4, -2187.0 / 6784.0),
+    (5, 11.0 / 84.0),
+];
+/// b - b_hat by stage index (b_hat: the embedded 4th-order weights).
+const E: [(usize, f64); 6] = [
+    (0, 71.0 / 57600.0),
+    (2, -71.0 / 16695.0),
+    (3, 71.0 / 1920.0),
+    (4, -17253.0 / 339200.0),
+    (5, 22.0 / 525.0),
+    (6, -1.0 / 40.0),
+];
+
+/// sum_j w_j k[j] over the (index, weight) pairs, in their order.
+fn combine<const N: usize>(
+    k: &[SVector<f64, N>; 7],
+    w: impl IntoIterator<Item = (usize, f64)>,
+) -> SVector<f64, N> {
+    let mut w = w.into_iter();
+    let (j0, w0) = w.next().expect("at least one weight");
+    w.fold(k[j0] * w0, |acc, (j, wj)| acc + k[j] * wj)
+}
+
+/// One Dormand-Prince step of size `hs` from (t, y) with k[0] = f(t, y): fills k[1..7] and
+/// returns the 5th-order solution and the error estimate.
+fn step<S: OdeSystem<N>, const N: usize>(
+    sys: &S,
+    t: f64,
+    y: &SVector<f64, N>,
+    hs: f64,
+    k: &mut [SVector<f64, N>; 7],
+) -> (SVector<f64, N>, SVector<f64, N>) {
+    k[1] = sys.rhs(t + C[0] * hs, &(y + k[0] * (hs * A21)));
+    for (i, row) in A.iter().enumerate() {
+        let node = C.get(i + 1).map_or(t + hs, |c| t + c * hs);
+        let y_stage = y + combine(k, row.iter().copied().enumerate()) * hs;
+        k[i + 2] = sys.rhs(node, &y_stage);
+    }
+    let y_new = y + combine(k, B) * hs;
+    k[6] = sys.rhs(t + hs, &y_new);
+    (y_new, combine(k, E) * hs)
+}
 
 /// Integrates from t0 to t1 (either direction) with DOPRI5; `y` is unchanged on `Err`.
 ///
@@ -72,6 +108,7 @@ pub fn dopri5<S: OdeSystem<N>, const N: usize>(
     let mut steps: u64 = 0;
     let mut err_old: f64 = 1e-4;
     let mut rejected_last = false;
+    let mut k = [SVector::<f64, N>::zeros(); 7];
 
     loop {
         if steps >= max_steps {
@@ -88,21 +125,10 @@ pub fn dopri5<S: OdeSystem<N>, const N: usize>(
             return Err(OdeError::StepTooSmall { t, h: hs });
         }
 
-        let k2 = sys.rhs(t + C2 * hs, &(yc + k1 * (hs * A21)));
-        let k3 = sys.rhs(t + C3 * hs, &(yc + (k1 * A31 + k2 * A32) * hs));
-        let k4 = sys.rhs(t + C4 * hs, &(yc + (k1 * A41 + k2 * A42 + k3 * A43) * hs));
-        let k5 = sys.rhs(
-            t + C5 * hs,
-            &(yc + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * hs),
-        );
-        let k6 = sys.rhs(
-            t + hs,
-            &(yc + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * hs),
-        );
-        let y_new = yc + (k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6) * hs;
-        let k7 = sys.rhs(t + hs, &y_new);
+        k[0] = k1;
+        let (y_new, err_vec) = step(sys, t, &yc, hs, &mut k);
+        let k7 = k[6];
         count(&mut stats.rhs_evals, 6);
-        let err_vec = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * hs;
 
         let mut sum = 0.0;
         for i in 0..N {
