@@ -9,7 +9,8 @@
 // fmi-sys keeps the C names of the standard's enum constants.
 #![allow(non_upper_case_globals)]
 
-use crate::instance::{BaseType, Core};
+use crate::core::Core;
+use crate::instance::BaseType;
 use crate::snapshot::Snapshot;
 use crate::sys::*;
 use crate::{Instance, Log, Model, Status};
@@ -82,10 +83,7 @@ fn tag_of<M: Model>() -> u64 {
 
 /// A model identifier's bytes folded into 64 bits (never equal to FREED).
 pub(crate) fn model_tag(id: &str) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in id.bytes() {
-        h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-    }
+    let h = crate::fnv::fnv1a64(id.as_bytes());
     if h == FREED { h ^ 1 } else { h }
 }
 

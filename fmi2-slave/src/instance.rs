@@ -1,6 +1,7 @@
 //! One FMU instance and the safe-Rust body of every FMI call: call order, value-reference,
 //! type, causality and value guards, then the model.
 
+use crate::core::Core;
 use crate::logger::Category;
 use crate::{Call, Log, Model, SlaveState, Status};
 use model_description::{Causality, Kind, ModelDescription, Variable};
@@ -39,36 +40,6 @@ fn same_time(a: f64, b: f64) -> bool {
 pub struct Instance<M: Model> {
     pub(crate) log: Log,
     pub(crate) core: Core<M>,
-}
-
-/// Everything of an instance but its logger: what an FMU state saves and restores.
-#[derive(Clone)]
-pub(crate) struct Core<M: Model> {
-    pub(crate) state: SlaveState,
-    pub(crate) time: f64,
-    pub(crate) start_time: f64,
-    pub(crate) stop_time: Option<f64>,
-    pub(crate) last_successful_time: f64,
-    pub(crate) model: M,
-    /// Parameters changed since the model last validated and built its state.
-    pub(crate) needs_configure: bool,
-    /// Inputs or state changed since the outputs were last computed.
-    pub(crate) outputs_stale: bool,
-}
-
-impl<M: Model> Core<M> {
-    pub(crate) fn new() -> Self {
-        Core {
-            state: SlaveState::Instantiated,
-            time: 0.0,
-            start_time: 0.0,
-            stop_time: None,
-            last_successful_time: 0.0,
-            model: M::new(),
-            needs_configure: true,
-            outputs_stale: true,
-        }
-    }
 }
 
 impl<M: Model> Instance<M> {

@@ -7,7 +7,9 @@
 
 #[doc(hidden)]
 pub mod abi;
+mod core;
 mod export;
+mod fnv;
 mod instance;
 mod logger;
 mod model;

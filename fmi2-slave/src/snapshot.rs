@@ -11,7 +11,8 @@
 //! ```
 //! All numbers little-endian.
 
-use crate::instance::Core;
+use crate::core::Core;
+use crate::fnv::fnv1a64;
 use crate::{Model, SlaveState};
 
 const MAGIC: &[u8; 8] = b"LGSFMUST";
@@ -23,14 +24,6 @@ const OUTPUTS_STALE: u8 = 4;
 /// A saved instance state, what an fmi2FMUstate points to (owned by the instance that made it).
 pub(crate) struct Snapshot<M: Model> {
     pub(crate) core: Core<M>,
-}
-
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
 }
 
 fn state_code(s: SlaveState) -> u8 {
@@ -166,8 +159,42 @@ impl<'a> Reader<'a> {
     }
 }
 
+/// What a serialized state holds, read but not yet checked against the model.
+struct Saved {
+    state: SlaveState,
+    flags: u8,
+    time: f64,
+    start_time: f64,
+    stop: f64,
+    last_successful_time: f64,
+    values: Vec<f64>,
+    internal: Vec<f64>,
+}
+
 /// Rebuilds an instance core from serialized bytes; the error says exactly what is wrong.
 pub(crate) fn deserialize<M: Model>(bytes: &[u8]) -> Result<Core<M>, String> {
+    let mut r = checked_body::<M>(bytes)?;
+    let mut core = Core::<M>::new();
+    let saved = read_fields(&mut r, core.model.values().len())?;
+    check_fields::<M>(&saved)?;
+    core.state = saved.state;
+    core.time = saved.time;
+    core.start_time = saved.start_time;
+    core.stop_time = (saved.flags & STOP_DEFINED != 0).then_some(saved.stop);
+    core.last_successful_time = saved.last_successful_time;
+    core.needs_configure = saved.flags & NEEDS_CONFIGURE != 0;
+    core.outputs_stale = saved.flags & OUTPUTS_STALE != 0;
+    if !core.needs_configure {
+        rebuild(&mut core, &saved)?;
+    } else {
+        core.model.values_mut().copy_from_slice(&saved.values);
+    }
+    Ok(core)
+}
+
+/// A reader past the header, once the header says the buffer is a state of this model and
+/// build, and the checksum that the body is intact.
+fn checked_body<M: Model>(bytes: &[u8]) -> Result<Reader<'_>, String> {
     let info = M::info();
     if bytes.len() < MAGIC.len() + 4 + 8 {
         return Err(format!(
@@ -205,6 +232,11 @@ pub(crate) fn deserialize<M: Model>(bytes: &[u8]) -> Result<Core<M>, String> {
     if u64::from_le_bytes(sum.try_into().expect("8 bytes")) != fnv1a64(body) {
         return Err("checksum mismatch: the buffer is corrupted".into());
     }
+    Ok(r)
+}
+
+/// The fields after the header, to the end of the body; `n_values` is the model's count.
+fn read_fields(r: &mut Reader<'_>, n_values: usize) -> Result<Saved, String> {
     let code = r.u8("slave state")?;
     let state =
         state_of(code).ok_or_else(|| format!("slave state code {code} is not restorable"))?;
@@ -213,19 +245,38 @@ pub(crate) fn deserialize<M: Model>(bytes: &[u8]) -> Result<Core<M>, String> {
     let start_time = r.f64("start time")?;
     let stop = r.f64("stop time")?;
     let last_successful_time = r.f64("last successful time")?;
-    let mut core = Core::<M>::new();
-    let n_values = core.model.values().len();
     let values = r.f64s("values", n_values)?;
     if values.len() != n_values {
         return Err(format!("{} values, the model has {n_values}", values.len()));
     }
     let internal = r.f64s("internal state", 1 << 16)?;
-    if r.at != body.len() {
+    if r.at != r.bytes.len() {
         return Err(format!(
             "{} unexpected bytes after the state",
-            body.len() - r.at
+            r.bytes.len() - r.at
         ));
     }
+    Ok(Saved {
+        state,
+        flags,
+        time,
+        start_time,
+        stop,
+        last_successful_time,
+        values,
+        internal,
+    })
+}
+
+/// What fmi2SetupExperiment and fmi2SetXxx would have refused is refused here too.
+fn check_fields<M: Model>(saved: &Saved) -> Result<(), String> {
+    let Saved {
+        time,
+        start_time,
+        stop,
+        last_successful_time,
+        ..
+    } = *saved;
     if ![time, start_time, last_successful_time]
         .iter()
         .all(|x| x.is_finite())
@@ -233,51 +284,46 @@ pub(crate) fn deserialize<M: Model>(bytes: &[u8]) -> Result<Core<M>, String> {
         return Err("a time in the state is not finite".into());
     }
     // As fmi2SetupExperiment takes it: any stopTime not before startTime, +inf included.
-    if flags & STOP_DEFINED != 0 && (stop.is_nan() || stop < start_time) {
+    if saved.flags & STOP_DEFINED != 0 && (stop.is_nan() || stop < start_time) {
         return Err(format!(
             "stop time {stop} before start time {start_time} in the state"
         ));
     }
     // fmi2SetXxx never lets a non-finite parameter or input into the table (outputs may be
     // anything: fmi2GetReal refuses to hand out a non-finite one).
-    let vars = &info.description.variables;
+    let vars = &M::info().description.variables;
     if let Some((v, x)) = vars
         .iter()
-        .zip(&values)
+        .zip(&saved.values)
         .find(|(v, x)| v.is_settable() && !x.is_finite())
     {
         return Err(format!("'{}' = {x} in the state", v.name));
     }
-    core.state = state;
-    core.time = time;
-    core.start_time = start_time;
-    core.stop_time = (flags & STOP_DEFINED != 0).then_some(stop);
-    core.last_successful_time = last_successful_time;
-    core.needs_configure = flags & NEEDS_CONFIGURE != 0;
-    core.outputs_stale = flags & OUTPUTS_STALE != 0;
-    if !core.needs_configure {
-        // Rebuild from the restored parameters, quietly: their warnings were given when the
-        // state was made. The inputs may have changed since that configure (after
-        // initialization they are set, not re-validated: a bad one shows at the next doStep),
-        // so the model is rebuilt with the inputs at their start values, which is what
-        // `Model::configure` validates, and the saved ones are put back afterwards.
-        let inputs_at_start = values
+    Ok(())
+}
+
+/// Rebuilds a configured model from the restored parameters, quietly: their warnings were given
+/// when the state was made. The inputs may have changed since that configure (after
+/// initialization they are set, not re-validated: a bad one shows at the next doStep), so the
+/// model is rebuilt with the inputs at their start values, which is what `Model::configure`
+/// validates, and the saved ones are put back afterwards.
+fn rebuild<M: Model>(core: &mut Core<M>, saved: &Saved) -> Result<(), String> {
+    let info = M::info();
+    let inputs_at_start =
+        saved
+            .values
             .iter()
             .zip(&info.description.variables)
             .map(|(&x, v)| match (v.causality, v.start) {
                 (model_description::Causality::Input, Some(start)) => start,
                 _ => x,
             });
-        for (slot, x) in core.model.values_mut().iter_mut().zip(inputs_at_start) {
-            *slot = x;
-        }
-        core.model
-            .configure(start_time, &mut crate::Log::silent())
-            .map_err(|e| format!("the saved parameters are refused: {e}"))?;
-        core.model.values_mut().copy_from_slice(&values);
-        core.model.restore_internal(&internal)?;
-    } else {
-        core.model.values_mut().copy_from_slice(&values);
+    for (slot, x) in core.model.values_mut().iter_mut().zip(inputs_at_start) {
+        *slot = x;
     }
-    Ok(core)
+    core.model
+        .configure(saved.start_time, &mut crate::Log::silent())
+        .map_err(|e| format!("the saved parameters are refused: {e}"))?;
+    core.model.values_mut().copy_from_slice(&saved.values);
+    core.model.restore_internal(&saved.internal)
 }

@@ -1,0 +1,34 @@
+//! What an instance is apart from its logger: the call-order state, the experiment's times and
+//! the model. An FMU state saves and restores exactly this, so both the instance and the FMU
+//! states (`snapshot.rs`) build on it, and neither on the other.
+
+use crate::{Model, SlaveState};
+
+#[derive(Clone)]
+pub(crate) struct Core<M: Model> {
+    pub(crate) state: SlaveState,
+    pub(crate) time: f64,
+    pub(crate) start_time: f64,
+    pub(crate) stop_time: Option<f64>,
+    pub(crate) last_successful_time: f64,
+    pub(crate) model: M,
+    /// Parameters changed since the model last validated and built its state.
+    pub(crate) needs_configure: bool,
+    /// Inputs or state changed since the outputs were last computed.
+    pub(crate) outputs_stale: bool,
+}
+
+impl<M: Model> Core<M> {
+    pub(crate) fn new() -> Self {
+        Core {
+            state: SlaveState::Instantiated,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            last_successful_time: 0.0,
+            model: M::new(),
+            needs_configure: true,
+            outputs_stale: true,
+        }
+    }
+}
