@@ -30,7 +30,7 @@
 #![allow(non_upper_case_globals)]
 
 use fmi2_slave::sys::*;
-use fmi2_slave::{Model, abi};
+use fmi2_slave::{Call, Model};
 use fmu_controller::ControllerFmu;
 use fmu_plant::PlantFmu;
 use model_description::{Causality, Kind, Variable};
@@ -864,6 +864,72 @@ fn misaligned<T>(buf: &mut [u64]) -> *mut T {
     buf.as_mut_ptr().cast::<u8>().wrapping_add(1).cast()
 }
 
+/// The slave's `abi` functions as this file calls them, each a safe wrapper: every pointer the
+/// harness passes is one the layer's contract (`fmi2_slave::abi`, "Safety") allows: valid for
+/// the count given with it, NULL, misaligned into a live buffer, a live buffer of junk as a
+/// component, or an FMU state that is looked up before it is read; and no component is used
+/// after it is freed.
+mod abi {
+    use fmi2_slave::sys::*;
+    use fmi2_slave::{Call, Model};
+
+    macro_rules! safe {
+        ($(fn $name:ident($($arg:ident: $t:ty),*) -> $ret:ty;)*) => {$(
+            pub fn $name<M: Model>($($arg: $t),*) -> $ret {
+                // SAFETY: the arguments keep the contract (see the module).
+                unsafe { fmi2_slave::abi::$name::<M>($($arg),*) }
+            }
+        )*};
+    }
+
+    pub fn free_instance<M: Model>(c: fmi2Component) {
+        // SAFETY: as for the other functions (see the module).
+        unsafe { fmi2_slave::abi::free_instance::<M>(c) }
+    }
+
+    type Vr = *const fmi2ValueReference;
+
+    safe! {
+        fn instantiate(name: fmi2String, ty: fmi2Type, guid: fmi2String,
+            cb: *const fmi2CallbackFunctions, logging_on: fmi2Boolean) -> fmi2Component;
+        fn set_debug_logging(c: fmi2Component, on: fmi2Boolean, n: usize,
+            cats: *const fmi2String) -> fmi2Status;
+        fn setup_experiment(c: fmi2Component, tol_defined: fmi2Boolean, tol: fmi2Real,
+            start: fmi2Real, stop_defined: fmi2Boolean, stop: fmi2Real) -> fmi2Status;
+        fn enter_initialization_mode(c: fmi2Component) -> fmi2Status;
+        fn exit_initialization_mode(c: fmi2Component) -> fmi2Status;
+        fn terminate(c: fmi2Component) -> fmi2Status;
+        fn reset(c: fmi2Component) -> fmi2Status;
+        fn get_real(c: fmi2Component, vr: Vr, n: usize, v: *mut fmi2Real) -> fmi2Status;
+        fn get_integer(c: fmi2Component, vr: Vr, n: usize, v: *mut fmi2Integer) -> fmi2Status;
+        fn get_boolean(c: fmi2Component, vr: Vr, n: usize, v: *mut fmi2Boolean) -> fmi2Status;
+        fn get_string(c: fmi2Component, vr: Vr, n: usize, v: *mut fmi2String) -> fmi2Status;
+        fn set_real(c: fmi2Component, vr: Vr, n: usize, v: *const fmi2Real) -> fmi2Status;
+        fn set_integer(c: fmi2Component, vr: Vr, n: usize, v: *const fmi2Integer) -> fmi2Status;
+        fn set_boolean(c: fmi2Component, vr: Vr, n: usize, v: *const fmi2Boolean) -> fmi2Status;
+        fn set_string(c: fmi2Component, vr: Vr, n: usize, v: *const fmi2String) -> fmi2Status;
+        fn do_step(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status;
+        fn unsupported(c: fmi2Component, call: Call, capability: &str) -> fmi2Status;
+        fn get_status(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status;
+        fn get_real_status(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status;
+        fn get_integer_status(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Integer)
+            -> fmi2Status;
+        fn get_boolean_status(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean)
+            -> fmi2Status;
+        fn get_string_status(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2String)
+            -> fmi2Status;
+        fn get_fmu_state(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status;
+        fn set_fmu_state(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status;
+        fn free_fmu_state(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status;
+        fn serialized_fmu_state_size(c: fmi2Component, s: fmi2FMUstate, n: *mut usize)
+            -> fmi2Status;
+        fn serialize_fmu_state(c: fmi2Component, s: fmi2FMUstate, b: *mut fmi2Byte, n: usize)
+            -> fmi2Status;
+        fn deserialize_fmu_state(c: fmi2Component, b: *const fmi2Byte, n: usize,
+            s: *mut fmi2FMUstate) -> fmi2Status;
+    }
+}
+
 /// One case against FMU `M`, with an instance of `F` as the foreign component.
 struct Harness<M: Model, F: Model> {
     vars: &'static [Variable],
@@ -1562,19 +1628,19 @@ impl<M: Model, F: Model> Harness<M, F> {
             Op::Unsupported { target, which } => {
                 let (call, capability) = [
                     (
-                        "fmi2GetDirectionalDerivative",
+                        Call::GetDirectionalDerivative,
                         "providesDirectionalDerivative",
                     ),
-                    ("fmi2SetRealInputDerivatives", "canInterpolateInputs"),
+                    (Call::SetRealInputDerivatives, "canInterpolateInputs"),
                     (
-                        "fmi2GetRealOutputDerivatives",
+                        Call::GetRealOutputDerivatives,
                         "maxOutputDerivativeOrder > 0",
                     ),
-                    ("fmi2CancelStep", "canRunAsynchronuously"),
+                    (Call::CancelStep, "canRunAsynchronuously"),
                 ][*which as usize % 4];
                 self.check(
                     *target,
-                    call,
+                    call.c_name(),
                     |_| Expect::Refused,
                     |c| abi::unsupported::<M>(c, call, capability),
                 )?;

@@ -94,7 +94,8 @@ fn timed_step<M: fmi2_slave::Model>(
 fn last_successful_time<M: fmi2_slave::Model>(r: &Raw<M>) -> f64 {
     let mut t = f64::NAN;
     assert_eq!(
-        abi::get_real_status::<M>(r.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t),
+        // SAFETY: a live instance and a writable f64.
+        unsafe { abi::get_real_status::<M>(r.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t) },
         OK
     );
     t

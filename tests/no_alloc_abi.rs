@@ -96,7 +96,11 @@ impl Tally {
 
 /// Debug logging off (every category), as a real-time master would run.
 fn quiet<M: fmi2_slave::Model>(r: &Raw<M>) {
-    assert_eq!(abi::set_debug_logging::<M>(r.c, 0, 0, null()), OK);
+    // SAFETY: a live instance; no categories, so the NULL array is not read.
+    assert_eq!(
+        unsafe { abi::set_debug_logging::<M>(r.c, 0, 0, null()) },
+        OK
+    );
 }
 
 #[test]

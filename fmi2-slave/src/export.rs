@@ -1,5 +1,6 @@
 //! `export_fmi2!`: the C symbols of an FMI 2.0 co-simulation FMU, each one line into `abi`,
-//! each checked at compile time against fmi-sys's `fmi2XxxTYPE` signature.
+//! each checked at compile time against fmi-sys's `fmi2XxxTYPE` signature, each inside a panic
+//! boundary that the macro writes, so that no exported function can go without one.
 
 /// Exports every FMI 2.0 common and co-simulation function for the model type `$model`.
 /// Expand it once, at the root of the FMU's cdylib crate.
@@ -13,98 +14,107 @@ macro_rules! export_fmi2 {
             $crate::__fmi2_exports! {
                 fn fmi2GetTypesPlatform() -> fmi2String { abi::get_types_platform() } as fmi2GetTypesPlatformTYPE;
                 fn fmi2GetVersion() -> fmi2String { abi::get_version() } as fmi2GetVersionTYPE;
-                fn fmi2SetDebugLogging(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status {
+            }
+
+            // SAFETY (every body below): the master calls with the arguments the FMI 2.0 API
+            // defines for the function, which is the contract of each `abi` function
+            // (module `abi`, "Safety").
+            $crate::__fmi2_exports! {
+                unsafe fn fmi2FreeInstance(c: fmi2Component) -> () {
+                    abi::free_instance::<$model>(c)
+                } as fmi2FreeInstanceTYPE;
+                unsafe fn fmi2SetDebugLogging(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status {
                     abi::set_debug_logging::<$model>(c, on, n, cats)
                 } as fmi2SetDebugLoggingTYPE;
-                fn fmi2Instantiate(name: fmi2String, ty: fmi2Type, guid: fmi2String, _resources: fmi2String,
+                unsafe fn fmi2Instantiate(name: fmi2String, ty: fmi2Type, guid: fmi2String, _resources: fmi2String,
                     functions: *const fmi2CallbackFunctions, _visible: fmi2Boolean, logging_on: fmi2Boolean) -> fmi2Component {
                     abi::instantiate::<$model>(name, ty, guid, functions, logging_on)
                 } as fmi2InstantiateTYPE;
-                fn fmi2SetupExperiment(c: fmi2Component, tol_defined: fmi2Boolean, tol: fmi2Real, start: fmi2Real,
+                unsafe fn fmi2SetupExperiment(c: fmi2Component, tol_defined: fmi2Boolean, tol: fmi2Real, start: fmi2Real,
                     stop_defined: fmi2Boolean, stop: fmi2Real) -> fmi2Status {
                     abi::setup_experiment::<$model>(c, tol_defined, tol, start, stop_defined, stop)
                 } as fmi2SetupExperimentTYPE;
-                fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+                unsafe fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
                     abi::enter_initialization_mode::<$model>(c)
                 } as fmi2EnterInitializationModeTYPE;
-                fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+                unsafe fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
                     abi::exit_initialization_mode::<$model>(c)
                 } as fmi2ExitInitializationModeTYPE;
-                fn fmi2Terminate(c: fmi2Component) -> fmi2Status { abi::terminate::<$model>(c) } as fmi2TerminateTYPE;
-                fn fmi2Reset(c: fmi2Component) -> fmi2Status { abi::reset::<$model>(c) } as fmi2ResetTYPE;
-                fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status {
+                unsafe fn fmi2Terminate(c: fmi2Component) -> fmi2Status { abi::terminate::<$model>(c) } as fmi2TerminateTYPE;
+                unsafe fn fmi2Reset(c: fmi2Component) -> fmi2Status { abi::reset::<$model>(c) } as fmi2ResetTYPE;
+                unsafe fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status {
                     abi::get_real::<$model>(c, vr, n, v)
                 } as fmi2GetRealTYPE;
-                fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status {
+                unsafe fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status {
                     abi::get_integer::<$model>(c, vr, n, v)
                 } as fmi2GetIntegerTYPE;
-                fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status {
+                unsafe fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status {
                     abi::get_boolean::<$model>(c, vr, n, v)
                 } as fmi2GetBooleanTYPE;
-                fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2String) -> fmi2Status {
+                unsafe fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2String) -> fmi2Status {
                     abi::get_string::<$model>(c, vr, n, v)
                 } as fmi2GetStringTYPE;
-                fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status {
+                unsafe fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status {
                     abi::set_real::<$model>(c, vr, n, v)
                 } as fmi2SetRealTYPE;
-                fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status {
+                unsafe fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status {
                     abi::set_integer::<$model>(c, vr, n, v)
                 } as fmi2SetIntegerTYPE;
-                fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status {
+                unsafe fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status {
                     abi::set_boolean::<$model>(c, vr, n, v)
                 } as fmi2SetBooleanTYPE;
-                fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status {
+                unsafe fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status {
                     abi::set_string::<$model>(c, vr, n, v)
                 } as fmi2SetStringTYPE;
-                fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+                unsafe fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
                     abi::get_fmu_state::<$model>(c, s)
                 } as fmi2GetFMUstateTYPE;
-                fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
+                unsafe fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
                     abi::set_fmu_state::<$model>(c, s)
                 } as fmi2SetFMUstateTYPE;
-                fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+                unsafe fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
                     abi::free_fmu_state::<$model>(c, s)
                 } as fmi2FreeFMUstateTYPE;
-                fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+                unsafe fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status {
                     abi::serialized_fmu_state_size::<$model>(c, s, size)
                 } as fmi2SerializedFMUstateSizeTYPE;
-                fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+                unsafe fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
                     abi::serialize_fmu_state::<$model>(c, s, bytes, size)
                 } as fmi2SerializeFMUstateTYPE;
-                fn fmi2DeSerializeFMUstate(c: fmi2Component, bytes: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status {
+                unsafe fn fmi2DeSerializeFMUstate(c: fmi2Component, bytes: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status {
                     abi::deserialize_fmu_state::<$model>(c, bytes, size, s)
                 } as fmi2DeSerializeFMUstateTYPE;
-                fn fmi2GetDirectionalDerivative(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize,
+                unsafe fn fmi2GetDirectionalDerivative(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize,
                     _z: *const fmi2ValueReference, _nz: usize, _dv: *const fmi2Real, _dz: *mut fmi2Real) -> fmi2Status {
-                    abi::unsupported::<$model>(c, "fmi2GetDirectionalDerivative", "providesDirectionalDerivative")
+                    abi::unsupported::<$model>(c, $crate::Call::GetDirectionalDerivative, "providesDirectionalDerivative")
                 } as fmi2GetDirectionalDerivativeTYPE;
-                fn fmi2SetRealInputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize,
+                unsafe fn fmi2SetRealInputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize,
                     _order: *const fmi2Integer, _v: *const fmi2Real) -> fmi2Status {
-                    abi::unsupported::<$model>(c, "fmi2SetRealInputDerivatives", "canInterpolateInputs")
+                    abi::unsupported::<$model>(c, $crate::Call::SetRealInputDerivatives, "canInterpolateInputs")
                 } as fmi2SetRealInputDerivativesTYPE;
-                fn fmi2GetRealOutputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize,
+                unsafe fn fmi2GetRealOutputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize,
                     _order: *const fmi2Integer, _v: *mut fmi2Real) -> fmi2Status {
-                    abi::unsupported::<$model>(c, "fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder > 0")
+                    abi::unsupported::<$model>(c, $crate::Call::GetRealOutputDerivatives, "maxOutputDerivativeOrder > 0")
                 } as fmi2GetRealOutputDerivativesTYPE;
-                fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status {
+                unsafe fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status {
                     abi::do_step::<$model>(c, t, h, no_prior)
                 } as fmi2DoStepTYPE;
-                fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-                    abi::unsupported::<$model>(c, "fmi2CancelStep", "canRunAsynchronuously")
+                unsafe fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+                    abi::unsupported::<$model>(c, $crate::Call::CancelStep, "canRunAsynchronuously")
                 } as fmi2CancelStepTYPE;
-                fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status {
+                unsafe fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status {
                     abi::get_status::<$model>(c, k, v)
                 } as fmi2GetStatusTYPE;
-                fn fmi2GetRealStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status {
+                unsafe fn fmi2GetRealStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status {
                     abi::get_real_status::<$model>(c, k, v)
                 } as fmi2GetRealStatusTYPE;
-                fn fmi2GetIntegerStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Integer) -> fmi2Status {
+                unsafe fn fmi2GetIntegerStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Integer) -> fmi2Status {
                     abi::get_integer_status::<$model>(c, k, v)
                 } as fmi2GetIntegerStatusTYPE;
-                fn fmi2GetBooleanStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status {
+                unsafe fn fmi2GetBooleanStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status {
                     abi::get_boolean_status::<$model>(c, k, v)
                 } as fmi2GetBooleanStatusTYPE;
-                fn fmi2GetStringStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2String) -> fmi2Status {
+                unsafe fn fmi2GetStringStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2String) -> fmi2Status {
                     abi::get_string_status::<$model>(c, k, v)
                 } as fmi2GetStringStatusTYPE;
             }
@@ -125,27 +135,34 @@ macro_rules! export_fmi2 {
                 }
                 release_info
             };
-
-            // fmi2FreeInstance returns nothing, so it is written out here.
-            #[unsafe(no_mangle)]
-            #[allow(non_snake_case)]
-            pub extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-                abi::free_instance::<$model>(c)
-            }
-            const _: fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
         };
     };
 }
 
-/// Writes each exported function of [`export_fmi2!`] with its compile-time signature check.
+/// Writes each exported function of [`export_fmi2!`] with its compile-time signature check and
+/// its panic boundary. A function declared `unsafe fn` has a raw-pointer contract: its body runs
+/// as one `unsafe` block, justified once where the macro is invoked.
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi2_exports {
-    ($(fn $name:ident($($arg:ident: $t:ty),*) -> $ret:ty $body:block as $check:ident;)*) => {
+    ($(fn $name:ident($($arg:ident: $t:ty),*) -> $ret:ty { $($body:tt)* } as $check:ident;)*) => {
         $(
             #[unsafe(no_mangle)]
             #[allow(non_snake_case)]
-            pub extern "C" fn $name($($arg: $t),*) -> $ret $body
+            pub extern "C" fn $name($($arg: $t),*) -> $ret {
+                $crate::__abi::panic_boundary(|| { $($body)* })
+            }
+            // The signature must be the standard's, or this does not compile.
+            const _: $check = Some($name);
+        )*
+    };
+    ($(unsafe fn $name:ident($($arg:ident: $t:ty),*) -> $ret:ty { $($body:tt)* } as $check:ident;)*) => {
+        $(
+            #[unsafe(no_mangle)]
+            #[allow(non_snake_case)]
+            pub unsafe extern "C" fn $name($($arg: $t),*) -> $ret {
+                $crate::__abi::panic_boundary(|| unsafe { $($body)* })
+            }
             // The signature must be the standard's, or this does not compile.
             const _: $check = Some($name);
         )*

@@ -15,6 +15,7 @@ mod logger;
 mod model;
 mod snapshot;
 mod state;
+mod values;
 
 #[doc(hidden)]
 pub use abi as __abi;

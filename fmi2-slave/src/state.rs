@@ -37,54 +37,82 @@ const FAIL: u8 = SlaveState::StepFailed.bit();
 const TERM: u8 = SlaveState::Terminated.bit();
 const LIVE: u8 = INST | INIT | STEP | FAIL | TERM;
 
-/// Every FMI function that takes an instance.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Call {
-    SetDebugLogging,
-    SetupExperiment,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    Terminate,
-    Reset,
-    Get,
-    Set,
-    GetFmuState,
-    SetFmuState,
-    FreeFmuState,
-    SerializedFmuStateSize,
-    SerializeFmuState,
-    DeSerializeFmuState,
-    GetDirectionalDerivative,
-    SetRealInputDerivatives,
-    GetRealOutputDerivatives,
-    DoStep,
-    CancelStep,
-    GetStatus,
+/// Writes [`Call`] from one table: each row is the exported C function's name without its
+/// `fmi2` prefix and the states in which the standard allows it, so the name in the log, the
+/// variant and the mask are written once, like the Reference FMUs' `ASSERT_STATE(GetReal)`.
+macro_rules! calls {
+    ($($name:ident => $mask:expr,)*) => {
+        /// Every exported FMI function that takes an instance, but fmi2FreeInstance (allowed
+        /// in every state, so it has no row).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum Call {
+            $($name,)*
+        }
+
+        impl Call {
+            /// Every call, in the order of the table.
+            pub const ALL: &[Call] = &[$(Call::$name,)*];
+
+            /// States in which the standard allows this call.
+            const fn mask(self) -> u8 {
+                match self {
+                    $(Call::$name => $mask,)*
+                }
+            }
+
+            /// The exported C function's name, as the log says it.
+            pub const fn c_name(self) -> &'static str {
+                match self {
+                    $(Call::$name => concat!("fmi2", stringify!($name)),)*
+                }
+            }
+        }
+    };
 }
 
-impl Call {
-    /// States in which the standard allows this call.
-    const fn mask(self) -> u8 {
-        match self {
-            Call::SetDebugLogging | Call::Reset => LIVE,
-            Call::SetupExperiment | Call::EnterInitializationMode => INST,
-            Call::ExitInitializationMode => INIT,
-            Call::Terminate => STEP | FAIL,
-            Call::Get => INIT | STEP | FAIL | TERM,
-            Call::Set => INST | INIT | STEP,
-            Call::GetFmuState | Call::SetFmuState | Call::FreeFmuState => LIVE,
-            Call::SerializedFmuStateSize | Call::SerializeFmuState | Call::DeSerializeFmuState => {
-                LIVE
-            }
-            Call::GetDirectionalDerivative => INIT | STEP | FAIL | TERM,
-            Call::SetRealInputDerivatives => INST | INIT | STEP,
-            Call::GetRealOutputDerivatives => STEP | FAIL | TERM,
-            Call::DoStep => STEP,
-            Call::CancelStep => STEP,
-            Call::GetStatus => STEP | FAIL | TERM,
-        }
-    }
+// The FMI 2.0 co-simulation state table (section 4.2.4), with the states this synchronous
+// slave has: it never enters stepInProgress or stepCanceled, and its Fatal is the standard's.
+calls! {
+    SetDebugLogging => LIVE,
+    SetupExperiment => INST,
+    EnterInitializationMode => INST,
+    ExitInitializationMode => INIT,
+    Terminate => STEP | FAIL,
+    Reset => LIVE,
+    GetReal => GET,
+    GetInteger => GET,
+    GetBoolean => GET,
+    GetString => GET,
+    SetReal => SET,
+    SetInteger => SET,
+    SetBoolean => SET,
+    SetString => SET,
+    GetFMUstate => LIVE,
+    SetFMUstate => LIVE,
+    FreeFMUstate => LIVE,
+    SerializedFMUstateSize => LIVE,
+    SerializeFMUstate => LIVE,
+    DeSerializeFMUstate => LIVE,
+    GetDirectionalDerivative => INIT | STEP | FAIL | TERM,
+    SetRealInputDerivatives => INST | INIT | STEP,
+    GetRealOutputDerivatives => STEP | FAIL | TERM,
+    DoStep => STEP,
+    // The standard allows it only in stepInProgress, which a slave whose doStep never returns
+    // fmi2Pending never enters; a master that calls it while a step "runs" (StepComplete) is
+    // told which capability is missing rather than that the state is wrong.
+    CancelStep => STEP,
+    GetStatus => STATUS,
+    GetRealStatus => STATUS,
+    GetIntegerStatus => STATUS,
+    GetBooleanStatus => STATUS,
+    GetStringStatus => STATUS,
+}
 
+const GET: u8 = INIT | STEP | FAIL | TERM;
+const SET: u8 = INST | INIT | STEP;
+const STATUS: u8 = STEP | FAIL | TERM;
+
+impl Call {
     /// Whether the call is allowed in `state`.
     pub const fn allowed_in(self, state: SlaveState) -> bool {
         self.mask() & state.bit() != 0
@@ -99,13 +127,13 @@ mod tests {
     fn the_standard_call_sequence_is_allowed() {
         use SlaveState::*;
         assert!(Call::SetupExperiment.allowed_in(Instantiated));
-        assert!(Call::Set.allowed_in(Instantiated));
+        assert!(Call::SetReal.allowed_in(Instantiated));
         assert!(Call::EnterInitializationMode.allowed_in(Instantiated));
-        assert!(Call::Get.allowed_in(InitializationMode));
+        assert!(Call::GetReal.allowed_in(InitializationMode));
         assert!(Call::ExitInitializationMode.allowed_in(InitializationMode));
         assert!(Call::DoStep.allowed_in(StepComplete));
         assert!(Call::Terminate.allowed_in(StepComplete));
-        assert!(Call::Get.allowed_in(Terminated));
+        assert!(Call::GetReal.allowed_in(Terminated));
         assert!(Call::Reset.allowed_in(Terminated));
     }
 
@@ -116,18 +144,36 @@ mod tests {
         assert!(!Call::DoStep.allowed_in(InitializationMode));
         assert!(!Call::DoStep.allowed_in(StepFailed));
         assert!(!Call::DoStep.allowed_in(Terminated));
-        assert!(!Call::Get.allowed_in(Instantiated));
-        assert!(!Call::Set.allowed_in(Terminated));
+        assert!(!Call::GetReal.allowed_in(Instantiated));
+        assert!(!Call::SetReal.allowed_in(Terminated));
         assert!(!Call::SetupExperiment.allowed_in(StepComplete));
         assert!(!Call::ExitInitializationMode.allowed_in(Instantiated));
         for call in [
-            Call::Get,
-            Call::Set,
+            Call::GetReal,
+            Call::SetString,
             Call::DoStep,
             Call::Reset,
             Call::Terminate,
         ] {
             assert!(!call.allowed_in(Fatal), "{call:?} after a panic");
+        }
+    }
+
+    #[test]
+    fn each_call_is_named_as_its_c_function() {
+        assert_eq!(Call::GetReal.c_name(), "fmi2GetReal");
+        assert_eq!(
+            Call::DeSerializeFMUstate.c_name(),
+            "fmi2DeSerializeFMUstate"
+        );
+        assert_eq!(Call::GetStringStatus.c_name(), "fmi2GetStringStatus");
+        assert_eq!(Call::ALL.len(), 30);
+    }
+
+    #[test]
+    fn nothing_but_fmi2_free_instance_is_allowed_after_a_panic() {
+        for &call in Call::ALL {
+            assert!(!call.allowed_in(SlaveState::Fatal), "{call:?}");
         }
     }
 }

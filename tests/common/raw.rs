@@ -51,7 +51,10 @@ impl<M: Model> Raw<M> {
         let cb = callbacks();
         let n = CString::new(name).unwrap();
         let g = CString::new(M::info().guid.as_str()).unwrap();
-        let c = abi::instantiate::<M>(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), &cb, 1);
+        // SAFETY: NUL-terminated strings and a callback struct that live across the call.
+        let c = unsafe {
+            abi::instantiate::<M>(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), &cb, 1)
+        };
         assert!(!c.is_null(), "instantiate {name}");
         Raw {
             c,
@@ -63,52 +66,68 @@ impl<M: Model> Raw<M> {
     /// Instantiated, parameters set, initialized at t = 0.
     pub fn started(name: &str, reals: &[(u32, f64)], ints: &[(u32, i32)]) -> Self {
         let r = Self::new(name);
-        assert_eq!(abi::setup_experiment::<M>(r.c, 0, 0.0, 0.0, 0, 0.0), OK);
+        // SAFETY: `r.c` is a live instance (here and below).
+        assert_eq!(
+            unsafe { abi::setup_experiment::<M>(r.c, 0, 0.0, 0.0, 0, 0.0) },
+            OK
+        );
         for &(vr, x) in reals {
             assert_eq!(r.set(&[vr], &[x]), OK);
         }
         for &(vr, i) in ints {
-            assert_eq!(abi::set_integer::<M>(r.c, &vr, 1, &i), OK);
+            assert_eq!(unsafe { abi::set_integer::<M>(r.c, &vr, 1, &i) }, OK);
         }
-        assert_eq!(abi::enter_initialization_mode::<M>(r.c), OK);
-        let s = abi::exit_initialization_mode::<M>(r.c);
+        assert_eq!(unsafe { abi::enter_initialization_mode::<M>(r.c) }, OK);
+        let s = unsafe { abi::exit_initialization_mode::<M>(r.c) };
         assert!(s == OK || s == WARNING, "exit init: {s}");
         r
     }
 
     pub fn set(&self, vrs: &[u32], xs: &[f64]) -> fmi2Status {
-        abi::set_real::<M>(self.c, vrs.as_ptr(), vrs.len(), xs.as_ptr())
+        assert_eq!(vrs.len(), xs.len());
+        // SAFETY: a live instance; both slices have vrs.len() elements.
+        unsafe { abi::set_real::<M>(self.c, vrs.as_ptr(), vrs.len(), xs.as_ptr()) }
     }
 
     pub fn get(&self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
-        abi::get_real::<M>(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+        assert_eq!(vrs.len(), out.len());
+        // SAFETY: a live instance; both slices have vrs.len() elements.
+        unsafe { abi::get_real::<M>(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
     }
 
     pub fn step(&self, t: f64, h: f64) -> fmi2Status {
-        abi::do_step::<M>(self.c, t, h, 1)
+        // SAFETY: a live instance.
+        unsafe { abi::do_step::<M>(self.c, t, h, 1) }
     }
 
     pub fn get_state(&self) -> fmi2FMUstate {
         let mut s: fmi2FMUstate = null_mut();
-        assert_eq!(abi::get_fmu_state::<M>(self.c, &mut s), OK);
+        // SAFETY: a live instance and a writable state pointer.
+        assert_eq!(unsafe { abi::get_fmu_state::<M>(self.c, &mut s) }, OK);
         assert!(!s.is_null());
         s
     }
 
     pub fn set_state(&self, s: fmi2FMUstate) -> fmi2Status {
-        abi::set_fmu_state::<M>(self.c, s)
+        // SAFETY: a live instance; the state pointer is looked up, never read unchecked.
+        unsafe { abi::set_fmu_state::<M>(self.c, s) }
     }
 
     pub fn free_state(&self, s: &mut fmi2FMUstate) -> fmi2Status {
-        abi::free_fmu_state::<M>(self.c, s)
+        // SAFETY: a live instance and a writable state pointer.
+        unsafe { abi::free_fmu_state::<M>(self.c, s) }
     }
 
     pub fn serialize(&self, s: fmi2FMUstate) -> Vec<u8> {
         let mut n = 0usize;
-        assert_eq!(abi::serialized_fmu_state_size::<M>(self.c, s, &mut n), OK);
+        // SAFETY: a live instance, a writable size and a buffer of n bytes.
+        assert_eq!(
+            unsafe { abi::serialized_fmu_state_size::<M>(self.c, s, &mut n) },
+            OK
+        );
         let mut buf = vec![0 as fmi2Byte; n];
         assert_eq!(
-            abi::serialize_fmu_state::<M>(self.c, s, buf.as_mut_ptr(), n),
+            unsafe { abi::serialize_fmu_state::<M>(self.c, s, buf.as_mut_ptr(), n) },
             OK
         );
         buf.into_iter().map(|b| b as u8).collect()
@@ -116,17 +135,21 @@ impl<M: Model> Raw<M> {
 
     pub fn deserialize(&self, bytes: &[u8], out: &mut fmi2FMUstate) -> fmi2Status {
         let buf: Vec<fmi2Byte> = bytes.iter().map(|&b| b as fmi2Byte).collect();
-        abi::deserialize_fmu_state::<M>(
-            self.c,
-            if buf.is_empty() { null() } else { buf.as_ptr() },
-            buf.len(),
-            out,
-        )
+        // SAFETY: a live instance, a buffer of buf.len() bytes and a writable state pointer.
+        unsafe {
+            abi::deserialize_fmu_state::<M>(
+                self.c,
+                if buf.is_empty() { null() } else { buf.as_ptr() },
+                buf.len(),
+                out,
+            )
+        }
     }
 }
 
 impl<M: Model> Drop for Raw<M> {
     fn drop(&mut self) {
-        abi::free_instance::<M>(self.c);
+        // SAFETY: a live instance, freed once.
+        unsafe { abi::free_instance::<M>(self.c) };
     }
 }

@@ -1,0 +1,214 @@
+//! Creating and freeing instances, and the calls that move an instance through the state
+//! machine: debug logging, experiment set-up, initialization, steps, termination, reset.
+
+use super::{FREED, Slot, States, c_str, null_array, slice, tag_of, with};
+use crate::sys::*;
+use crate::{Call, Instance, Log, Model, Status};
+use std::ffi::CStr;
+
+pub fn get_types_platform() -> fmi2String {
+    c"default".as_ptr()
+}
+
+pub fn get_version() -> fmi2String {
+    c"2.0".as_ptr()
+}
+
+/// fmi2Instantiate: NULL, after logging why, for a NULL name, a model-exchange request or a
+/// GUID that is not this build's.
+///
+/// # Safety
+/// As the [module](super) says: the strings NULL or NUL-terminated, `functions` NULL, misaligned
+/// or a readable callback struct.
+pub unsafe fn instantiate<M: Model>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    if functions.is_null() || !functions.is_aligned() {
+        return std::ptr::null_mut();
+    }
+    // SAFETY: a non-null aligned callback struct from the master (the caller's contract);
+    // copied, so later changes to it by the master do not matter.
+    let callbacks = unsafe { *functions };
+    // SAFETY: the caller's contract for both strings.
+    let (name, guid) = unsafe { (c_str(instance_name), c_str(guid)) };
+    let mut log = Log::new(
+        callbacks.logger,
+        callbacks.componentEnvironment,
+        name.unwrap_or(c"").into(),
+        logging_on != 0,
+    );
+    if !accepted::<M>(&mut log, name, fmu_type, guid) {
+        return std::ptr::null_mut();
+    }
+    let slot = Box::new(Slot {
+        tag: tag_of::<M>(),
+        instance: Instance::<M>::new(log),
+        states: States { live: Vec::new() },
+    });
+    Box::into_raw(slot).cast::<std::ffi::c_void>()
+}
+
+/// Whether fmi2Instantiate's arguments ask for an instance this binary can make; if not, the
+/// reason is logged.
+fn accepted<M: Model>(
+    log: &mut Log,
+    name: Option<&CStr>,
+    fmu_type: fmi2Type,
+    guid: Option<&CStr>,
+) -> bool {
+    let Some(name) = name else {
+        log.error(format_args!("fmi2Instantiate: instanceName is NULL"));
+        return false;
+    };
+    if name.is_empty() {
+        log.error(format_args!("fmi2Instantiate: instanceName is empty"));
+        return false;
+    }
+    let info = M::info();
+    if fmu_type != fmi2Type_fmi2CoSimulation {
+        log.error(format_args!(
+            "fmi2Instantiate: {} is a co-simulation FMU only; fmuType = {fmu_type} (model exchange) is not supported",
+            info.description.model_identifier
+        ));
+        return false;
+    }
+    match guid {
+        Some(g) if g.to_bytes() == info.guid.as_bytes() => true,
+        Some(g) => {
+            log.error(format_args!(
+                "fmi2Instantiate: GUID mismatch: this binary is {} but the master passed {}",
+                info.guid,
+                g.to_string_lossy()
+            ));
+            false
+        }
+        None => {
+            log.error(format_args!("fmi2Instantiate: fmuGUID is NULL"));
+            false
+        }
+    }
+}
+
+/// fmi2FreeInstance; allowed in every state, so it has no call-order check.
+///
+/// # Safety
+/// `c` as the [module](super) says of a component.
+pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    // SAFETY: the caller's contract for `c`.
+    if unsafe { super::instance::<M>(c) }.is_none() {
+        return;
+    }
+    // SAFETY: `c` is a live Box<Slot<M>> from fmi2Instantiate (checked above); the tag is
+    // overwritten first so a second free of the same pointer is refused, best effort.
+    // Dropping the slot frees the FMU states the master did not free.
+    let mut slot = unsafe { Box::from_raw(c.cast::<Slot<M>>()) };
+    slot.tag = FREED;
+    drop(slot);
+}
+
+/// # Safety
+/// `c` as the [module](super) says of a component; `categories` an array of `n` strings.
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: the caller's contract for `categories`.
+        let Some(ptrs) = (unsafe { slice(categories, n) }) else {
+            return null_array(inst, Call::SetDebugLogging);
+        };
+        let mut names: [&CStr; 24] = [c""; 24];
+        if ptrs.len() > names.len() {
+            inst.log_mut().error(format_args!(
+                "fmi2SetDebugLogging: {} categories given, at most {} accepted",
+                ptrs.len(),
+                names.len()
+            ));
+            return Status::Error;
+        }
+        for (slot, &p) in names.iter_mut().zip(ptrs) {
+            // SAFETY: the caller's contract: each category name NULL or NUL-terminated.
+            match unsafe { c_str(p) } {
+                Some(s) => *slot = s,
+                None => {
+                    inst.log_mut()
+                        .error(format_args!("fmi2SetDebugLogging: a category name is NULL"));
+                    return Status::Error;
+                }
+            }
+        }
+        inst.set_debug_logging(logging_on != 0, &names[..ptrs.len()])
+    };
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, body) }
+}
+
+/// # Safety
+/// `c` as the [module](super) says of a component.
+pub unsafe fn setup_experiment<M: Model>(
+    c: fmi2Component,
+    _tolerance_defined: fmi2Boolean,
+    _tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    let stop_time = (stop_time_defined != 0).then_some(stop_time);
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, |inst| inst.setup_experiment(start_time, stop_time)) }
+}
+
+/// # Safety
+/// `c` as the [module](super) says of a component.
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, |inst| inst.enter_initialization_mode()) }
+}
+
+/// # Safety
+/// `c` as the [module](super) says of a component.
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, |inst| inst.exit_initialization_mode()) }
+}
+
+/// # Safety
+/// `c` as the [module](super) says of a component.
+pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, |inst| inst.terminate()) }
+}
+
+/// # Safety
+/// `c` as the [module](super) says of a component.
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, |inst| inst.reset()) }
+}
+
+/// # Safety
+/// `c` as the [module](super) says of a component.
+pub unsafe fn do_step<M: Model>(
+    c: fmi2Component,
+    t: fmi2Real,
+    h: fmi2Real,
+    _no_set_prior: fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, |inst| inst.do_step(t, h)) }
+}
+
+/// A function of a capability this FMU does not declare.
+///
+/// # Safety
+/// `c` as the [module](super) says of a component.
+pub unsafe fn unsupported<M: Model>(c: fmi2Component, call: Call, capability: &str) -> fmi2Status {
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, |inst| inst.unsupported(call, capability)) }
+}

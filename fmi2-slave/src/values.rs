@@ -1,0 +1,212 @@
+//! fmi2Get/SetReal, Integer, Boolean and String on an instance: value-reference, type,
+//! causality and value guards, then the model's value table.
+
+use crate::instance::Instance;
+use crate::{Call, Model, SlaveState, Status};
+use model_description::{Causality, Kind, ModelDescription, Variable};
+
+/// The base type a get/set call works on (which fmi2Get/SetXxx it is).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl BaseType {
+    fn name(self) -> &'static str {
+        match self {
+            BaseType::Real => "Real",
+            BaseType::Integer => "Integer",
+            BaseType::Boolean => "Boolean",
+            BaseType::String => "String",
+        }
+    }
+
+    fn matches(self, kind: Kind) -> bool {
+        kind.base_type() == self.name()
+    }
+}
+
+impl BaseType {
+    /// The fmi2GetXxx call of this type.
+    pub(crate) const fn get_call(self) -> Call {
+        match self {
+            BaseType::Real => Call::GetReal,
+            BaseType::Integer => Call::GetInteger,
+            BaseType::Boolean => Call::GetBoolean,
+            BaseType::String => Call::GetString,
+        }
+    }
+
+    /// The fmi2SetXxx call of this type.
+    pub(crate) const fn set_call(self) -> Call {
+        match self {
+            BaseType::Real => Call::SetReal,
+            BaseType::Integer => Call::SetInteger,
+            BaseType::Boolean => Call::SetBoolean,
+            BaseType::String => Call::SetString,
+        }
+    }
+}
+
+impl<M: Model> Instance<M> {
+    /// Checks every value reference of a get/set call: known, of the right base type.
+    fn lookup(&mut self, call: &str, ty: BaseType, vr: u32) -> Result<&'static Variable, Status> {
+        let info = M::info();
+        let Some(var) = info.description.variable(vr) else {
+            self.log
+                .error(format_args!("{call}: unknown value reference {vr}"));
+            return Err(Status::Error);
+        };
+        if !ty.matches(var.kind) {
+            self.log.error(format_args!(
+                "{call}: value reference {vr} ('{}') is of type {}, not {}",
+                var.name,
+                var.kind.base_type(),
+                ty.name()
+            ));
+            return Err(Status::Error);
+        }
+        Ok(var)
+    }
+
+    /// fmi2GetReal/Integer/Boolean: `emit(i, value)` receives each value.
+    pub fn get(&mut self, ty: BaseType, vrs: &[u32], mut emit: impl FnMut(usize, f64)) -> Status {
+        let call = ty.get_call().c_name();
+        if let Err(s) = self.guard(ty.get_call()) {
+            return s;
+        }
+        for &vr in vrs {
+            if let Err(s) = self.lookup(call, ty, vr) {
+                return s;
+            }
+        }
+        if self.core.state == SlaveState::InitializationMode
+            && let Err(s) = self.configure(call)
+        {
+            return s;
+        }
+        if !vrs.is_empty() {
+            self.refresh_outputs();
+        }
+        let values = self.core.model.values();
+        // A non-finite value is never handed out: the inputs or the state are outside what the
+        // model can evaluate (a total mass of 0, say), and the master must hear it.
+        if let Some(&vr) = vrs.iter().find(|&&vr| !values[vr as usize].is_finite()) {
+            let x = values[vr as usize];
+            let name = M::info().description.variables[vr as usize].name;
+            return self.fail(format_args!(
+                "{call}: '{name}' evaluates to {x} with the current inputs and state"
+            ));
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            emit(i, values[vr as usize]);
+        }
+        self.finish()
+    }
+
+    /// fmi2SetReal/Integer/Boolean. All-or-nothing: every value is checked before any is
+    /// written, so a refused call leaves the instance as it was.
+    pub fn set(&mut self, ty: BaseType, vrs: &[u32], value: impl Fn(usize) -> f64) -> Status {
+        let call = ty.set_call().c_name();
+        if let Err(s) = self.guard(ty.set_call()) {
+            return s;
+        }
+        let mut parameter_changed = false;
+        for (i, &vr) in vrs.iter().enumerate() {
+            let var = match self.lookup(call, ty, vr) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            if let Err(why) = self.settable(var) {
+                return self.fail(format_args!(
+                    "{call}: cannot set '{}' (vr {vr}): {why}",
+                    var.name
+                ));
+            }
+            let x = value(i);
+            if let Err(why) = check_value(&M::info().description, var, x) {
+                return self.fail(format_args!("{call}: refused '{}' = {x}: {why}", var.name));
+            }
+            parameter_changed |= var.causality == Causality::Parameter;
+        }
+        let values = self.core.model.values_mut();
+        for (i, &vr) in vrs.iter().enumerate() {
+            values[vr as usize] = value(i);
+        }
+        self.core.needs_configure |= parameter_changed;
+        self.core.outputs_stale |= !vrs.is_empty();
+        Status::Ok
+    }
+
+    fn settable(&self, var: &Variable) -> Result<(), &'static str> {
+        if !var.is_settable() {
+            return Err(match var.causality {
+                Causality::Output => "it is an output",
+                Causality::CalculatedParameter => "it is a calculated parameter",
+                Causality::Independent => "it is the independent variable",
+                _ => "it is not a parameter or an input",
+            });
+        }
+        let after_init = self.core.state == SlaveState::StepComplete;
+        if after_init
+            && var.causality == Causality::Parameter
+            && var.variability != model_description::Variability::Tunable
+        {
+            return Err("a fixed parameter cannot change after initialization");
+        }
+        Ok(())
+    }
+
+    pub fn get_string(&mut self, vrs: &[u32]) -> Status {
+        self.no_strings(Call::GetString, vrs)
+    }
+
+    pub fn set_string(&mut self, vrs: &[u32]) -> Status {
+        self.no_strings(Call::SetString, vrs)
+    }
+
+    /// This project's FMUs declare no String variable, so any value reference is a wrong one.
+    fn no_strings(&mut self, call: Call, vrs: &[u32]) -> Status {
+        if let Err(s) = self.guard(call) {
+            return s;
+        }
+        match vrs.first() {
+            Some(&vr) => self
+                .lookup(call.c_name(), BaseType::String, vr)
+                .err()
+                .unwrap_or(Status::Error),
+            None => Status::Ok,
+        }
+    }
+}
+
+/// The value rules of a variable: finite, within declared bounds, an enumeration item.
+fn check_value(md: &ModelDescription, var: &Variable, x: f64) -> Result<(), String> {
+    if !x.is_finite() {
+        return Err("not a finite number".into());
+    }
+    if let Some(lo) = var.min
+        && x < lo
+    {
+        return Err(format!("below min = {lo}"));
+    }
+    if let Some(hi) = var.max
+        && x > hi
+    {
+        return Err(format!("above max = {hi}"));
+    }
+    if let Kind::Enumeration { type_name } = var.kind {
+        let items = md
+            .enumerations
+            .iter()
+            .find(|e| e.name == type_name)
+            .map_or(0, |e| e.items.len());
+        if x < 1.0 || x > items as f64 {
+            return Err(format!("not an item of {type_name} (1 to {items})"));
+        }
+    }
+    Ok(())
+}
