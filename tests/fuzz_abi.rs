@@ -1203,519 +1203,647 @@ impl<M: Model, F: Model> Harness<M, F> {
         Ok(())
     }
 
+    /// Runs one operation of a case: one FMI call (or a short sequence), checked.
     fn op(&mut self, op: &Op) -> R {
         match op {
-            Op::Instantiate {
-                name,
-                guid,
-                co_simulation,
-                null_callbacks,
-                logging_on,
-            } => {
-                if self.live.len() >= 3 {
-                    return Ok(());
-                }
-                let fresh = self.new_name();
-                let n = CString::new(fresh.as_str()).unwrap();
-                let name_ptr = match name {
-                    NameArg::Good => n.as_ptr(),
-                    NameArg::Null => null(),
-                    NameArg::Empty => c"".as_ptr(),
-                };
-                let good_guid = CString::new(M::info().guid.as_str()).unwrap();
-                let guid_ptr = match guid {
-                    GuidArg::Good => good_guid.as_ptr(),
-                    GuidArg::Wrong => c"{00000000-0000-0000-0000-000000000000}".as_ptr(),
-                    GuidArg::Null => null(),
-                };
-                let cb = callbacks();
-                let cb_ptr: *const fmi2CallbackFunctions =
-                    if *null_callbacks { null() } else { &cb };
-                let ty = if *co_simulation {
-                    fmi2Type_fmi2CoSimulation
-                } else {
-                    fmi2Type_fmi2ModelExchange
-                };
-                let _ = take_lines();
-                let c = abi::instantiate::<M>(name_ptr, ty, guid_ptr, cb_ptr, *logging_on as i32);
-                let lines = take_lines();
-                TOTALS.with(|t| t.borrow_mut().calls += 1);
-                let good = matches!(name, NameArg::Good)
-                    && matches!(guid, GuidArg::Good)
-                    && *co_simulation
-                    && !null_callbacks;
-                if good {
-                    prop_assert!(!c.is_null(), "a good fmi2Instantiate failed: {lines:?}");
-                    self.live.push(Inst {
-                        c,
-                        name: fresh,
-                        now: Snap::new(),
-                        discards_logged: true,
-                        states: Vec::new(),
-                    });
-                } else {
-                    prop_assert!(
-                        c.is_null(),
-                        "a bad fmi2Instantiate ({op:?}) gave an instance"
-                    );
-                    if !null_callbacks {
-                        let logged_as = if matches!(name, NameArg::Good) {
-                            fresh.as_str()
-                        } else {
-                            ""
-                        };
-                        prop_assert!(
-                            lines.iter().any(|(n, _)| n == logged_as),
-                            "fmi2Instantiate refused without a log line: {lines:?}"
-                        );
-                    }
-                }
-            }
-            Op::Free(target) => {
-                let (c, i) = self.component(*target);
-                self.call(|| {
-                    abi::free_instance::<M>(c);
-                    fmi2Status_fmi2OK
-                })?;
-                if let Some(i) = i {
-                    let inst = self.live.remove(i);
-                    // Its states went with it.
-                    self.freed_states
-                        .extend(inst.states.iter().map(|(p, _)| *p));
-                }
-            }
-            Op::DebugLogging {
-                target,
-                on,
-                cats,
-                arr,
-            } => {
-                let mut ptrs: Vec<fmi2String> = cats
-                    .iter()
-                    .map(|c| match c {
-                        CatArg::Known(k) => CATEGORIES[*k].as_ptr(),
-                        CatArg::Unknown => c"logNothing".as_ptr(),
-                        CatArg::Null => null(),
-                    })
-                    .collect();
-                let mut buf = vec![0u64; ptrs.len() + 1];
-                let p: *const fmi2String = match arr {
-                    Arr::Good => ptrs.as_mut_ptr(),
-                    Arr::Null => null(),
-                    Arr::Misaligned => misaligned(&mut buf),
-                };
-                let arr_ok = *arr == Arr::Good || cats.is_empty();
-                let names_ok =
-                    cats.len() <= 24 && cats.iter().all(|c| matches!(c, CatArg::Known(_)));
-                let (s, i) = self.check(
-                    *target,
-                    "fmi2SetDebugLogging",
-                    |inst| legal(allowed(Group::Any, inst.now.st) && arr_ok && names_ok),
-                    |c| abi::set_debug_logging::<M>(c, *on as i32, cats.len(), p),
-                )?;
-                if let Some(i) = i
-                    && is_success(s)
-                {
-                    let discard = cats.iter().any(|c| matches!(c, CatArg::Known(2)));
-                    if cats.is_empty() || discard {
-                        self.live[i].discards_logged = *on;
-                    }
-                }
-            }
-            Op::Setup {
-                target,
-                start,
-                stop,
-            } => {
-                let good_times = start.is_finite() && stop.is_none_or(|s| s >= *start);
-                let (s, i) = self.check(
-                    *target,
-                    "fmi2SetupExperiment",
-                    |inst| legal(allowed(Group::Instantiated, inst.now.st) && good_times),
-                    |c| {
-                        abi::setup_experiment::<M>(
-                            c,
-                            0,
-                            0.0,
-                            *start,
-                            stop.is_some() as i32,
-                            stop.unwrap_or(f64::NAN),
-                        )
-                    },
-                )?;
-                if let Some(i) = i
-                    && is_success(s)
-                {
-                    let now = &mut self.live[i].now;
-                    now.time = *start;
-                    now.last_ok = *start;
-                    now.stop = *stop;
-                }
-            }
-            Op::Enter(target) => self.enter(*target)?,
-            Op::Exit(target) => self.exit(*target)?,
+            Op::Instantiate { .. } => self.op_instantiate(op),
+            Op::Free(_) => self.op_free(op),
+            Op::DebugLogging { .. } => self.op_debug_logging(op),
+            Op::Setup { .. } => self.op_setup(op),
+            Op::Enter(target) => self.enter(*target),
+            Op::Exit(target) => self.exit(*target),
             Op::Start(target) => {
                 self.enter(*target)?;
-                self.exit(*target)?;
+                self.exit(*target)
             }
-            Op::Terminate(target) => {
-                let (s, i) = self.check(
-                    *target,
-                    "fmi2Terminate",
-                    |inst| legal(allowed(Group::Terminate, inst.now.st)),
-                    |c| abi::terminate::<M>(c),
-                )?;
-                if let Some(i) = i
-                    && is_success(s)
-                {
-                    self.live[i].now.st = St::Terminated;
-                }
-            }
-            Op::Reset(target) => {
-                let (s, i) = self.check(
-                    *target,
-                    "fmi2Reset",
-                    |inst| legal(allowed(Group::Any, inst.now.st)),
-                    |c| abi::reset::<M>(c),
-                )?;
-                if let Some(i) = i
-                    && is_success(s)
-                {
-                    self.live[i].now = Snap::new();
-                }
-            }
-            Op::GetReal {
-                target,
-                vrs,
-                arr_vr,
-                arr_out,
-            } => {
-                let mut out = vec![f64::from_bits(0x7ff8_dead_beef_0001); vrs.len()];
-                let mut buf_vr = vec![0u64; vrs.len() + 1];
-                let mut buf_out = vec![0u64; vrs.len() + 1];
-                let vr_ptr: *const u32 = match arr_vr {
-                    Arr::Good => vrs.as_ptr(),
-                    Arr::Null => null(),
-                    Arr::Misaligned => misaligned(&mut buf_vr),
-                };
-                let out_ptr: *mut f64 = match arr_out {
-                    Arr::Good => out.as_mut_ptr(),
-                    Arr::Null => null_mut(),
-                    Arr::Misaligned => misaligned(&mut buf_out),
-                };
-                let good = vrs.is_empty() || (*arr_vr == Arr::Good && *arr_out == Arr::Good);
-                let known = self.gettable(vrs, "Real");
-                let (s, i) = self.check(
-                    *target,
-                    "fmi2GetReal",
-                    |inst| get_expect(inst.now.st, good && known),
-                    |c| abi::get_real::<M>(c, vr_ptr, vrs.len(), out_ptr),
-                )?;
-                if let Some(i) = i
-                    && is_success(s)
-                    && *arr_out == Arr::Good
-                {
-                    for (&vr, &x) in vrs.iter().zip(&out) {
-                        prop_assert!(
-                            x.is_finite(),
-                            "fmi2GetReal said {} but '{}' = {x}",
-                            status_name(s),
-                            self.vars[vr as usize].name
-                        );
-                        let v = &self.vars[vr as usize];
-                        if let Some(want) = Self::known_value(&self.live[i], v, vr) {
-                            prop_assert_eq!(x.to_bits(), want.to_bits(), "'{}' reads back", v.name);
-                        }
-                    }
-                }
-            }
-            Op::GetInteger {
-                target,
-                vrs,
-                arr_out,
-            } => {
-                let mut out = vec![i32::MIN + 7; vrs.len()];
-                let mut buf = vec![0u64; vrs.len() + 1];
-                let out_ptr: *mut i32 = match arr_out {
-                    Arr::Good => out.as_mut_ptr(),
-                    Arr::Null => null_mut(),
-                    Arr::Misaligned => misaligned(&mut buf),
-                };
-                let good = vrs.is_empty() || *arr_out == Arr::Good;
-                let known = self.gettable(vrs, "Integer");
-                let (s, i) = self.check(
-                    *target,
-                    "fmi2GetInteger",
-                    |inst| get_expect(inst.now.st, good && known),
-                    |c| abi::get_integer::<M>(c, vrs.as_ptr(), vrs.len(), out_ptr),
-                )?;
-                if let Some(i) = i
-                    && is_success(s)
-                    && *arr_out == Arr::Good
-                {
-                    for (&vr, &x) in vrs.iter().zip(&out) {
-                        let v = &self.vars[vr as usize];
-                        if let Some(want) = Self::known_value(&self.live[i], v, vr) {
-                            prop_assert_eq!(f64::from(x), want, "'{}' reads back", v.name);
-                        }
-                    }
-                }
-            }
-            Op::GetBoolean {
-                target,
-                vrs,
-                arr_out,
-            } => {
-                let mut out = vec![77; vrs.len()];
-                let mut buf = vec![0u64; vrs.len() + 1];
-                let out_ptr: *mut i32 = match arr_out {
-                    Arr::Good => out.as_mut_ptr(),
-                    Arr::Null => null_mut(),
-                    Arr::Misaligned => misaligned(&mut buf),
-                };
-                let good = vrs.is_empty() || *arr_out == Arr::Good;
-                let known = self.gettable(vrs, "Boolean");
-                let (s, i) = self.check(
-                    *target,
-                    "fmi2GetBoolean",
-                    |inst| get_expect(inst.now.st, good && known),
-                    |c| abi::get_boolean::<M>(c, vrs.as_ptr(), vrs.len(), out_ptr),
-                )?;
-                if let Some(i) = i
-                    && is_success(s)
-                    && *arr_out == Arr::Good
-                {
-                    for (&vr, &x) in vrs.iter().zip(&out) {
-                        prop_assert!(x == 0 || x == 1, "fmi2GetBoolean gave {x}");
-                        let v = &self.vars[vr as usize];
-                        if let Some(want) = Self::known_value(&self.live[i], v, vr) {
-                            prop_assert_eq!(x != 0, want != 0.0, "'{}' reads back", v.name);
-                        }
-                    }
-                }
-            }
-            Op::GetString { target, vrs } => {
-                let mut out = vec![null::<std::ffi::c_char>(); vrs.len()];
-                // These FMUs have no String variable: only nvr = 0 is a good call.
-                self.check(
-                    *target,
-                    "fmi2GetString",
-                    |inst| get_expect(inst.now.st, vrs.is_empty()),
-                    |c| abi::get_string::<M>(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()),
-                )?;
-            }
-            Op::SetReal {
-                target,
-                values,
-                arr_vr,
-                arr_val,
-            } => {
-                let vrs: Vec<u32> = values.iter().map(|(vr, _)| *vr).collect();
-                let xs: Vec<f64> = values
-                    .iter()
-                    .map(|&(vr, a)| {
-                        let start = self.var(vr).and_then(|v| v.start).unwrap_or(0.0);
-                        match a {
-                            RealArg::Start => start,
-                            RealArg::Scaled(k) => start * k + 0.1 * k,
-                            RealArg::Raw(x) => x,
-                        }
-                    })
-                    .collect();
-                let mut buf_vr = vec![0u64; vrs.len() + 1];
-                let mut buf_val = vec![0u64; vrs.len() + 1];
-                let vr_ptr: *const u32 = match arr_vr {
-                    Arr::Good => vrs.as_ptr(),
-                    Arr::Null => null(),
-                    Arr::Misaligned => misaligned(&mut buf_vr),
-                };
-                let val_ptr: *const f64 = match arr_val {
-                    Arr::Good => xs.as_ptr(),
-                    Arr::Null => null(),
-                    Arr::Misaligned => misaligned(&mut buf_val),
-                };
-                let good = vrs.is_empty() || (*arr_vr == Arr::Good && *arr_val == Arr::Good);
-                self.set_op(*target, "fmi2SetReal", "Real", &vrs, &xs, good, |c| {
-                    abi::set_real::<M>(c, vr_ptr, vrs.len(), val_ptr)
-                })?;
-            }
-            Op::SetInteger {
-                target,
-                values,
-                arr_val,
-            } => {
-                let vrs: Vec<u32> = values.iter().map(|(vr, _)| *vr).collect();
-                let xs: Vec<i32> = values
-                    .iter()
-                    .map(|&(vr, a)| match a {
-                        IntArg::Start => self.var(vr).and_then(|v| v.start).unwrap_or(0.0) as i32,
-                        IntArg::Raw(i) => i,
-                    })
-                    .collect();
-                let mut buf = vec![0u64; vrs.len() + 1];
-                let val_ptr: *const i32 = match arr_val {
-                    Arr::Good => xs.as_ptr(),
-                    Arr::Null => null(),
-                    Arr::Misaligned => misaligned(&mut buf),
-                };
-                let fx: Vec<f64> = xs.iter().map(|&i| f64::from(i)).collect();
-                let good = vrs.is_empty() || *arr_val == Arr::Good;
-                self.set_op(*target, "fmi2SetInteger", "Integer", &vrs, &fx, good, |c| {
-                    abi::set_integer::<M>(c, vrs.as_ptr(), vrs.len(), val_ptr)
-                })?;
-            }
-            Op::SetBoolean { target, values } => {
-                let vrs: Vec<u32> = values.iter().map(|(vr, _)| *vr).collect();
-                let xs: Vec<i32> = values.iter().map(|(_, b)| *b).collect();
-                let fx: Vec<f64> = xs.iter().map(|&b| if b != 0 { 1.0 } else { 0.0 }).collect();
-                self.set_op(*target, "fmi2SetBoolean", "Boolean", &vrs, &fx, true, |c| {
-                    abi::set_boolean::<M>(c, vrs.as_ptr(), vrs.len(), xs.as_ptr())
-                })?;
-            }
-            Op::SetString { target, vrs } => {
-                let vals = vec![c"text".as_ptr(); vrs.len()];
-                self.check(
-                    *target,
-                    "fmi2SetString",
-                    |inst| legal(allowed(Group::Set, inst.now.st) && vrs.is_empty()),
-                    |c| abi::set_string::<M>(c, vrs.as_ptr(), vrs.len(), vals.as_ptr()),
-                )?;
-            }
-            Op::DoStep {
-                target,
-                t,
-                h,
-                no_set_prior,
-            } => {
-                let now = self
-                    .component(*target)
-                    .1
-                    .map_or(0.0, |i| self.live[i].now.time);
-                let t = match *t {
-                    TimeArg::Current => now,
-                    TimeArg::Rounded(k) => {
-                        let mut x = now;
-                        for _ in 0..k.unsigned_abs() {
-                            x = if k > 0 { x.next_up() } else { x.next_down() };
-                        }
-                        x
-                    }
-                    TimeArg::Wrong(d) => now + d,
-                    TimeArg::Raw(x) => x,
-                };
-                self.do_step(*target, t, *h, *no_set_prior)?;
-            }
-            Op::Run { target, h, n } => {
-                for _ in 0..*n {
-                    let Some(i) = self.component(*target).1 else {
-                        break;
-                    };
-                    if self.live[i].now.st != St::StepComplete {
-                        break;
-                    }
-                    let t = self.live[i].now.time;
-                    if !is_success(self.do_step(*target, t, *h, true)?) {
-                        break;
-                    }
-                }
-            }
+            Op::Terminate(_) => self.op_terminate(op),
+            Op::Reset(_) => self.op_reset(op),
+            Op::GetReal { .. } => self.op_get_real(op),
+            Op::GetInteger { .. } => self.op_get_integer(op),
+            Op::GetBoolean { .. } => self.op_get_boolean(op),
+            Op::GetString { .. } => self.op_get_string(op),
+            Op::SetReal { .. } => self.op_set_real(op),
+            Op::SetInteger { .. } => self.op_set_integer(op),
+            Op::SetBoolean { .. } => self.op_set_boolean(op),
+            Op::SetString { .. } => self.op_set_string(op),
+            Op::DoStep { .. } => self.op_do_step(op),
+            Op::Run { .. } => self.op_run(op),
             Op::GetStatus {
                 target,
                 which,
                 kind,
                 null_out,
-            } => self.status(*target, *which, *kind, *null_out)?,
-            Op::Unsupported { target, which } => {
-                let (call, capability) = [
-                    (
-                        Call::GetDirectionalDerivative,
-                        "providesDirectionalDerivative",
-                    ),
-                    (Call::SetRealInputDerivatives, "canInterpolateInputs"),
-                    (
-                        Call::GetRealOutputDerivatives,
-                        "maxOutputDerivativeOrder > 0",
-                    ),
-                    (Call::CancelStep, "canRunAsynchronuously"),
-                ][*which as usize % 4];
-                self.check(
-                    *target,
-                    call.c_name(),
-                    |_| Expect::Refused,
-                    |c| abi::unsupported::<M>(c, call, capability),
-                )?;
-            }
+            } => self.status(*target, *which, *kind, *null_out),
+            Op::Unsupported { .. } => self.op_unsupported(op),
             Op::GetState {
                 target,
                 into,
                 null_out,
-            } => self.get_state(*target, *into, *null_out)?,
-            Op::SetState { target, state } => {
-                let (p, owned) = self.state_ptr(*target, *state);
-                let (s, i) = self.check(
-                    *target,
-                    "fmi2SetFMUstate",
-                    |_| legal(owned.is_some()),
-                    |c| abi::set_fmu_state::<M>(c, p),
-                )?;
-                if let (Some(i), Some(k)) = (i, owned)
-                    && is_success(s)
-                {
-                    self.live[i].now = self.live[i].states[k].1.clone();
-                    TOTALS.with(|t| t.borrow_mut().states_restored += 1);
-                }
-            }
-            Op::FreeState {
-                target,
-                state,
-                null_out,
-            } => {
-                let (mut p, owned) = self.state_ptr(*target, *state);
-                let before = p;
-                let out: *mut fmi2FMUstate = if *null_out { null_mut() } else { &mut p };
-                let expect = legal(!null_out && (before.is_null() || owned.is_some()));
-                let (s, i) = self.check(
-                    *target,
-                    "fmi2FreeFMUstate",
-                    |_| expect,
-                    |c| abi::free_fmu_state::<M>(c, out),
-                )?;
-                if let (Some(i), Some(k)) = (i, owned)
-                    && is_success(s)
-                {
-                    prop_assert!(p.is_null(), "fmi2FreeFMUstate leaves *FMUstate NULL");
-                    self.live[i].states.remove(k);
-                    self.freed_states.push(before);
-                }
-            }
+            } => self.get_state(*target, *into, *null_out),
+            Op::SetState { .. } => self.op_set_state(op),
+            Op::FreeState { .. } => self.op_free_state(op),
             Op::Serialize {
                 target,
                 state,
                 size,
-            } => self.serialize(*target, *state, *size)?,
+            } => self.serialize(*target, *state, *size),
             Op::Deserialize {
                 target,
                 bytes,
                 into,
                 null_out,
-            } => self.deserialize(*target, bytes, *into, *null_out)?,
-            Op::RoundTrip(target) => {
-                let Some(i) = self.component(*target).1 else {
-                    return self.get_state(*target, StateRef::Null, false);
+            } => self.deserialize(*target, bytes, *into, *null_out),
+            Op::RoundTrip(_) => self.op_round_trip(op),
+        }
+    }
+
+    fn op_instantiate(&mut self, op: &Op) -> R {
+        let Op::Instantiate {
+            name,
+            guid,
+            co_simulation,
+            null_callbacks,
+            logging_on,
+        } = op
+        else {
+            unreachable!("dispatched by `op`");
+        };
+        if self.live.len() >= 3 {
+            return Ok(());
+        }
+        let fresh = self.new_name();
+        let n = CString::new(fresh.as_str()).unwrap();
+        let name_ptr = match name {
+            NameArg::Good => n.as_ptr(),
+            NameArg::Null => null(),
+            NameArg::Empty => c"".as_ptr(),
+        };
+        let good_guid = CString::new(M::info().guid.as_str()).unwrap();
+        let guid_ptr = match guid {
+            GuidArg::Good => good_guid.as_ptr(),
+            GuidArg::Wrong => c"{00000000-0000-0000-0000-000000000000}".as_ptr(),
+            GuidArg::Null => null(),
+        };
+        let cb = callbacks();
+        let cb_ptr: *const fmi2CallbackFunctions = if *null_callbacks { null() } else { &cb };
+        let ty = if *co_simulation {
+            fmi2Type_fmi2CoSimulation
+        } else {
+            fmi2Type_fmi2ModelExchange
+        };
+        let _ = take_lines();
+        let c = abi::instantiate::<M>(name_ptr, ty, guid_ptr, cb_ptr, *logging_on as i32);
+        let lines = take_lines();
+        TOTALS.with(|t| t.borrow_mut().calls += 1);
+        let good = matches!(name, NameArg::Good)
+            && matches!(guid, GuidArg::Good)
+            && *co_simulation
+            && !null_callbacks;
+        if good {
+            prop_assert!(!c.is_null(), "a good fmi2Instantiate failed: {lines:?}");
+            self.live.push(Inst {
+                c,
+                name: fresh,
+                now: Snap::new(),
+                discards_logged: true,
+                states: Vec::new(),
+            });
+        } else {
+            prop_assert!(
+                c.is_null(),
+                "a bad fmi2Instantiate ({op:?}) gave an instance"
+            );
+            if !null_callbacks {
+                let logged_as = if matches!(name, NameArg::Good) {
+                    fresh.as_str()
+                } else {
+                    ""
                 };
-                let n = self.live[i].states.len();
-                self.get_state(*target, StateRef::Null, false)?;
-                if self.live[i].states.len() == n + 1 {
-                    self.serialize(*target, StateRef::Own(n), SizeArg::Exact)?;
-                    let blob = self.blobs.len().wrapping_sub(1);
-                    self.deserialize(*target, &BytesArg::Blob(blob), StateRef::Null, false)?;
-                    let last = self.live[i].states.len() - 1;
-                    self.op(&Op::SetState {
-                        target: *target,
-                        state: StateRef::Own(last),
-                    })?;
+                prop_assert!(
+                    lines.iter().any(|(n, _)| n == logged_as),
+                    "fmi2Instantiate refused without a log line: {lines:?}"
+                );
+            }
+        }
+        Ok(())
+    }
+
+    fn op_free(&mut self, op: &Op) -> R {
+        let Op::Free(target) = op else {
+            unreachable!("dispatched by `op`");
+        };
+        let (c, i) = self.component(*target);
+        self.call(|| {
+            abi::free_instance::<M>(c);
+            fmi2Status_fmi2OK
+        })?;
+        if let Some(i) = i {
+            let inst = self.live.remove(i);
+            // Its states went with it.
+            self.freed_states
+                .extend(inst.states.iter().map(|(p, _)| *p));
+        }
+        Ok(())
+    }
+
+    fn op_debug_logging(&mut self, op: &Op) -> R {
+        let Op::DebugLogging {
+            target,
+            on,
+            cats,
+            arr,
+        } = op
+        else {
+            unreachable!("dispatched by `op`");
+        };
+        let mut ptrs: Vec<fmi2String> = cats
+            .iter()
+            .map(|c| match c {
+                CatArg::Known(k) => CATEGORIES[*k].as_ptr(),
+                CatArg::Unknown => c"logNothing".as_ptr(),
+                CatArg::Null => null(),
+            })
+            .collect();
+        let mut buf = vec![0u64; ptrs.len() + 1];
+        let p: *const fmi2String = match arr {
+            Arr::Good => ptrs.as_mut_ptr(),
+            Arr::Null => null(),
+            Arr::Misaligned => misaligned(&mut buf),
+        };
+        let arr_ok = *arr == Arr::Good || cats.is_empty();
+        let names_ok = cats.len() <= 24 && cats.iter().all(|c| matches!(c, CatArg::Known(_)));
+        let (s, i) = self.check(
+            *target,
+            "fmi2SetDebugLogging",
+            |inst| legal(allowed(Group::Any, inst.now.st) && arr_ok && names_ok),
+            |c| abi::set_debug_logging::<M>(c, *on as i32, cats.len(), p),
+        )?;
+        if let Some(i) = i
+            && is_success(s)
+        {
+            let discard = cats.iter().any(|c| matches!(c, CatArg::Known(2)));
+            if cats.is_empty() || discard {
+                self.live[i].discards_logged = *on;
+            }
+        }
+        Ok(())
+    }
+
+    fn op_setup(&mut self, op: &Op) -> R {
+        let Op::Setup {
+            target,
+            start,
+            stop,
+        } = op
+        else {
+            unreachable!("dispatched by `op`");
+        };
+        let good_times = start.is_finite() && stop.is_none_or(|s| s >= *start);
+        let (s, i) = self.check(
+            *target,
+            "fmi2SetupExperiment",
+            |inst| legal(allowed(Group::Instantiated, inst.now.st) && good_times),
+            |c| {
+                abi::setup_experiment::<M>(
+                    c,
+                    0,
+                    0.0,
+                    *start,
+                    stop.is_some() as i32,
+                    stop.unwrap_or(f64::NAN),
+                )
+            },
+        )?;
+        if let Some(i) = i
+            && is_success(s)
+        {
+            let now = &mut self.live[i].now;
+            now.time = *start;
+            now.last_ok = *start;
+            now.stop = *stop;
+        }
+        Ok(())
+    }
+
+    fn op_terminate(&mut self, op: &Op) -> R {
+        let Op::Terminate(target) = op else {
+            unreachable!("dispatched by `op`");
+        };
+        let (s, i) = self.check(
+            *target,
+            "fmi2Terminate",
+            |inst| legal(allowed(Group::Terminate, inst.now.st)),
+            |c| abi::terminate::<M>(c),
+        )?;
+        if let Some(i) = i
+            && is_success(s)
+        {
+            self.live[i].now.st = St::Terminated;
+        }
+        Ok(())
+    }
+
+    fn op_reset(&mut self, op: &Op) -> R {
+        let Op::Reset(target) = op else {
+            unreachable!("dispatched by `op`");
+        };
+        let (s, i) = self.check(
+            *target,
+            "fmi2Reset",
+            |inst| legal(allowed(Group::Any, inst.now.st)),
+            |c| abi::reset::<M>(c),
+        )?;
+        if let Some(i) = i
+            && is_success(s)
+        {
+            self.live[i].now = Snap::new();
+        }
+        Ok(())
+    }
+
+    fn op_get_real(&mut self, op: &Op) -> R {
+        let Op::GetReal {
+            target,
+            vrs,
+            arr_vr,
+            arr_out,
+        } = op
+        else {
+            unreachable!("dispatched by `op`");
+        };
+        let mut out = vec![f64::from_bits(0x7ff8_dead_beef_0001); vrs.len()];
+        let mut buf_vr = vec![0u64; vrs.len() + 1];
+        let mut buf_out = vec![0u64; vrs.len() + 1];
+        let vr_ptr: *const u32 = match arr_vr {
+            Arr::Good => vrs.as_ptr(),
+            Arr::Null => null(),
+            Arr::Misaligned => misaligned(&mut buf_vr),
+        };
+        let out_ptr: *mut f64 = match arr_out {
+            Arr::Good => out.as_mut_ptr(),
+            Arr::Null => null_mut(),
+            Arr::Misaligned => misaligned(&mut buf_out),
+        };
+        let good = vrs.is_empty() || (*arr_vr == Arr::Good && *arr_out == Arr::Good);
+        let known = self.gettable(vrs, "Real");
+        let (s, i) = self.check(
+            *target,
+            "fmi2GetReal",
+            |inst| get_expect(inst.now.st, good && known),
+            |c| abi::get_real::<M>(c, vr_ptr, vrs.len(), out_ptr),
+        )?;
+        if let Some(i) = i
+            && is_success(s)
+            && *arr_out == Arr::Good
+        {
+            for (&vr, &x) in vrs.iter().zip(&out) {
+                prop_assert!(
+                    x.is_finite(),
+                    "fmi2GetReal said {} but '{}' = {x}",
+                    status_name(s),
+                    self.vars[vr as usize].name
+                );
+                let v = &self.vars[vr as usize];
+                if let Some(want) = Self::known_value(&self.live[i], v, vr) {
+                    prop_assert_eq!(x.to_bits(), want.to_bits(), "'{}' reads back", v.name);
                 }
             }
+        }
+        Ok(())
+    }
+
+    fn op_get_integer(&mut self, op: &Op) -> R {
+        let Op::GetInteger {
+            target,
+            vrs,
+            arr_out,
+        } = op
+        else {
+            unreachable!("dispatched by `op`");
+        };
+        let mut out = vec![i32::MIN + 7; vrs.len()];
+        let mut buf = vec![0u64; vrs.len() + 1];
+        let out_ptr: *mut i32 = match arr_out {
+            Arr::Good => out.as_mut_ptr(),
+            Arr::Null => null_mut(),
+            Arr::Misaligned => misaligned(&mut buf),
+        };
+        let good = vrs.is_empty() || *arr_out == Arr::Good;
+        let known = self.gettable(vrs, "Integer");
+        let (s, i) = self.check(
+            *target,
+            "fmi2GetInteger",
+            |inst| get_expect(inst.now.st, good && known),
+            |c| abi::get_integer::<M>(c, vrs.as_ptr(), vrs.len(), out_ptr),
+        )?;
+        if let Some(i) = i
+            && is_success(s)
+            && *arr_out == Arr::Good
+        {
+            for (&vr, &x) in vrs.iter().zip(&out) {
+                let v = &self.vars[vr as usize];
+                if let Some(want) = Self::known_value(&self.live[i], v, vr) {
+                    prop_assert_eq!(f64::from(x), want, "'{}' reads back", v.name);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn op_get_boolean(&mut self, op: &Op) -> R {
+        let Op::GetBoolean {
+            target,
+            vrs,
+            arr_out,
+        } = op
+        else {
+            unreachable!("dispatched by `op`");
+        };
+        let mut out = vec![77; vrs.len()];
+        let mut buf = vec![0u64; vrs.len() + 1];
+        let out_ptr: *mut i32 = match arr_out {
+            Arr::Good => out.as_mut_ptr(),
+            Arr::Null => null_mut(),
+            Arr::Misaligned => misaligned(&mut buf),
+        };
+        let good = vrs.is_empty() || *arr_out == Arr::Good;
+        let known = self.gettable(vrs, "Boolean");
+        let (s, i) = self.check(
+            *target,
+            "fmi2GetBoolean",
+            |inst| get_expect(inst.now.st, good && known),
+            |c| abi::get_boolean::<M>(c, vrs.as_ptr(), vrs.len(), out_ptr),
+        )?;
+        if let Some(i) = i
+            && is_success(s)
+            && *arr_out == Arr::Good
+        {
+            for (&vr, &x) in vrs.iter().zip(&out) {
+                prop_assert!(x == 0 || x == 1, "fmi2GetBoolean gave {x}");
+                let v = &self.vars[vr as usize];
+                if let Some(want) = Self::known_value(&self.live[i], v, vr) {
+                    prop_assert_eq!(x != 0, want != 0.0, "'{}' reads back", v.name);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn op_get_string(&mut self, op: &Op) -> R {
+        let Op::GetString { target, vrs } = op else {
+            unreachable!("dispatched by `op`");
+        };
+        let mut out = vec![null::<std::ffi::c_char>(); vrs.len()];
+        // These FMUs have no String variable: only nvr = 0 is a good call.
+        self.check(
+            *target,
+            "fmi2GetString",
+            |inst| get_expect(inst.now.st, vrs.is_empty()),
+            |c| abi::get_string::<M>(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()),
+        )?;
+        Ok(())
+    }
+
+    fn op_set_real(&mut self, op: &Op) -> R {
+        let Op::SetReal {
+            target,
+            values,
+            arr_vr,
+            arr_val,
+        } = op
+        else {
+            unreachable!("dispatched by `op`");
+        };
+        let vrs: Vec<u32> = values.iter().map(|(vr, _)| *vr).collect();
+        let xs: Vec<f64> = values
+            .iter()
+            .map(|&(vr, a)| {
+                let start = self.var(vr).and_then(|v| v.start).unwrap_or(0.0);
+                match a {
+                    RealArg::Start => start,
+                    RealArg::Scaled(k) => start * k + 0.1 * k,
+                    RealArg::Raw(x) => x,
+                }
+            })
+            .collect();
+        let mut buf_vr = vec![0u64; vrs.len() + 1];
+        let mut buf_val = vec![0u64; vrs.len() + 1];
+        let vr_ptr: *const u32 = match arr_vr {
+            Arr::Good => vrs.as_ptr(),
+            Arr::Null => null(),
+            Arr::Misaligned => misaligned(&mut buf_vr),
+        };
+        let val_ptr: *const f64 = match arr_val {
+            Arr::Good => xs.as_ptr(),
+            Arr::Null => null(),
+            Arr::Misaligned => misaligned(&mut buf_val),
+        };
+        let good = vrs.is_empty() || (*arr_vr == Arr::Good && *arr_val == Arr::Good);
+        self.set_op(*target, "fmi2SetReal", "Real", &vrs, &xs, good, |c| {
+            abi::set_real::<M>(c, vr_ptr, vrs.len(), val_ptr)
+        })?;
+        Ok(())
+    }
+
+    fn op_set_integer(&mut self, op: &Op) -> R {
+        let Op::SetInteger {
+            target,
+            values,
+            arr_val,
+        } = op
+        else {
+            unreachable!("dispatched by `op`");
+        };
+        let vrs: Vec<u32> = values.iter().map(|(vr, _)| *vr).collect();
+        let xs: Vec<i32> = values
+            .iter()
+            .map(|&(vr, a)| match a {
+                IntArg::Start => self.var(vr).and_then(|v| v.start).unwrap_or(0.0) as i32,
+                IntArg::Raw(i) => i,
+            })
+            .collect();
+        let mut buf = vec![0u64; vrs.len() + 1];
+        let val_ptr: *const i32 = match arr_val {
+            Arr::Good => xs.as_ptr(),
+            Arr::Null => null(),
+            Arr::Misaligned => misaligned(&mut buf),
+        };
+        let fx: Vec<f64> = xs.iter().map(|&i| f64::from(i)).collect();
+        let good = vrs.is_empty() || *arr_val == Arr::Good;
+        self.set_op(*target, "fmi2SetInteger", "Integer", &vrs, &fx, good, |c| {
+            abi::set_integer::<M>(c, vrs.as_ptr(), vrs.len(), val_ptr)
+        })?;
+        Ok(())
+    }
+
+    fn op_set_boolean(&mut self, op: &Op) -> R {
+        let Op::SetBoolean { target, values } = op else {
+            unreachable!("dispatched by `op`");
+        };
+        let vrs: Vec<u32> = values.iter().map(|(vr, _)| *vr).collect();
+        let xs: Vec<i32> = values.iter().map(|(_, b)| *b).collect();
+        let fx: Vec<f64> = xs.iter().map(|&b| if b != 0 { 1.0 } else { 0.0 }).collect();
+        self.set_op(*target, "fmi2SetBoolean", "Boolean", &vrs, &fx, true, |c| {
+            abi::set_boolean::<M>(c, vrs.as_ptr(), vrs.len(), xs.as_ptr())
+        })?;
+        Ok(())
+    }
+
+    fn op_set_string(&mut self, op: &Op) -> R {
+        let Op::SetString { target, vrs } = op else {
+            unreachable!("dispatched by `op`");
+        };
+        let vals = vec![c"text".as_ptr(); vrs.len()];
+        self.check(
+            *target,
+            "fmi2SetString",
+            |inst| legal(allowed(Group::Set, inst.now.st) && vrs.is_empty()),
+            |c| abi::set_string::<M>(c, vrs.as_ptr(), vrs.len(), vals.as_ptr()),
+        )?;
+        Ok(())
+    }
+
+    fn op_do_step(&mut self, op: &Op) -> R {
+        let Op::DoStep {
+            target,
+            t,
+            h,
+            no_set_prior,
+        } = op
+        else {
+            unreachable!("dispatched by `op`");
+        };
+        let now = self
+            .component(*target)
+            .1
+            .map_or(0.0, |i| self.live[i].now.time);
+        let t = match *t {
+            TimeArg::Current => now,
+            TimeArg::Rounded(k) => {
+                let mut x = now;
+                for _ in 0..k.unsigned_abs() {
+                    x = if k > 0 { x.next_up() } else { x.next_down() };
+                }
+                x
+            }
+            TimeArg::Wrong(d) => now + d,
+            TimeArg::Raw(x) => x,
+        };
+        self.do_step(*target, t, *h, *no_set_prior)?;
+        Ok(())
+    }
+
+    fn op_run(&mut self, op: &Op) -> R {
+        let Op::Run { target, h, n } = op else {
+            unreachable!("dispatched by `op`");
+        };
+        for _ in 0..*n {
+            let Some(i) = self.component(*target).1 else {
+                break;
+            };
+            if self.live[i].now.st != St::StepComplete {
+                break;
+            }
+            let t = self.live[i].now.time;
+            if !is_success(self.do_step(*target, t, *h, true)?) {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    fn op_unsupported(&mut self, op: &Op) -> R {
+        let Op::Unsupported { target, which } = op else {
+            unreachable!("dispatched by `op`");
+        };
+        let (call, capability) = [
+            (
+                Call::GetDirectionalDerivative,
+                "providesDirectionalDerivative",
+            ),
+            (Call::SetRealInputDerivatives, "canInterpolateInputs"),
+            (
+                Call::GetRealOutputDerivatives,
+                "maxOutputDerivativeOrder > 0",
+            ),
+            (Call::CancelStep, "canRunAsynchronuously"),
+        ][*which as usize % 4];
+        self.check(
+            *target,
+            call.c_name(),
+            |_| Expect::Refused,
+            |c| abi::unsupported::<M>(c, call, capability),
+        )?;
+        Ok(())
+    }
+
+    fn op_set_state(&mut self, op: &Op) -> R {
+        let Op::SetState { target, state } = op else {
+            unreachable!("dispatched by `op`");
+        };
+        let (p, owned) = self.state_ptr(*target, *state);
+        let (s, i) = self.check(
+            *target,
+            "fmi2SetFMUstate",
+            |_| legal(owned.is_some()),
+            |c| abi::set_fmu_state::<M>(c, p),
+        )?;
+        if let (Some(i), Some(k)) = (i, owned)
+            && is_success(s)
+        {
+            self.live[i].now = self.live[i].states[k].1.clone();
+            TOTALS.with(|t| t.borrow_mut().states_restored += 1);
+        }
+        Ok(())
+    }
+
+    fn op_free_state(&mut self, op: &Op) -> R {
+        let Op::FreeState {
+            target,
+            state,
+            null_out,
+        } = op
+        else {
+            unreachable!("dispatched by `op`");
+        };
+        let (mut p, owned) = self.state_ptr(*target, *state);
+        let before = p;
+        let out: *mut fmi2FMUstate = if *null_out { null_mut() } else { &mut p };
+        let expect = legal(!null_out && (before.is_null() || owned.is_some()));
+        let (s, i) = self.check(
+            *target,
+            "fmi2FreeFMUstate",
+            |_| expect,
+            |c| abi::free_fmu_state::<M>(c, out),
+        )?;
+        if let (Some(i), Some(k)) = (i, owned)
+            && is_success(s)
+        {
+            prop_assert!(p.is_null(), "fmi2FreeFMUstate leaves *FMUstate NULL");
+            self.live[i].states.remove(k);
+            self.freed_states.push(before);
+        }
+        Ok(())
+    }
+
+    fn op_round_trip(&mut self, op: &Op) -> R {
+        let Op::RoundTrip(target) = op else {
+            unreachable!("dispatched by `op`");
+        };
+        let Some(i) = self.component(*target).1 else {
+            return self.get_state(*target, StateRef::Null, false);
+        };
+        let n = self.live[i].states.len();
+        self.get_state(*target, StateRef::Null, false)?;
+        if self.live[i].states.len() == n + 1 {
+            self.serialize(*target, StateRef::Own(n), SizeArg::Exact)?;
+            let blob = self.blobs.len().wrapping_sub(1);
+            self.deserialize(*target, &BytesArg::Blob(blob), StateRef::Null, false)?;
+            let last = self.live[i].states.len() - 1;
+            self.op(&Op::SetState {
+                target: *target,
+                state: StateRef::Own(last),
+            })?;
         }
         Ok(())
     }
