@@ -270,3 +270,29 @@ fn null_array(inst: &mut Instance<impl Model>, call: Call) -> Status {
         .error(format_args!("{}: NULL array with nvr > 0", call.c_name()));
     Status::Error
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_at_the_boundary_ends_as_the_return_types_default() {
+        let status = panic_boundary(|| -> fmi2Status { panic!("in a status call") });
+        assert_eq!(status, fmi2Status_fmi2Fatal);
+        let component = panic_boundary(|| -> fmi2Component { panic!("in fmi2Instantiate") });
+        assert!(component.is_null());
+        let string = panic_boundary(|| -> fmi2String { panic!("in a string call") });
+        assert!(string.is_null());
+        panic_boundary(|| -> () { panic!("in fmi2FreeInstance") });
+        assert_eq!(
+            panic_boundary(|| fmi2Status_fmi2Warning),
+            fmi2Status_fmi2Warning
+        );
+    }
+
+    #[test]
+    fn the_model_tag_is_fnv1a_64_and_never_the_freed_mark() {
+        assert_eq!(model_tag("a"), crate::fnv::fnv1a64(b"a"));
+        assert_ne!(model_tag("lugre_mover"), FREED);
+    }
+}
