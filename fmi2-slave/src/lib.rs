@@ -7,12 +7,15 @@
 
 #[doc(hidden)]
 pub mod abi;
+mod core;
 mod export;
+mod fnv;
 mod instance;
 mod logger;
 mod model;
 mod snapshot;
 mod state;
+mod values;
 
 #[doc(hidden)]
 pub use abi as __abi;
