@@ -563,8 +563,8 @@ fn cat_arg() -> impl Strategy<Value = CatArg> {
     ]
 }
 
-fn op(n: u32, inputs: Vec<u32>) -> impl Strategy<Value = Op> {
-    let lifecycle = prop_oneof![
+fn lifecycle_op() -> impl Strategy<Value = Op> {
+    prop_oneof![
         2 => (
             prop_oneof![20 => Just(NameArg::Good), 1 => Just(NameArg::Null), 1 => Just(NameArg::Empty)],
             prop_oneof![20 => Just(GuidArg::Good), 1 => Just(GuidArg::Wrong), 1 => Just(GuidArg::Null)],
@@ -601,24 +601,30 @@ fn op(n: u32, inputs: Vec<u32>) -> impl Strategy<Value = Op> {
         8 => target().prop_map(Op::Start),
         1 => target().prop_map(Op::Terminate),
         1 => target().prop_map(Op::Reset),
-    ];
-    let values = prop_oneof![
-        4 => (target(), vrs(n, &inputs), arr(), arr())
+    ]
+}
+
+fn value_op(n: u32, inputs: &[u32]) -> impl Strategy<Value = Op> + use<> {
+    prop_oneof![
+        4 => (target(), vrs(n, inputs), arr(), arr())
             .prop_map(|(target, vrs, arr_vr, arr_out)| Op::GetReal { target, vrs, arr_vr, arr_out }),
-        1 => (target(), vrs(n, &inputs), arr())
+        1 => (target(), vrs(n, inputs), arr())
             .prop_map(|(target, vrs, arr_out)| Op::GetInteger { target, vrs, arr_out }),
-        1 => (target(), vrs(n, &inputs), arr())
+        1 => (target(), vrs(n, inputs), arr())
             .prop_map(|(target, vrs, arr_out)| Op::GetBoolean { target, vrs, arr_out }),
-        1 => (target(), vrs(n, &inputs)).prop_map(|(target, vrs)| Op::GetString { target, vrs }),
-        8 => (target(), prop::collection::vec((vr(n, &inputs), real_arg()), 0..4), arr(), arr())
+        1 => (target(), vrs(n, inputs)).prop_map(|(target, vrs)| Op::GetString { target, vrs }),
+        8 => (target(), prop::collection::vec((vr(n, inputs), real_arg()), 0..4), arr(), arr())
             .prop_map(|(target, values, arr_vr, arr_val)| Op::SetReal { target, values, arr_vr, arr_val }),
-        2 => (target(), prop::collection::vec((vr(n, &inputs), int_arg()), 0..3), arr())
+        2 => (target(), prop::collection::vec((vr(n, inputs), int_arg()), 0..3), arr())
             .prop_map(|(target, values, arr_val)| Op::SetInteger { target, values, arr_val }),
-        1 => (target(), prop::collection::vec((vr(n, &inputs), prop::sample::select(vec![0, 1, 2, -1])), 0..3))
+        1 => (target(), prop::collection::vec((vr(n, inputs), prop::sample::select(vec![0, 1, 2, -1])), 0..3))
             .prop_map(|(target, values)| Op::SetBoolean { target, values }),
-        1 => (target(), vrs(n, &inputs)).prop_map(|(target, vrs)| Op::SetString { target, vrs }),
-    ];
-    let stepping = prop_oneof![
+        1 => (target(), vrs(n, inputs)).prop_map(|(target, vrs)| Op::SetString { target, vrs }),
+    ]
+}
+
+fn stepping_op() -> impl Strategy<Value = Op> {
+    prop_oneof![
         8 => (target(), time_arg(), step_size(), any::<bool>())
             .prop_map(|(target, t, h, no_set_prior)| Op::DoStep { target, t, h, no_set_prior }),
         3 => (target(), prop::sample::select(vec![1e-3, 1e-2, 0.1]), 1u8..20)
@@ -631,8 +637,11 @@ fn op(n: u32, inputs: Vec<u32>) -> impl Strategy<Value = Op> {
         )
             .prop_map(|(target, which, kind, null_out)| Op::GetStatus { target, which, kind, null_out }),
         1 => (target(), 0u8..4).prop_map(|(target, which)| Op::Unsupported { target, which }),
-    ];
-    let states = prop_oneof![
+    ]
+}
+
+fn state_op() -> impl Strategy<Value = Op> {
+    prop_oneof![
         4 => (target(), state_ref(), prop::bool::weighted(0.05))
             .prop_map(|(target, into, null_out)| Op::GetState { target, into, null_out }),
         3 => (target(), state_ref()).prop_map(|(target, state)| Op::SetState { target, state }),
@@ -652,8 +661,11 @@ fn op(n: u32, inputs: Vec<u32>) -> impl Strategy<Value = Op> {
         3 => (target(), bytes_arg(), state_ref(), prop::bool::weighted(0.05))
             .prop_map(|(target, bytes, into, null_out)| Op::Deserialize { target, bytes, into, null_out }),
         2 => target().prop_map(Op::RoundTrip),
-    ];
-    prop_oneof![5 => lifecycle, 5 => values, 5 => stepping, 3 => states]
+    ]
+}
+
+fn op(n: u32, inputs: Vec<u32>) -> impl Strategy<Value = Op> {
+    prop_oneof![5 => lifecycle_op(), 5 => value_op(n, &inputs), 5 => stepping_op(), 3 => state_op()]
 }
 
 fn case(n: u32, inputs: Vec<u32>) -> impl Strategy<Value = (Vec<Op>, u64)> {
@@ -2504,14 +2516,14 @@ fn a_state_with_stop_time_infinity_restores_from_its_bytes() {
     abi::free_instance::<ControllerFmu>(c);
 }
 
+// Was: fmi2GetReal answered fmi2OK with u = -inf for an input x = 1.8e308 (the controller),
+// a = NaN for an initial velocity v0 = 1.8e308, and a = NaN for m_load = -M0 (the plant's total
+// mass 0). The next three tests pin each down.
+
 #[test]
-fn outputs_that_evaluate_to_inf_or_nan_are_refused_not_handed_out() {
-    // Was: fmi2GetReal answered fmi2OK with u = -inf for an input x = 1.8e308 (the controller),
-    // a = NaN for an initial velocity v0 = 1.8e308, and a = NaN for m_load = -M0 (the plant's
-    // total mass 0).
+fn an_input_that_makes_u_infinite_is_refused_at_get_real() {
     install_logger();
     use fmu_controller::variables::ControllerVar as Cv;
-    use fmu_plant::variables::PlantVar as Pv;
     let (c, name) = started::<ControllerFmu>("inf-u", &[]);
     assert_eq!(
         abi::set_real::<ControllerFmu>(c, &Cv::X.vr(), 1, &f64::MAX),
@@ -2526,7 +2538,12 @@ fn outputs_that_evaluate_to_inf_or_nan_are_refused_not_handed_out() {
     assert!(logged(&take_lines(), &name, "'u' evaluates to -inf"));
     assert_eq!(u, 0.0, "nothing is written on refusal");
     abi::free_instance::<ControllerFmu>(c);
+}
 
+#[test]
+fn a_total_mass_of_zero_refuses_a_and_discards_the_step() {
+    install_logger();
+    use fmu_plant::variables::PlantVar as Pv;
     let (p, name) = started::<PlantFmu>("zero-mass", &[]);
     assert_eq!(
         abi::set_real::<PlantFmu>(p, &Pv::MLoad.vr(), 1, &-1.0),
@@ -2551,8 +2568,12 @@ fn outputs_that_evaluate_to_inf_or_nan_are_refused_not_handed_out() {
         fmi2Status_fmi2Discard
     );
     abi::free_instance::<PlantFmu>(p);
+}
 
-    // Parameters that make an output non-finite at the start are refused at initialization.
+#[test]
+fn parameters_that_make_an_output_non_finite_are_refused_at_initialization() {
+    install_logger();
+    use fmu_plant::variables::PlantVar as Pv;
     let cb = callbacks();
     let g = CString::new(PlantFmu::info().guid.as_str()).unwrap();
     let p = abi::instantiate::<PlantFmu>(

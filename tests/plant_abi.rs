@@ -129,6 +129,23 @@ fn null_pointers_and_arrays_get_errors_not_crashes() {
             b.fmi2SetReal(c, null(), 1, [1.0].as_ptr()),
             fmi2Status_fmi2Error
         );
+        status_queries_and_unsupported_calls(b, c, &name);
+        let status = b.fmi2DoStep(c, 0.0, 1e-3, 1);
+        assert_eq!(status, fmi2Status_fmi2OK, "{:?}", log_lines(&name));
+        b.fmi2FreeInstance(c);
+    }
+}
+
+/// The status queries with NULL outputs, a NULL category, a wrong base type and the unsupported
+/// calls of a started instance `c`: each refused with its reason logged.
+///
+/// # Safety
+/// `c` is a live instance of `b`'s FMU.
+unsafe fn status_queries_and_unsupported_calls(b: &Fmi2Binding, c: fmi2Component, name: &str) {
+    let vr = [0u32];
+    // SAFETY: `c` is live (the caller's contract); every other pointer is valid or deliberately
+    // NULL, which the FMU must refuse.
+    unsafe {
         assert_eq!(
             b.fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, null_mut()),
             fmi2Status_fmi2Error
@@ -144,18 +161,18 @@ fn null_pointers_and_arrays_get_errors_not_crashes() {
             b.fmi2GetStatus(c, fmi2StatusKind_fmi2DoStepStatus, &mut s),
             fmi2Status_fmi2Discard
         );
-        assert_logged(&name, "never returns fmi2Pending");
+        assert_logged(name, "never returns fmi2Pending");
         let cats = [null()];
         assert_eq!(
             b.fmi2SetDebugLogging(c, 1, 1, cats.as_ptr()),
             fmi2Status_fmi2Error
         );
-        assert_logged(&name, "a category name is NULL");
+        assert_logged(name, "a category name is NULL");
         assert_eq!(
             b.fmi2GetString(c, vr.as_ptr(), 1, [null()].as_mut_ptr()),
             fmi2Status_fmi2Error
         );
-        assert_logged(&name, "is of type Real, not String");
+        assert_logged(name, "is of type Real, not String");
         assert_eq!(
             b.fmi2GetDirectionalDerivative(
                 c,
@@ -169,14 +186,11 @@ fn null_pointers_and_arrays_get_errors_not_crashes() {
             fmi2Status_fmi2Error
         );
         assert_logged(
-            &name,
+            name,
             "fmi2GetDirectionalDerivative: not supported (providesDirectionalDerivative is false",
         );
         assert_eq!(b.fmi2CancelStep(c), fmi2Status_fmi2Error);
-        assert_logged(&name, "canRunAsynchronuously");
-        let status = b.fmi2DoStep(c, 0.0, 1e-3, 1);
-        assert_eq!(status, fmi2Status_fmi2OK, "{:?}", log_lines(&name));
-        b.fmi2FreeInstance(c);
+        assert_logged(name, "canRunAsynchronuously");
     }
 }
 

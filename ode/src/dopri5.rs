@@ -106,8 +106,10 @@ pub fn dopri5<S: OdeSystem<N>, const N: usize>(
     }
     let mut h = start_step(sys, t, &yc, &k1, dir, rtol, atol, &mut stats).min((t1 - t0).abs());
     let mut steps: u64 = 0;
-    let mut err_old: f64 = 1e-4;
-    let mut rejected_last = false;
+    let mut ctl = PiControl {
+        err_old: 1e-4,
+        rejected_last: false,
+    };
     let mut k = [SVector::<f64, N>::zeros(); 7];
 
     loop {
@@ -129,44 +131,66 @@ pub fn dopri5<S: OdeSystem<N>, const N: usize>(
         let (y_new, err_vec) = step(sys, t, &yc, hs, &mut k);
         let k7 = k[6];
         count(&mut stats.rhs_evals, 6);
-
-        let mut sum = 0.0;
-        for i in 0..N {
-            let sc = atol[i] + rtol * yc[i].abs().max(y_new[i].abs());
-            sum += (err_vec[i] / sc).powi(2);
-        }
-        let err = (sum / N as f64).sqrt();
+        let err = error_norm(&err_vec, &yc, &y_new, rtol, atol);
         if !err.is_finite() || !finite(&k7) {
             // Most likely an overflow from a step far beyond stability: retry much smaller.
             count(&mut stats.rejected, 1);
-            rejected_last = true;
+            ctl.rejected_last = true;
             h = hs.abs() * 0.1;
             continue;
         }
-
-        if err <= 1.0 {
-            count(&mut stats.accepted, 1);
-            // PI step control with Lund's stabilisation (beta = 0.04), as in HW I, sec. IV.2.
-            let mut fac = 0.9 * err.max(1e-10).powf(-0.17) * err_old.powf(0.04);
-            fac = fac.clamp(0.2, 10.0);
-            if rejected_last {
-                fac = fac.min(1.0);
-            }
-            err_old = err.max(1e-4);
-            rejected_last = false;
-            t = if last { t1 } else { t + hs };
-            yc = y_new;
-            k1 = k7;
-            if last {
-                *y = yc;
-                return Ok(stats);
-            }
-            h = hs.abs() * fac;
-        } else {
+        if err > 1.0 {
             count(&mut stats.rejected, 1);
-            rejected_last = true;
+            ctl.rejected_last = true;
             h = hs.abs() * (0.9 * err.powf(-0.2)).max(0.2);
+            continue;
         }
+        count(&mut stats.accepted, 1);
+        let fac = ctl.accept(err);
+        t = if last { t1 } else { t + hs };
+        yc = y_new;
+        k1 = k7;
+        if last {
+            *y = yc;
+            return Ok(stats);
+        }
+        h = hs.abs() * fac;
+    }
+}
+
+/// RMS of err_i / (atol_i + rtol max(|y_i|, |y_new_i|)).
+fn error_norm<const N: usize>(
+    err: &SVector<f64, N>,
+    y: &SVector<f64, N>,
+    y_new: &SVector<f64, N>,
+    rtol: f64,
+    atol: &[f64; N],
+) -> f64 {
+    let mut sum = 0.0;
+    for i in 0..N {
+        let sc = atol[i] + rtol * y[i].abs().max(y_new[i].abs());
+        sum += (err[i] / sc).powi(2);
+    }
+    (sum / N as f64).sqrt()
+}
+
+/// PI step control with Lund's stabilisation (beta = 0.04), as in HW I, sec. IV.2.
+struct PiControl {
+    err_old: f64,
+    rejected_last: bool,
+}
+
+impl PiControl {
+    /// The growth factor after an accepted step with error `err`.
+    fn accept(&mut self, err: f64) -> f64 {
+        let mut fac = 0.9 * err.max(1e-10).powf(-0.17) * self.err_old.powf(0.04);
+        fac = fac.clamp(0.2, 10.0);
+        if self.rejected_last {
+            fac = fac.min(1.0);
+        }
+        self.err_old = err.max(1e-4);
+        self.rejected_last = false;
+        fac
     }
 }
 

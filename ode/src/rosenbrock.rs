@@ -72,10 +72,7 @@ impl<const N: usize> Rosenbrock<N> {
         limits: &Limits,
     ) -> Result<Stats, OdeError> {
         let mut stats = Stats::default();
-        if !(t0.is_finite() && t1.is_finite()) {
-            return Err(OdeError::NonFinite { t: t0 });
-        }
-        if !all_finite(y) {
+        if !(t0.is_finite() && t1.is_finite() && all_finite(y)) {
             return Err(OdeError::NonFinite { t: t0 });
         }
         if t1 == t0 {
@@ -83,29 +80,14 @@ impl<const N: usize> Rosenbrock<N> {
         }
         let dir = if t1 > t0 { 1.0 } else { -1.0 };
         let span = (t1 - t0).abs();
-
         let mut t = t0;
         let mut yc = *y;
-        let mut f0 = sys.rhs(t, &yc);
-        bump(&mut stats.rhs_evals);
-        if !all_finite(&f0) {
-            return Err(OdeError::NonFinite { t });
-        }
-        // |h|: the size error control wants; the step taken is clipped to land on t1.
-        let mut h = match self.h_next {
+        let mut lin = Linearization::new(sys, t, &yc, &mut stats)?;
+        let h = match self.h_next {
             Some(h) => h,
-            None => initial_step(sys, t, &yc, &f0, dir, span, tol, &mut stats),
-        }
-        .min(span);
-        let mut jac = SMatrix::<f64, N, N>::zeros();
-        let mut f_t = SVector::<f64, N>::zeros();
-        let mut need_jac = true;
-        let mut need_rhs = false;
-        let mut last_rejected = false;
-        let mut failures = 0u32;
-        // Last accepted (h, err) of this call, for the predictive controller.
-        let mut prev_accepted: Option<(f64, f64)> = None;
-
+            None => initial_step(sys, t, &yc, &lin.f0, dir, span, tol, &mut stats),
+        };
+        let mut ctl = StepControl::new(h.min(span));
         loop {
             if stats.steps() >= limits.max_steps {
                 return Err(OdeError::TooManySteps {
@@ -113,97 +95,193 @@ impl<const N: usize> Rosenbrock<N> {
                     steps: stats.steps(),
                 });
             }
-            if need_rhs {
-                f0 = sys.rhs(t, &yc);
-                bump(&mut stats.rhs_evals);
-                if !all_finite(&f0) {
-                    return Err(OdeError::NonFinite { t });
-                }
-                need_rhs = false;
-            }
-            if need_jac {
-                jac = sys.jacobian(t, &yc);
-                f_t = sys.time_derivative(t, &yc);
-                bump(&mut stats.jac_evals);
-                if !jac.iter().all(|v| v.is_finite()) || !all_finite(&f_t) {
-                    return Err(OdeError::NonFinite { t });
-                }
-                need_jac = false;
-            }
-            let (h_step, last) = clip_step(h, (t1 - t).abs());
+            lin.refresh(sys, t, &yc, &mut stats)?;
+            let (h_step, last) = clip_step(ctl.h, (t1 - t).abs());
             if t + dir * h_step == t {
                 return Err(OdeError::StepTooSmall { t, h: h_step });
             }
-
-            match attempt(sys, t, &yc, &f0, &jac, &f_t, dir * h_step, tol, &mut stats) {
-                Ok((y_new, err)) => {
-                    failures = 0;
-                    if err <= 1.0 {
-                        bump(&mut stats.accepted);
-                        t = if last { t1 } else { t + dir * h_step };
-                        yc = y_new;
-                        let mut fac = SAFETY * err.powf(-ERR_EXPONENT);
-                        // Only full-size steps feed the predictive rule: the ratio of a step
-                        // shortened to land on t1 to the previous one says nothing about the
-                        // solution.
-                        if h_step == h {
-                            if let Some((h_acc, err_acc)) = prev_accepted {
-                                // Gustafsson's predictive controller (HW II, IV.8, as in RODAS):
-                                // takes the error trend into account, which avoids most of the
-                                // rejections of the plain rule on stiff problems.
-                                let fac_gus = SAFETY
-                                    * (h_step / h_acc)
-                                    * (err_acc / (err * err)).powf(ERR_EXPONENT);
-                                fac = fac.min(fac_gus);
-                            }
-                            prev_accepted = Some((h_step, err.max(1e-2)));
-                        }
-                        fac = fac.clamp(FAC_MIN, FAC_MAX);
-                        if last_rejected {
-                            // No growth right after a rejection (HW II, IV.8).
-                            fac = fac.min(1.0);
-                        }
-                        let h_new = h_step * fac;
-                        last_rejected = false;
-                        if last {
-                            // A step clipped to land on t1 says little about the size the
-                            // solution allows: carry the unclipped size unless the clipped step
-                            // itself asked to shrink.
-                            let carry = if h_step < h && h_new >= h_step {
-                                h_new.max(h)
-                            } else {
-                                h_new
-                            };
-                            self.h_next = Some(carry);
-                            *y = yc;
-                            return Ok(stats);
-                        }
-                        h = h_new;
-                        need_rhs = true;
-                        need_jac = true;
-                    } else {
-                        bump(&mut stats.rejected);
-                        last_rejected = true;
-                        h = h_step * (SAFETY * err.powf(-ERR_EXPONENT)).max(FAC_MIN);
-                        if h < limits.h_min {
-                            return Err(OdeError::StepTooSmall { t, h });
-                        }
+            let hs = dir * h_step;
+            match attempt(
+                sys, t, &yc, &lin.f0, &lin.jac, &lin.f_t, hs, tol, &mut stats,
+            ) {
+                Ok((y_new, err)) if err <= 1.0 => {
+                    bump(&mut stats.accepted);
+                    t = if last { t1 } else { t + hs };
+                    yc = y_new;
+                    let h_old = ctl.h;
+                    let h_new = ctl.accept(h_step, err);
+                    if last {
+                        self.h_next = Some(carried_step(h_step, h_old, h_new));
+                        *y = yc;
+                        return Ok(stats);
                     }
+                    lin.invalidate();
+                }
+                Ok((_, err)) => {
+                    bump(&mut stats.rejected);
+                    ctl.reject(h_step, err, limits.h_min, t)?;
                 }
                 Err(failure) => {
                     bump(&mut stats.rejected);
-                    failures += 1;
-                    last_rejected = true;
-                    h = h_step * FAC_FAILURE;
-                    if failures >= MAX_FAILURES || h < limits.h_min {
-                        return Err(match failure {
-                            AttemptFailure::NonFinite => OdeError::NonFinite { t },
-                            AttemptFailure::Singular => OdeError::Singular { t },
-                        });
-                    }
+                    ctl.fail(h_step, failure, limits.h_min, t)?;
                 }
             }
         }
+    }
+}
+
+/// f, its Jacobian and its time derivative at the current point, re-evaluated after each
+/// accepted step (a rejected step retries from the same point with the same ones).
+struct Linearization<const N: usize> {
+    f0: SVector<f64, N>,
+    jac: SMatrix<f64, N, N>,
+    f_t: SVector<f64, N>,
+    need_rhs: bool,
+    need_jac: bool,
+}
+
+impl<const N: usize> Linearization<N> {
+    /// f at the start point; J and f_t follow at the first [`Linearization::refresh`].
+    fn new<S: OdeSystem<N>>(
+        sys: &S,
+        t: f64,
+        y: &SVector<f64, N>,
+        stats: &mut Stats,
+    ) -> Result<Self, OdeError> {
+        let f0 = sys.rhs(t, y);
+        bump(&mut stats.rhs_evals);
+        if !all_finite(&f0) {
+            return Err(OdeError::NonFinite { t });
+        }
+        Ok(Self {
+            f0,
+            jac: SMatrix::zeros(),
+            f_t: SVector::zeros(),
+            need_rhs: false,
+            need_jac: true,
+        })
+    }
+
+    fn invalidate(&mut self) {
+        self.need_rhs = true;
+        self.need_jac = true;
+    }
+
+    fn refresh<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &SVector<f64, N>,
+        stats: &mut Stats,
+    ) -> Result<(), OdeError> {
+        if self.need_rhs {
+            self.f0 = sys.rhs(t, y);
+            bump(&mut stats.rhs_evals);
+            if !all_finite(&self.f0) {
+                return Err(OdeError::NonFinite { t });
+            }
+            self.need_rhs = false;
+        }
+        if self.need_jac {
+            self.jac = sys.jacobian(t, y);
+            self.f_t = sys.time_derivative(t, y);
+            bump(&mut stats.jac_evals);
+            if !self.jac.iter().all(|v| v.is_finite()) || !all_finite(&self.f_t) {
+                return Err(OdeError::NonFinite { t });
+            }
+            self.need_jac = false;
+        }
+        Ok(())
+    }
+}
+
+/// The step-size controller's memory within one call.
+struct StepControl {
+    /// |h|: the size error control wants; the step taken is clipped to land on t1.
+    h: f64,
+    last_rejected: bool,
+    failures: u32,
+    /// Last accepted full-size (h, err) of this call, for the predictive controller.
+    prev_accepted: Option<(f64, f64)>,
+}
+
+impl StepControl {
+    fn new(h: f64) -> Self {
+        Self {
+            h,
+            last_rejected: false,
+            failures: 0,
+            prev_accepted: None,
+        }
+    }
+
+    /// After an accepted step of size `h_step` with error `err`: the next size, also kept.
+    fn accept(&mut self, h_step: f64, err: f64) -> f64 {
+        self.failures = 0;
+        let mut fac = SAFETY * err.powf(-ERR_EXPONENT);
+        // Only full-size steps feed the predictive rule: the ratio of a step shortened to land
+        // on t1 to the previous one says nothing about the solution.
+        if h_step == self.h {
+            if let Some((h_acc, err_acc)) = self.prev_accepted {
+                // Gustafsson's predictive controller (HW II, IV.8, as in RODAS): takes the
+                // error trend into account, which avoids most of the rejections of the plain
+                // rule on stiff problems.
+                let fac_gus =
+                    SAFETY * (h_step / h_acc) * (err_acc / (err * err)).powf(ERR_EXPONENT);
+                fac = fac.min(fac_gus);
+            }
+            self.prev_accepted = Some((h_step, err.max(1e-2)));
+        }
+        fac = fac.clamp(FAC_MIN, FAC_MAX);
+        if self.last_rejected {
+            // No growth right after a rejection (HW II, IV.8).
+            fac = fac.min(1.0);
+        }
+        self.last_rejected = false;
+        self.h = h_step * fac;
+        self.h
+    }
+
+    /// After a step whose error estimate `err` exceeded the tolerance.
+    fn reject(&mut self, h_step: f64, err: f64, h_min: f64, t: f64) -> Result<(), OdeError> {
+        self.failures = 0;
+        self.last_rejected = true;
+        self.h = h_step * (SAFETY * err.powf(-ERR_EXPONENT)).max(FAC_MIN);
+        if self.h < h_min {
+            return Err(OdeError::StepTooSmall { t, h: self.h });
+        }
+        Ok(())
+    }
+
+    /// After an attempt that produced non-finite values or met a singular matrix.
+    fn fail(
+        &mut self,
+        h_step: f64,
+        failure: AttemptFailure,
+        h_min: f64,
+        t: f64,
+    ) -> Result<(), OdeError> {
+        self.failures += 1;
+        self.last_rejected = true;
+        self.h = h_step * FAC_FAILURE;
+        if self.failures >= MAX_FAILURES || self.h < h_min {
+            return Err(match failure {
+                AttemptFailure::NonFinite => OdeError::NonFinite { t },
+                AttemptFailure::Singular => OdeError::Singular { t },
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The size to carry to the next call after the last step: a step clipped to land on t1 says
+/// little about the size the solution allows, so the unclipped size `h` is carried unless the
+/// clipped step itself asked to shrink.
+fn carried_step(h_step: f64, h: f64, h_new: f64) -> f64 {
+    if h_step < h && h_new >= h_step {
+        h_new.max(h)
+    } else {
+        h_new
     }
 }
 
