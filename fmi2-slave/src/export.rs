@@ -42,30 +42,6 @@ macro_rules! export_fmi2 {
                 } as fmi2ExitInitializationModeTYPE;
                 unsafe fn fmi2Terminate(c: fmi2Component) -> fmi2Status { abi::terminate::<$model>(c) } as fmi2TerminateTYPE;
                 unsafe fn fmi2Reset(c: fmi2Component) -> fmi2Status { abi::reset::<$model>(c) } as fmi2ResetTYPE;
-                unsafe fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status {
-                    abi::get_real::<$model>(c, vr, n, v)
-                } as fmi2GetRealTYPE;
-                unsafe fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status {
-                    abi::get_integer::<$model>(c, vr, n, v)
-                } as fmi2GetIntegerTYPE;
-                unsafe fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status {
-                    abi::get_boolean::<$model>(c, vr, n, v)
-                } as fmi2GetBooleanTYPE;
-                unsafe fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2String) -> fmi2Status {
-                    abi::get_string::<$model>(c, vr, n, v)
-                } as fmi2GetStringTYPE;
-                unsafe fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status {
-                    abi::set_real::<$model>(c, vr, n, v)
-                } as fmi2SetRealTYPE;
-                unsafe fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status {
-                    abi::set_integer::<$model>(c, vr, n, v)
-                } as fmi2SetIntegerTYPE;
-                unsafe fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status {
-                    abi::set_boolean::<$model>(c, vr, n, v)
-                } as fmi2SetBooleanTYPE;
-                unsafe fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status {
-                    abi::set_string::<$model>(c, vr, n, v)
-                } as fmi2SetStringTYPE;
                 unsafe fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
                     abi::get_fmu_state::<$model>(c, s)
                 } as fmi2GetFMUstateTYPE;
@@ -102,21 +78,23 @@ macro_rules! export_fmi2 {
                 unsafe fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
                     abi::unsupported::<$model>(c, $crate::Call::CancelStep, "canRunAsynchronuously")
                 } as fmi2CancelStepTYPE;
-                unsafe fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status {
-                    abi::get_status::<$model>(c, k, v)
-                } as fmi2GetStatusTYPE;
-                unsafe fn fmi2GetRealStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status {
-                    abi::get_real_status::<$model>(c, k, v)
-                } as fmi2GetRealStatusTYPE;
-                unsafe fn fmi2GetIntegerStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Integer) -> fmi2Status {
-                    abi::get_integer_status::<$model>(c, k, v)
-                } as fmi2GetIntegerStatusTYPE;
-                unsafe fn fmi2GetBooleanStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status {
-                    abi::get_boolean_status::<$model>(c, k, v)
-                } as fmi2GetBooleanStatusTYPE;
-                unsafe fn fmi2GetStringStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2String) -> fmi2Status {
-                    abi::get_string_status::<$model>(c, k, v)
-                } as fmi2GetStringStatusTYPE;
+            }
+            $crate::__fmi2_array_exports! { $model;
+                fmi2GetReal => get_real(*mut fmi2Real) as fmi2GetRealTYPE;
+                fmi2GetInteger => get_integer(*mut fmi2Integer) as fmi2GetIntegerTYPE;
+                fmi2GetBoolean => get_boolean(*mut fmi2Boolean) as fmi2GetBooleanTYPE;
+                fmi2GetString => get_string(*mut fmi2String) as fmi2GetStringTYPE;
+                fmi2SetReal => set_real(*const fmi2Real) as fmi2SetRealTYPE;
+                fmi2SetInteger => set_integer(*const fmi2Integer) as fmi2SetIntegerTYPE;
+                fmi2SetBoolean => set_boolean(*const fmi2Boolean) as fmi2SetBooleanTYPE;
+                fmi2SetString => set_string(*const fmi2String) as fmi2SetStringTYPE;
+            }
+            $crate::__fmi2_status_exports! { $model;
+                fmi2GetStatus => get_status(fmi2Status) as fmi2GetStatusTYPE;
+                fmi2GetRealStatus => get_real_status(fmi2Real) as fmi2GetRealStatusTYPE;
+                fmi2GetIntegerStatus => get_integer_status(fmi2Integer) as fmi2GetIntegerStatusTYPE;
+                fmi2GetBooleanStatus => get_boolean_status(fmi2Boolean) as fmi2GetBooleanStatusTYPE;
+                fmi2GetStringStatus => get_string_status(fmi2String) as fmi2GetStringStatusTYPE;
             }
 
             // When the binary is unloaded (dlclose, or the process exits), free the model
@@ -136,6 +114,38 @@ macro_rules! export_fmi2 {
                 release_info
             };
         };
+    };
+}
+
+/// The eight fmi2Get/SetXxx functions, which differ only in their value array's type.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_array_exports {
+    ($model:ty; $($name:ident => $abi:ident($values:ty) as $check:ident;)*) => {
+        // SAFETY (every body): as in `export_fmi2!`.
+        $crate::__fmi2_exports! {
+            $(
+                unsafe fn $name(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: $values) -> fmi2Status {
+                    $crate::__abi::$abi::<$model>(c, vr, n, v)
+                } as $check;
+            )*
+        }
+    };
+}
+
+/// The five fmi2GetXxxStatus functions, which differ only in their output's type.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_status_exports {
+    ($model:ty; $($name:ident => $abi:ident($value:ty) as $check:ident;)*) => {
+        // SAFETY (every body): as in `export_fmi2!`.
+        $crate::__fmi2_exports! {
+            $(
+                unsafe fn $name(c: fmi2Component, k: fmi2StatusKind, v: *mut $value) -> fmi2Status {
+                    $crate::__abi::$abi::<$model>(c, k, v)
+                } as $check;
+            )*
+        }
     };
 }
 

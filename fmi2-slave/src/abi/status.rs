@@ -37,24 +37,29 @@ pub unsafe fn get_status<M: Model>(
     unsafe { status_without_value::<M, _>(c, Call::GetStatus, kind, value) }
 }
 
+/// A status query that a synchronous slave answers for one kind only (`answered`): the value
+/// `read` gives, fmi2Discard with the reason for the other kinds, fmi2Error for a NULL output.
+///
 /// # Safety
 /// `c` as the [module](super) says of a component; `value` an output array of 1 element.
-pub unsafe fn get_real_status<M: Model>(
+unsafe fn status_with_value<M: Model, T>(
     c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2Real,
+    call: Call,
+    (kind, answered): (fmi2StatusKind, fmi2StatusKind),
+    value: *mut T,
+    read: impl FnOnce(&mut Instance<M>) -> Result<T, Status>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         // SAFETY: the caller's contract for `value`.
         let Some(out) = (unsafe { slice_mut(value, 1) }) else {
-            return null_array(inst, Call::GetRealStatus);
+            return null_array(inst, call);
         };
-        if kind != fmi2StatusKind_fmi2LastSuccessfulTime {
-            return inst.status_unavailable(Call::GetRealStatus, status_kind(kind));
+        if kind != answered {
+            return inst.status_unavailable(call, status_kind(kind));
         }
-        match inst.last_successful_time() {
-            Ok(t) => {
-                out[0] = t;
+        match read(inst) {
+            Ok(v) => {
+                out[0] = v;
                 Status::Ok
             }
             Err(s) => s,
@@ -62,6 +67,19 @@ pub unsafe fn get_real_status<M: Model>(
     };
     // SAFETY: the caller's contract for `c`.
     unsafe { with::<M>(c, body) }
+}
+
+/// # Safety
+/// `c` as the [module](super) says of a component; `value` an output array of 1 element.
+pub unsafe fn get_real_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    let answered = fmi2StatusKind_fmi2LastSuccessfulTime;
+    let read = |inst: &mut Instance<M>| inst.last_successful_time();
+    // SAFETY: the caller's contract.
+    unsafe { status_with_value(c, Call::GetRealStatus, (kind, answered), value, read) }
 }
 
 /// # Safety
@@ -82,24 +100,10 @@ pub unsafe fn get_boolean_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance<M>| {
-        // SAFETY: the caller's contract for `value`.
-        let Some(out) = (unsafe { slice_mut(value, 1) }) else {
-            return null_array(inst, Call::GetBooleanStatus);
-        };
-        if kind != fmi2StatusKind_fmi2Terminated {
-            return inst.status_unavailable(Call::GetBooleanStatus, status_kind(kind));
-        }
-        match inst.terminated_status() {
-            Ok(b) => {
-                out[0] = b as fmi2Boolean;
-                Status::Ok
-            }
-            Err(s) => s,
-        }
-    };
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    let answered = fmi2StatusKind_fmi2Terminated;
+    let read = |inst: &mut Instance<M>| inst.terminated_status().map(|b| b as fmi2Boolean);
+    // SAFETY: the caller's contract.
+    unsafe { status_with_value(c, Call::GetBooleanStatus, (kind, answered), value, read) }
 }
 
 /// # Safety

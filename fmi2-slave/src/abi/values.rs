@@ -52,52 +52,6 @@ unsafe fn set_values<M: Model, T: Copy>(
 /// # Safety
 /// `c` as the [module](super) says of a component; `vr` an array and `value` an output array of
 /// `nvr` elements.
-pub unsafe fn get_real<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Real,
-) -> fmi2Status {
-    // SAFETY: the caller's contract.
-    unsafe { get_values::<M, _>(c, BaseType::Real, vr, nvr, value, |x| x) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of a component; `vr` an array and `value` an output array of
-/// `nvr` elements.
-pub unsafe fn get_integer<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Integer,
-) -> fmi2Status {
-    // SAFETY: the caller's contract.
-    unsafe { get_values::<M, _>(c, BaseType::Integer, vr, nvr, value, |x| x as fmi2Integer) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of a component; `vr` an array and `value` an output array of
-/// `nvr` elements.
-pub unsafe fn get_boolean<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Boolean,
-) -> fmi2Status {
-    let convert = |x: f64| {
-        if x != 0.0 {
-            fmi2True as fmi2Boolean
-        } else {
-            fmi2False as fmi2Boolean
-        }
-    };
-    // SAFETY: the caller's contract.
-    unsafe { get_values::<M, _>(c, BaseType::Boolean, vr, nvr, value, convert) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of a component; `vr` an array and `value` an output array of
-/// `nvr` elements.
 pub unsafe fn get_string<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -117,43 +71,6 @@ pub unsafe fn get_string<M: Model>(
 
 /// # Safety
 /// `c` as the [module](super) says of a component; `vr` and `value` arrays of `nvr` elements.
-pub unsafe fn set_real<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Real,
-) -> fmi2Status {
-    // SAFETY: the caller's contract.
-    unsafe { set_values::<M, _>(c, BaseType::Real, vr, nvr, value, |x| x) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of a component; `vr` and `value` arrays of `nvr` elements.
-pub unsafe fn set_integer<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Integer,
-) -> fmi2Status {
-    // SAFETY: the caller's contract.
-    unsafe { set_values::<M, _>(c, BaseType::Integer, vr, nvr, value, f64::from) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of a component; `vr` and `value` arrays of `nvr` elements.
-pub unsafe fn set_boolean<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Boolean,
-) -> fmi2Status {
-    let convert = |b: fmi2Boolean| if b != 0 { 1.0 } else { 0.0 };
-    // SAFETY: the caller's contract.
-    unsafe { set_values::<M, _>(c, BaseType::Boolean, vr, nvr, value, convert) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of a component; `vr` and `value` arrays of `nvr` elements.
 pub unsafe fn set_string<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -169,4 +86,55 @@ pub unsafe fn set_string<M: Model>(
     };
     // SAFETY: the caller's contract for `c`.
     unsafe { with::<M>(c, body) }
+}
+
+/// A Boolean as the model's value table holds it, and back.
+fn boolean_to_c(x: f64) -> fmi2Boolean {
+    if x != 0.0 {
+        fmi2True as fmi2Boolean
+    } else {
+        fmi2False as fmi2Boolean
+    }
+}
+
+fn boolean_from_c(b: fmi2Boolean) -> f64 {
+    if b != 0 { 1.0 } else { 0.0 }
+}
+
+/// The exported get and set functions of the numeric types, each one call into
+/// [`get_values`] / [`set_values`] with its base type and conversions.
+macro_rules! numeric_calls {
+    ($($get:ident, $set:ident: $ty:ident, $c:ty, $to_c:expr, $from_c:expr;)*) => {$(
+        /// # Safety
+        /// `c` as the [module](super) says of a component; `vr` an array and `value` an output
+        /// array of `nvr` elements.
+        pub unsafe fn $get<M: Model>(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *mut $c,
+        ) -> fmi2Status {
+            // SAFETY: the caller's contract.
+            unsafe { get_values::<M, _>(c, BaseType::$ty, vr, nvr, value, $to_c) }
+        }
+
+        /// # Safety
+        /// `c` as the [module](super) says of a component; `vr` and `value` arrays of `nvr`
+        /// elements.
+        pub unsafe fn $set<M: Model>(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *const $c,
+        ) -> fmi2Status {
+            // SAFETY: the caller's contract.
+            unsafe { set_values::<M, _>(c, BaseType::$ty, vr, nvr, value, $from_c) }
+        }
+    )*};
+}
+
+numeric_calls! {
+    get_real, set_real: Real, fmi2Real, |x| x, |x| x;
+    get_integer, set_integer: Integer, fmi2Integer, |x| x as fmi2Integer, f64::from;
+    get_boolean, set_boolean: Boolean, fmi2Boolean, boolean_to_c, boolean_from_c;
 }
