@@ -49,6 +49,27 @@ unsafe fn set_values<M: Model, T: Copy>(
     unsafe { with::<M>(c, body) }
 }
 
+/// fmi2Get/SetString: the arrays checked, then `op` (this project's FMUs declare no String).
+///
+/// # Safety
+/// `c` as the [module](super) says of a component; `vr` and `value` arrays of `nvr` elements.
+unsafe fn string_values<M: Model>(
+    c: fmi2Component,
+    call: crate::Call,
+    (vr, nvr, value): (*const fmi2ValueReference, usize, *const fmi2String),
+    op: impl FnOnce(&mut crate::Instance<M>, &[u32]) -> crate::Status,
+) -> fmi2Status {
+    let body = |inst: &mut crate::Instance<M>| {
+        // SAFETY: the caller's contract for `vr` and `value`.
+        let (Some(vrs), Some(_)) = (unsafe { (slice(vr, nvr), slice(value, nvr)) }) else {
+            return null_array(inst, call);
+        };
+        op(inst, vrs)
+    };
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, body) }
+}
+
 /// # Safety
 /// `c` as the [module](super) says of a component; `vr` an array and `value` an output array of
 /// `nvr` elements.
@@ -58,15 +79,9 @@ pub unsafe fn get_string<M: Model>(
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    let body = |inst: &mut crate::Instance<M>| {
-        // SAFETY: the caller's contract for `vr` and `value`.
-        let (Some(vrs), Some(_)) = (unsafe { (slice(vr, nvr), slice_mut(value, nvr)) }) else {
-            return null_array(inst, crate::Call::GetString);
-        };
-        inst.get_string(vrs)
-    };
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    let arrays = (vr, nvr, value.cast_const());
+    // SAFETY: the caller's contract.
+    unsafe { string_values::<M>(c, crate::Call::GetString, arrays, |i, v| i.get_string(v)) }
 }
 
 /// # Safety
@@ -77,15 +92,12 @@ pub unsafe fn set_string<M: Model>(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    let body = |inst: &mut crate::Instance<M>| {
-        // SAFETY: the caller's contract for `vr` and `value`.
-        let (Some(vrs), Some(_)) = (unsafe { (slice(vr, nvr), slice(value, nvr)) }) else {
-            return null_array(inst, crate::Call::SetString);
-        };
-        inst.set_string(vrs)
-    };
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    // SAFETY: the caller's contract.
+    unsafe {
+        string_values::<M>(c, crate::Call::SetString, (vr, nvr, value), |i, v| {
+            i.set_string(v)
+        })
+    }
 }
 
 /// A Boolean as the model's value table holds it, and back.
