@@ -11,6 +11,7 @@ use fmu_controller::ControllerFmu;
 use fmu_controller::variables::ControllerVar as C;
 use fmu_plant::PlantFmu;
 use fmu_plant::variables::PlantVar as P;
+use lugre_servo::master::{self, Slave};
 
 const H: f64 = 1e-3;
 
@@ -56,24 +57,15 @@ impl Loop {
     }
 
     /// One Gauss-Seidel step from t_k = k H; the outputs at t_k.
-    fn step(&self, k: usize) -> Row {
-        let t = k as f64 * H;
-        let mut xv = [0.0; 2];
-        assert_eq!(self.plant.get(&[P::X.vr(), P::Vel.vr()], &mut xv), OK);
-        assert_eq!(self.ctrl.set(&[C::X.vr(), C::Vel.vr()], &xv), OK);
-        let mut u = [0.0];
-        assert_eq!(self.ctrl.get(&[C::U.vr()], &mut u), OK);
-        assert_eq!(self.plant.set(&[P::U.vr()], &u), OK);
-        let mut p = [0.0; 7];
-        assert_eq!(self.plant.get(&plant_outputs(), &mut p), OK);
-        assert_eq!(self.ctrl.set(&[C::A.vr()], &p[2..3]), OK);
-        let mut c = [0.0; 9];
-        assert_eq!(self.ctrl.get(&controller_outputs(), &mut c), OK);
-        let dt = (k + 1) as f64 * H - t;
-        assert_eq!(self.plant.step(t, dt), OK);
-        assert_eq!(self.ctrl.step(t, dt), OK);
+    fn step(&mut self, k: usize) -> Row {
+        let (p, c) = (&mut self.plant, &mut self.ctrl);
+        master::exchange(p, c).unwrap();
+        let (mut p_out, mut c_out) = ([0.0; 7], [0.0; 9]);
+        p.get_real(&plant_outputs(), &mut p_out).unwrap();
+        c.get_real(&controller_outputs(), &mut c_out).unwrap();
+        master::step_both(p, c, k, H).unwrap();
         let mut row = [0u64; 16];
-        for (r, x) in row.iter_mut().zip(p.iter().chain(&c)) {
+        for (r, x) in row.iter_mut().zip(p_out.iter().chain(&c_out)) {
             *r = x.to_bits();
         }
         row
@@ -82,7 +74,7 @@ impl Loop {
 
 /// The trace of `cfg` over `n` steps with no other instance alive.
 fn lone_trace(cfg: Config, n: usize) -> Vec<Row> {
-    let lp = Loop::new("lone", cfg);
+    let mut lp = Loop::new("lone", cfg);
     (0..n).map(|k| lp.step(k)).collect()
 }
 
@@ -97,7 +89,7 @@ fn two_hundred_live_loops_stepped_interleaved_match_a_lone_run_bit_for_bit() {
     let lone = lone_traces(n);
     let cfgs = configs();
     // All 400 instances exist before any is stepped.
-    let loops: Vec<Loop> = (0..200)
+    let mut loops: Vec<Loop> = (0..200)
         .map(|i| Loop::new("many", cfgs[i % cfgs.len()]))
         .collect();
     let mut compared = 0u64;
@@ -134,7 +126,7 @@ fn eight_threads_each_stepping_its_own_loop_match_a_lone_run_bit_for_bit() {
             .map(|i| {
                 let (cfg, want) = (cfgs[i], &lone[i]);
                 s.spawn(move || {
-                    let lp = Loop::new("thread", cfg);
+                    let mut lp = Loop::new("thread", cfg);
                     for (k, want_k) in want.iter().enumerate() {
                         assert!(
                             lp.step(k) == *want_k,

@@ -6,9 +6,9 @@ mod common;
 use common::raw::*;
 use common::{assert_logged, unique_name};
 use fmu_controller::ControllerFmu;
-use fmu_controller::variables::ControllerVar as C;
 use fmu_plant::PlantFmu;
 use fmu_plant::variables::PlantVar as P;
+use lugre_servo::master::{self, Slave};
 use std::ptr::null_mut;
 
 const H: f64 = 1e-3;
@@ -28,25 +28,17 @@ impl Loop {
     }
 
     /// One Gauss-Seidel communication step from t_k = k H; the outputs at t_k.
-    fn step(&self, k: usize) -> Vec<f64> {
-        let t = k as f64 * H;
-        let mut xva = [0.0; 3];
-        assert_eq!(self.plant.get(&[P::X.vr(), P::Vel.vr()], &mut xva[..2]), OK);
-        assert_eq!(self.ctrl.set(&[C::X.vr(), C::Vel.vr()], &xva[..2]), OK);
-        let mut u = [0.0];
-        assert_eq!(self.ctrl.get(&[C::U.vr()], &mut u), OK);
-        assert_eq!(self.plant.set(&[P::U.vr()], &u), OK);
-        let mut p = [0.0; 7];
-        assert_eq!(self.plant.get(&plant_outputs(), &mut p), OK);
-        assert_eq!(self.ctrl.set(&[C::A.vr()], &p[2..3]), OK);
-        let mut c = [0.0; 9];
-        assert_eq!(self.ctrl.get(&controller_outputs(), &mut c), OK);
-        assert_eq!(self.plant.step(t, (k + 1) as f64 * H - t), OK);
-        assert_eq!(self.ctrl.step(t, (k + 1) as f64 * H - t), OK);
-        p.iter().chain(&c).copied().collect()
+    fn step(&mut self, k: usize) -> Vec<f64> {
+        let (p, c) = (&mut self.plant, &mut self.ctrl);
+        master::exchange(p, c).unwrap();
+        let (mut p_out, mut c_out) = ([0.0; 7], [0.0; 9]);
+        p.get_real(&plant_outputs(), &mut p_out).unwrap();
+        c.get_real(&controller_outputs(), &mut c_out).unwrap();
+        master::step_both(p, c, k, H).unwrap();
+        p_out.iter().chain(&c_out).copied().collect()
     }
 
-    fn run(&self, from: usize, to: usize) -> Vec<Vec<f64>> {
+    fn run(&mut self, from: usize, to: usize) -> Vec<Vec<f64>> {
         (from..to).map(|k| self.step(k)).collect()
     }
 }
@@ -55,7 +47,7 @@ impl Loop {
 fn rollback_reruns_bit_identically() {
     // Across the 10 s load step, so the plant's mass and the estimators are all in play.
     let (n, m) = (9_500, 10_500);
-    let lp = Loop::new("rollback");
+    let mut lp = Loop::new("rollback");
     lp.run(0, n);
     let (mut sp, mut sc) = (lp.plant.get_state(), lp.ctrl.get_state());
     let first = lp.run(n, m);
@@ -78,14 +70,14 @@ fn rollback_reruns_bit_identically() {
 #[test]
 fn a_serialized_state_restores_into_a_fresh_instance() {
     let (n, m) = (4_000, 5_000);
-    let lp = Loop::new("ser");
+    let mut lp = Loop::new("ser");
     lp.run(0, n);
     let (sp, sc) = (lp.plant.get_state(), lp.ctrl.get_state());
     let (bp, bc) = (lp.plant.serialize(sp), lp.ctrl.serialize(sc));
     let first = lp.run(n, m);
 
     // A new pair of instances, never initialized: the state carries everything.
-    let fresh = Loop {
+    let mut fresh = Loop {
         plant: Raw::new(&unique_name("fresh-plant")),
         ctrl: Raw::new(&unique_name("fresh-ctrl")),
     };

@@ -160,3 +160,28 @@ impl<M: Model> Drop for Raw<M> {
         unsafe { abi::free_instance::<M>(self.c) };
     }
 }
+
+/// The in-process instance as the project's master sees an FMU, so the tests' closed loops use
+/// the one Gauss-Seidel exchange (`lugre_servo::master`).
+impl<M: Model> lugre_servo::master::Slave for Raw<M> {
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), String> {
+        match self.get(vrs, out) {
+            OK => Ok(()),
+            s => Err(format!("{}: fmi2GetReal answered {s}", self.name)),
+        }
+    }
+
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
+        match self.set(vrs, values) {
+            OK => Ok(()),
+            s => Err(format!("{}: fmi2SetReal answered {s}", self.name)),
+        }
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        match self.step(t, h) {
+            OK => Ok(()),
+            s => Err(format!("{}: fmi2DoStep at t = {t} answered {s}", self.name)),
+        }
+    }
+}
