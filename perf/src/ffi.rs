@@ -283,7 +283,7 @@ impl CPlantLibrary {
     }
 
     /// A plant with the parameters in the order of lugre_plant.c's enum (see
-    /// [`crate::driver::c_params`]).
+    /// `driver::c_params`).
     pub fn plant(&self, params: &[f64]) -> Result<CPlant<'_>, String> {
         let p = (self.new)(params.as_ptr(), params.len() as u32);
         let p = NonNull::new(p).ok_or("lp_new refused the parameters")?;

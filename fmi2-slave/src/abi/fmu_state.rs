@@ -1,6 +1,6 @@
 //! FMU states at the C ABI: get, set, free, and the serialized form.
 
-use super::{Slot, slice, slice_mut, with_slot};
+use super::guard::{Slot, slice, slice_mut, with_slot};
 use crate::sys::*;
 use crate::{Call, Model, Status};
 

@@ -1,7 +1,7 @@
 //! Creating and freeing instances, and the calls that move an instance through the state
 //! machine: debug logging, experiment set-up, initialization, steps, termination, reset.
 
-use super::{FREED, Slot, States, c_str, null_array, slice, tag_of, with};
+use super::guard::{FREED, Slot, States, c_str, instance, null_array, slice, tag_of, with};
 use crate::sys::*;
 use crate::{Call, Instance, Log, Model, Status};
 use std::ffi::CStr;
@@ -99,7 +99,7 @@ fn accepted<M: Model>(
 /// `c` as the [module](super) says of a component.
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     // SAFETY: the caller's contract for `c`.
-    if unsafe { super::instance::<M>(c) }.is_none() {
+    if unsafe { instance::<M>(c) }.is_none() {
         return;
     }
     // SAFETY: `c` is a live Box<Slot<M>> from fmi2Instantiate (checked above); the tag is

@@ -1,6 +1,6 @@
 //! fmi2GetXxxStatus: what a synchronous slave can say about its last step.
 
-use super::{null_array, slice_mut, with};
+use super::guard::{null_array, slice_mut, with};
 use crate::sys::*;
 use crate::{Call, Instance, Model, Status};
 

@@ -1,7 +1,7 @@
 //! fmi2Get/SetReal, Integer, Boolean and String: the arrays checked and converted between the C
 //! types and the model's f64 value table.
 
-use super::{null_array, slice, slice_mut, with};
+use super::guard::{null_array, slice, slice_mut, with};
 use crate::Model;
 use crate::sys::*;
 use crate::values::BaseType;

@@ -3,21 +3,12 @@
 //! driver loop under the recorded thrust.
 
 use super::c_plant::first_order_substeps;
-use super::{ACCURACY_TARGET, Harness, Thrust};
+use super::harness::{ACCURACY_TARGET, Harness, Thrust};
+use super::rows::PlantRow;
 use crate::driver::{self, CFirstOrder, CRodas4, FmuPlant, PlantStepper, RustPlant, max_abs_diff};
 use crate::ffi::FmuLibrary;
 use fmu_plant::model::Plant;
 use lugre_servo::package;
-
-/// One row of the plant table.
-pub struct PlantRow {
-    pub name: String,
-    pub ns_per_step: f64,
-    /// The fastest round: the least disturbed by other load on the machine.
-    pub ns_min: f64,
-    pub max_err: f64,
-    pub substeps: Option<f64>,
-}
 
 /// The rows, and the substeps the first-order scheme needed.
 pub struct PlantRows {

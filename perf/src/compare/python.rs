@@ -3,9 +3,8 @@
 //! continuous loop (perf/python/scipy_loop.py). Each script prints one JSON line of timings and
 //! writes its x samples as CSV (no header); the thrust goes to Python the same way.
 
-use super::plant_rows::PlantRow;
-use super::scenario_rows::ScenarioRow;
-use super::{Harness, Thrust};
+use super::harness::{Harness, Thrust};
+use super::rows::{PlantRow, ScenarioRow};
 use crate::driver::{max_abs_diff, median};
 use lugre_servo::package;
 use serde::Deserialize;

@@ -1,9 +1,8 @@
 //! The harness's report as markdown: the plant table, the scenario table, and the three targets
 //! judged on them.
 
-use super::ACCURACY_TARGET;
-use super::plant_rows::PlantRow;
-use super::scenario_rows::ScenarioRow;
+use super::harness::ACCURACY_TARGET;
+use super::rows::{PlantRow, ScenarioRow};
 use std::fmt::Write as _;
 
 /// Everything the report shows. `plant[0]` is the FMU and `scenario[0]` the raw C ABI master:

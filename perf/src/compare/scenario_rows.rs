@@ -3,19 +3,14 @@
 //! the continuous loop over a ladder of methods and tolerances; accuracy of each against the
 //! project's continuous reference.
 
-use super::{Harness, python};
+use super::harness::Harness;
+use super::python;
+use super::rows::ScenarioRow;
 use crate::driver::{max_abs_diff, median};
 use crate::scenario;
 use fmu_controller::params::{ControlCase, ControllerParams};
 use lugre_servo::continuous;
 use std::time::Instant;
-
-/// One row of the scenario table.
-pub struct ScenarioRow {
-    pub name: String,
-    pub seconds: f64,
-    pub max_dx: f64,
-}
 
 /// x(t_k) of the continuous loop of each case (DOPRI5, rtol 1e-10).
 fn continuous_reference(harness: &Harness, cases: &[ControlCase]) -> Result<Vec<Vec<f64>>, String> {

@@ -6,7 +6,7 @@ use crate::paper::results::CaseResult;
 use fmu_controller::params::ControlCase;
 use plotters::style::{BLACK, RGBColor};
 
-/// The files [`write_figures`](super::write_figures) writes, with their titles: the paper's captions. The text of the
+/// The files `write_figures` (the module above) writes, with their titles: the paper's captions. The text of the
 /// paper carries no caption for Figs 6 and 7; theirs are taken from the sentence that introduces
 /// them ("Figures 5 and 6 show the results of the displacement and its error ... Figure 7 shows
 /// the control input").
