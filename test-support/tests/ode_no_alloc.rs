@@ -1,4 +1,4 @@
-//! `Rosenbrock::integrate` must not touch the heap: it runs inside an FMU's doStep, possibly on
+//! ode's `Rosenbrock::integrate` must not touch the heap: it runs inside an FMU's doStep, possibly on
 //! a real-time thread. A counting global allocator (in its own test binary, so it affects no
 //! other test) checks that.
 
