@@ -1,9 +1,10 @@
 """Two closed-loop masters written on fmpy.fmi2.FMU2Slave, for the checks of the packaged FMUs.
 
-- `gauss_seidel` is the Rust master of src/closed_loop.rs, call for call: at t_k = k h, get x, v
-  from the plant, set them into the controller, get u, set u into the plant, get all plant
-  outputs, set a into the controller, get all controller outputs, record, then doStep the plant
-  and then the controller from t_k with step (k+1) h - k h.
+- `gauss_seidel` is the Rust master of src/master/ (the exchange of mod.rs, the recording of
+  closed_loop.rs), call for call: at t_k = k h, get x, v from the plant, set them into the
+  controller, get u, set u into the plant, get a, set a into the controller, then get all plant
+  and all controller outputs, record, then doStep the plant and then the controller from t_k with
+  step (k+1) h - k h.
 - `jacobi_like_fmpy_ssp` is the loop of fmpy 0.3.32's `fmpy.ssp.simulation.simulate_ssp`, as
   read in its source (see test_ssp.py), so that the SSP result can be explained exactly.
 """
@@ -61,7 +62,7 @@ def gauss_seidel(plant, ctrl, h, t_end):
     """The Rust master's loop; returns {column: array} for every column of COLUMNS."""
     p, c = plant.fmu, ctrl.fmu
     p_out, c_out = plant.vr(*PLANT_OUT), ctrl.vr(*CTRL_OUT)
-    p_xv, p_u = p_out[:2], plant.vr("u")
+    p_xv, p_u, p_a = p_out[:2], plant.vr("u"), plant.vr("a")
     c_xv, c_a, c_u = ctrl.vr("x", "v"), ctrl.vr("a"), c_out[:1]
     n = int(round(t_end / h))
     rows = np.empty((n + 1, len(COLUMNS)))
@@ -70,10 +71,10 @@ def gauss_seidel(plant, ctrl, h, t_end):
         t = k * h
         c.setReal(c_xv, p.getReal(p_xv))
         p.setReal(p_u, c.getReal(c_u))
+        c.setReal(c_a, p.getReal(p_a))
         x, v, a, friction, z, theta, mass = p.getReal(p_out)
-        c.setReal(c_a, [a])
         u, e, xd, f_hat, z_hat, z_m, theta1_hat, theta2_hat, m_hat = c.getReal(c_out)
-        # irms as src/closed_loop.rs computes it, operation for operation.
+        # irms as src/master/closed_loop.rs computes it, operation for operation.
         if k > 0:
             e2_integral += 0.5 * (e * e + e_prev * e_prev) * h
         e_prev = e

@@ -36,7 +36,7 @@ def test_python_master_matches_the_rust_master(fmu_dir, rust_paper, case):
     points; under 1 s of Python per case on the 2-core machine, so no case is shortened), in
     the Rust master's Gauss-Seidel order (see cosim.py), with `case` set by its value reference
     through fmi2SetInteger. All 19 columns of the Rust CSV are compared: 16 read from the FMUs,
-    F_err = F - F_hat and irms recomputed as src/closed_loop.rs does."""
+    F_err = F - F_hat and irms recomputed as src/master/closed_loop.rs does."""
     rust = rust_paper[case]
     t0 = time.perf_counter()
     with started(fmu_dir / "LuGreMover.fmu", "plant") as plant, \
