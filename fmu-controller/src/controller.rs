@@ -21,6 +21,7 @@
 //! h = 10 us loop: with x, v held, h = 1 ms is 25% (III), 12% (IV), 24% (V) low; extrapolated,
 //! h = 1 ms is within 0.5% and h = 5 ms within 3.5% in every case.
 
+use crate::case_vi::CaseVi;
 use crate::dynamics::{self, ControllerOde, Held, N, Q, THETA1_HAT, THETA2_HAT, U_F, W, Z_HAT};
 use crate::filters;
 use crate::hold::Measured;
@@ -147,6 +148,8 @@ pub struct Controller {
     solver: Rosenbrock<N>,
     tol: Tolerance<N>,
     limits: Limits,
+    /// Case VI's own states and integrator (`None` in I-V, whose states are `y`).
+    vi: Option<CaseVi>,
 }
 
 impl Controller {
@@ -157,7 +160,9 @@ impl Controller {
             max_steps: params.max_substeps,
             h_min: 0.0,
         };
+        let vi = (params.case == ControlCase::MassFrictionEstimator).then(|| CaseVi::new(&params));
         Ok(Controller {
+            vi,
             friction: NominalFriction::from_params(&params),
             y: initial_state(&params),
             solver: Rosenbrock::new(),
@@ -171,6 +176,18 @@ impl Controller {
     pub fn reset(&mut self) {
         self.y = initial_state(&self.params);
         self.solver.reset();
+        if let Some(vi) = &mut self.vi {
+            vi.reset(&self.params);
+        }
+    }
+
+    /// Case VI's part (`None` in I-V).
+    pub fn case_vi(&self) -> Option<&CaseVi> {
+        self.vi.as_ref()
+    }
+
+    pub fn case_vi_mut(&mut self) -> Option<&mut CaseVi> {
+        self.vi.as_mut()
     }
 
     pub fn params(&self) -> &ControllerParams {
@@ -220,6 +237,9 @@ impl Controller {
     pub fn outputs(&self, t: f64, inputs: &ControllerInputs) -> ControllerOutputs {
         let (p, f, y) = (&self.params, &self.friction, &self.y);
         let rs = self.reference_sample(t, inputs);
+        if let Some(vi) = &self.vi {
+            return vi.outputs(p, inputs.x, inputs.v, &rs);
+        }
         let e = inputs.x - rs.xd;
         let e_dot = inputs.v - rs.xd_dot;
         let r = f.rate(inputs.v);
@@ -270,6 +290,9 @@ impl Controller {
             reference: self.reference(t, inputs),
         };
         let p = &self.params;
+        if let Some(vi) = &mut self.vi {
+            return vi.step(p, held, t, h, &self.limits);
+        }
         let sys = ControllerOde::new(p, held);
         let mut y = self.y;
         let mut solver = self.solver.clone();

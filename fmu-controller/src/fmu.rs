@@ -103,6 +103,7 @@ impl ControllerFmu {
             theta2_hat0: self.get(C::Theta2Hat0),
             rtol: self.get(C::Rtol),
             max_substeps: self.get(C::MaxSubsteps) as u32,
+            vi: crate::case_vi::params::from_values(|v| self.get(v)),
         })
     }
 
@@ -187,13 +188,18 @@ impl Model for ControllerFmu {
         v[C::Theta2Hat.index()] = out.theta2_hat;
         v[C::MHat.index()] = out.M_hat;
         v[C::ZM.index()] = out.z_m;
+        v[C::KFHat.index()] = controller.case_vi().map_or(1.0, |vi| vi.kf_hat());
     }
 
     fn do_step(&mut self, t: f64, h: f64, _log: &mut Log) -> Result<(), String> {
         let inputs = self.inputs();
+        let mass_known = self.flag(C::MassKnown);
         let Some(controller) = &mut self.controller else {
             return Err("the controller is not initialized".into());
         };
+        if let Some(vi) = controller.case_vi_mut() {
+            vi.set_mass_known(mass_known);
+        }
         // The u the master read at t_k, held by the plant over the step.
         let u_held = controller.outputs(t, &inputs).u;
         controller
@@ -205,6 +211,9 @@ impl Model for ControllerFmu {
     fn save_internal(&self, out: &mut Vec<f64>) {
         if let Some(m) = &self.controller {
             out.extend_from_slice(&m.dynamic_state());
+            if let Some(vi) = m.case_vi() {
+                out.extend_from_slice(&vi.dynamic_state());
+            }
         }
     }
 
@@ -212,14 +221,26 @@ impl Model for ControllerFmu {
         let Some(m) = &mut self.controller else {
             return Err("no controller to restore into".into());
         };
-        let state = data.try_into().map_err(|_| {
-            format!(
-                "{} internal values, the controller has {}",
-                data.len(),
-                crate::dynamics::N + 1
-            )
-        })?;
-        m.restore_dynamic_state(state)
+        // The states of I-V, then case VI's (only in case VI); all-or-nothing.
+        let extra = m.case_vi().map_or(0, |_| crate::case_vi::NV + 1);
+        let n = crate::dynamics::N + 1;
+        let state = <[f64; crate::dynamics::N + 1]>::try_from(&data[..n.min(data.len())])
+            .ok()
+            .filter(|_| data.len() == n + extra)
+            .ok_or_else(|| {
+                format!(
+                    "{} internal values, the controller has {}",
+                    data.len(),
+                    n + extra
+                )
+            })?;
+        let mut restored = m.clone();
+        restored.restore_dynamic_state(state)?;
+        if let Some(vi) = restored.case_vi_mut() {
+            vi.restore_dynamic_state(&data[n..])?;
+        }
+        *m = restored;
+        Ok(())
     }
 }
 

@@ -35,7 +35,8 @@ pub fn masses(case: ControlCase, M0: f64, theta1_hat: f64, theta2_hat: f64) -> M
             feedforward: M0,
             filter: M0,
         },
-        ControlCase::MassEstimator => {
+        // VI integrates its own mass estimate (crate::case_vi); the shape of its law is V's.
+        ControlCase::MassEstimator | ControlCase::MassFrictionEstimator => {
             let m_hat = 1.0 / theta2_hat;
             Masses {
                 gain: m_hat,

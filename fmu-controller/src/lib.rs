@@ -5,6 +5,7 @@
 //! declares the FMU's variables once; [`fmu`] maps them onto the [`controller::Controller`];
 //! the C symbols are exported by the `cdylib/` crate beside it.
 
+pub mod case_vi;
 pub mod controller;
 pub mod dynamics;
 pub mod filters;

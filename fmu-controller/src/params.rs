@@ -17,27 +17,31 @@ pub enum ControlCase {
     AdaptiveScaledGain,
     /// V: adaptive controller with the mass estimator of eq 23-28, `M_hat = 1 / theta2_hat`.
     MassEstimator,
+    /// VI (beyond the paper): V's control law with a mass and friction-level estimator on the
+    /// sliding-friction regression ([`crate::case_vi`]).
+    MassFrictionEstimator,
 }
 
 impl ControlCase {
     /// All cases in the paper's order.
-    pub const ALL: [ControlCase; 5] = [
+    pub const ALL: [ControlCase; 6] = [
         ControlCase::Pid,
         ControlCase::FixedCompensator,
         ControlCase::AdaptiveCompensator,
         ControlCase::AdaptiveScaledGain,
         ControlCase::MassEstimator,
+        ControlCase::MassFrictionEstimator,
     ];
 
-    /// The case numbered as in the paper, 1 (I) to 5 (V).
+    /// The case numbered as in the paper, 1 (I) to 5 (V), and 6 (VI).
     pub fn from_index(index: i64) -> Result<Self, String> {
         match index {
-            1..=5 => Ok(Self::ALL[(index - 1) as usize]),
-            _ => Err(format!("case = {index}: expected 1 (I) to 5 (V)")),
+            1..=6 => Ok(Self::ALL[(index - 1) as usize]),
+            _ => Err(format!("case = {index}: expected 1 (I) to 6 (VI)")),
         }
     }
 
-    /// The paper's number of this case, 1 to 5.
+    /// The paper's number of this case, 1 to 5 (6 for VI).
     pub const fn index(self) -> i64 {
         match self {
             ControlCase::Pid => 1,
@@ -45,6 +49,7 @@ impl ControlCase {
             ControlCase::AdaptiveCompensator => 3,
             ControlCase::AdaptiveScaledGain => 4,
             ControlCase::MassEstimator => 5,
+            ControlCase::MassFrictionEstimator => 6,
         }
     }
 
@@ -74,7 +79,7 @@ impl ControlCase {
 
 /// Each case's Roman numeral and what it is, in the paper's order: written once, for the FMU's
 /// enumeration (`CASE_TYPE`), the CLI, the tables and the figures.
-pub const CASE_ITEMS: [(&str, &str); 5] = [
+pub const CASE_ITEMS: [(&str, &str); 6] = [
     ("I", "PID-type: u = -M0 H(s) e + M0 xd''"),
     ("II", "I + fixed LuGre friction observer (eq 8, 10)"),
     (
@@ -85,6 +90,10 @@ pub const CASE_ITEMS: [(&str, &str); 5] = [
     (
         "V",
         "Adaptive controller with mass estimator (eq 23-28), M_hat = 1/theta2_hat",
+    ),
+    (
+        "VI",
+        "V's law with a mass estimator on the sliding-friction regression and a calibrated friction level (beyond the paper)",
     ),
 ];
 
@@ -107,6 +116,7 @@ impl ControlCase {
             ControlCase::AdaptiveCompensator => "adaptive compensator",
             ControlCase::AdaptiveScaledGain => "III + scaled H(s)",
             ControlCase::MassEstimator => "mass estimator",
+            ControlCase::MassFrictionEstimator => "friction-regression mass estimator",
         }
     }
 }
@@ -130,7 +140,7 @@ impl std::str::FromStr for ControlCase {
         ControlCase::ALL
             .into_iter()
             .find(|c| c.roman().eq_ignore_ascii_case(s))
-            .ok_or_else(|| format!("'{s}' is not a case: expected 1-5 or I-V"))
+            .ok_or_else(|| format!("'{s}' is not a case: expected 1-6 or I-VI"))
     }
 }
 
@@ -251,6 +261,9 @@ pub struct ControllerParams {
     pub rtol: f64,
     /// Most Rosenbrock steps (accepted + rejected) in one communication step.
     pub max_substeps: u32,
+
+    /// Case VI's estimator (unused in I-V).
+    pub vi: crate::case_vi::ViParams,
 }
 
 impl ControllerParams {
@@ -289,6 +302,7 @@ impl ControllerParams {
         theta2_hat0: 1.0,
         rtol: 1e-6,
         max_substeps: 100_000,
+        vi: crate::case_vi::ViParams::DEFAULT,
     };
 }
 
@@ -382,7 +396,7 @@ impl ControllerParams {
         if self.max_substeps == 0 {
             return Err("max_substeps = 0: expected >= 1".to_string());
         }
-        Ok(())
+        self.vi.validate()
     }
 }
 
@@ -411,11 +425,11 @@ mod tests {
 
     #[test]
     fn case_indices_round_trip() {
-        for i in 1..=5 {
+        for i in 1..=6 {
             assert_eq!(ControlCase::from_index(i).unwrap().index(), i);
         }
         assert!(ControlCase::from_index(0).unwrap_err().contains("case = 0"));
-        assert!(ControlCase::from_index(6).is_err());
+        assert!(ControlCase::from_index(7).is_err());
     }
 
     type Mutation = fn(&mut ControllerParams);

@@ -8,7 +8,18 @@ use model_description::{EnumerationType, Variable as V, variables};
 /// values runs `ControllerParams::default()`.
 const D: ControllerParams = ControllerParams::DEFAULT;
 
-/// `case`: the five schemes of the paper's sec. 4.
+/// Case VI's defaults.
+const VI: crate::case_vi::ViParams = D.vi;
+
+/// A Boolean input (discrete, start false).
+const fn input_boolean(name: &'static str, description: &'static str) -> V {
+    let mut v = V::input_real(name, 0.0, "", description);
+    v.kind = model_description::Kind::Boolean;
+    v.variability = model_description::Variability::Discrete;
+    v
+}
+
+/// `case`: the five schemes of the paper's sec. 4 and case VI.
 pub const CASE_TYPE: EnumerationType = EnumerationType {
     name: "ControlCase",
     description: "Control scheme, numbered as in the paper's sec. 4",
@@ -69,7 +80,7 @@ variables! {
         MHat => V::output_real("M_hat", "kg", "Mass that scales H(s): M0 (I-III), M0/theta1_hat (IV), 1/theta2_hat (V)"),
         ZM => V::output_real("z_m", "m", "Filtered bristle model z_m = u_f - a_f (eq 18-19)").depends(&["v"]),
         // Scheme
-        Case => V::parameter_enumeration("case", "ControlCase", D.case.index() as i32, "Control scheme I-V"),
+        Case => V::parameter_enumeration("case", "ControlCase", D.case.index() as i32, "Control scheme I-VI"),
         // H(s) = E (Kp + Kd s + Ki/(tau s + 1)), eq 31
         Kp => V::parameter_real("Kp", D.Kp, "1/s2", "Proportional gain of H(s) (u = -M_hat H(s) e)"),
         Kd => V::parameter_real("Kd", D.Kd, "1/s", "Derivative gain of H(s)"),
@@ -118,5 +129,32 @@ variables! {
         MaxSubsteps => V::parameter_integer("max_substeps", D.max_substeps as i32,
             "Most integrator substeps in one doStep; beyond it doStep returns fmi2Discard")
             .bounds(Some(1.0), Some(1.0e7)),
+        // Case VI: mass and friction-level estimator on the sliding-friction regression
+        MassKnown => input_boolean("mass_known",
+            "Case VI: the mover is known to carry no load (M = M0): calibrate the friction level; calibration runs while mass_known or t < cal_T"),
+        KFHat => V::output_real("kF_hat", "1", "Case VI: friction-level estimate, true over nominal friction (1 in I-V)"),
+        CalT => V::parameter_real("cal_T", VI.cal_T, "s",
+            "Case VI: calibration window [0, cal_T) in which M = M0 is assumed and kF_hat adapts (the input mass_known also opens it)")
+            .bounds(Some(0.0), None),
+        ViTf => V::parameter_real("vi_Tf", VI.Tf, "s", "Case VI: time constant of the regression filters 1/(Tf s + 1) (> 0)")
+            .bounds(Some(0.0), None),
+        ViGamma => V::parameter_real("vi_gamma", VI.gamma, "", "Case VI: gain of the mass law (unit s3/m2)").bounds(Some(0.0), None),
+        ViGammaF => V::parameter_real("vi_gammaF", VI.gammaF, "", "Case VI: gain of the friction-level law (unit 1/(N2 s))")
+            .bounds(Some(0.0), None),
+        ViNu => V::parameter_real("vi_nu", VI.nu, "", "Case VI: normalisation 1 + nu phi^2 of the mass law (unit s4/m2)")
+            .bounds(Some(0.0), None),
+        ViNuF => V::parameter_real("vi_nuF", VI.nuF, "", "Case VI: normalisation 1 + nuF psi^2 of the friction-level law (unit 1/N2)")
+            .bounds(Some(0.0), None),
+        ViVdz => V::parameter_real("vi_v_dz", VI.v_dz, "m/s", "Case VI: no adaptation while |v| <= v_dz (presliding)")
+            .bounds(Some(0.0), None),
+        ViVeps => V::parameter_real("vi_v_eps", VI.v_eps, "m/s", "Case VI: width of the smooth sign tanh(v/v_eps) (> 0)")
+            .bounds(Some(0.0), None),
+        MHat0 => V::parameter_real("M_hat0", VI.M_hat0, "kg", "Case VI: initial mass estimate (used when cal_T = 0)")
+            .bounds(Some(0.0), None),
+        KFHat0 => V::parameter_real("kF_hat0", VI.kF_hat0, "1", "Case VI: initial friction level").bounds(Some(0.0), None),
+        MMin => V::parameter_real("M_min", VI.M_min, "kg", "Case VI: lower projection bound of M_hat (> 0)").bounds(Some(0.0), None),
+        MMax => V::parameter_real("M_max", VI.M_max, "kg", "Case VI: upper projection bound of M_hat").bounds(Some(0.0), None),
+        KFMin => V::parameter_real("kF_min", VI.kF_min, "1", "Case VI: lower projection bound of kF_hat (> 0)").bounds(Some(0.0), None),
+        KFMax => V::parameter_real("kF_max", VI.kF_max, "1", "Case VI: upper projection bound of kF_hat").bounds(Some(0.0), None),
     }
 }

@@ -17,11 +17,13 @@ fn run(case: ControlCase, hold: MeasurementHold, h: f64, t_end: f64) -> Run {
 
 #[test]
 fn all_cases_track_the_paper_scenario_and_adaptation_finds_the_normal_force() {
-    let runs: Vec<Run> = ControlCase::ALL
+    // The paper's five cases (VI has its own test, tests/case_vi.rs).
+    let paper = &ControlCase::ALL[..5];
+    let runs: Vec<Run> = paper
         .iter()
         .map(|&case| run(case, MeasurementHold::Extrapolated, 1e-3, 30.0))
         .collect();
-    for (case, r) in ControlCase::ALL.iter().zip(&runs) {
+    for (case, r) in paper.iter().zip(&runs) {
         eprintln!("{case}: {r:?}");
         assert!(r.rms_e.is_finite() && r.max_abs_u < 10.0, "{case}: {r:?}");
     }
