@@ -5,17 +5,20 @@
 //! It reuses the plant's and the controller's plain-Rust equations (not their integrators):
 //! what it checks is the sampled-data co-simulation, not the physics.
 
+use fmu_controller::case_vi::NV;
 use fmu_controller::controller::{Controller, ControllerInputs};
 use fmu_controller::dynamics::{self, ControllerOde, Held};
 use fmu_controller::hold::Measured;
-use fmu_controller::params::{ControllerParams, MeasurementHold};
+use fmu_controller::params::{ControlCase, ControllerParams, MeasurementHold};
 use fmu_controller::reference::Reference;
 use fmu_plant::model::{MoverDynamics, Plant, PlantParams};
 use nalgebra::{SMatrix, SVector};
 use ode::OdeSystem;
 
-/// Plant states x, v, z then the controller's six.
+/// Plant states x, v, z then the controller's six (cases I-V).
 pub const N: usize = 3 + dynamics::N;
+/// Plant states x, v, z then case VI's seven.
+pub const N_VI: usize = 3 + NV;
 
 /// The closed loop between two load events (mass constant).
 struct Loop<'a> {
@@ -63,23 +66,7 @@ impl OdeSystem<N> for Loop<'_> {
         let s = self.signals(t, y);
         let dp = s.plant.rhs(t, &SVector::from([y[0], y[1], y[2]]));
         let p: &ControllerParams = s.controller.params();
-        let held = Held {
-            // Sampled at t itself, so the extension is exact: x(t), v(t) as they are.
-            measured: Measured {
-                t_k: t,
-                x: s.inputs.x,
-                v: s.inputs.v,
-                a: s.inputs.a,
-                mode: MeasurementHold::Held,
-            },
-            u: s.u,
-            reference: Reference::Sinusoid {
-                offset: p.ref_offset,
-                amplitude: p.ref_amplitude,
-                omega: p.ref_omega,
-                phase: p.ref_phase,
-            },
-        };
+        let held = held_at(t, &s.inputs, s.u, p);
         let yc = SVector::<f64, { dynamics::N }>::from(std::array::from_fn(|i| y[3 + i]));
         let dc = ControllerOde::new(p, held).rhs(t, &yc);
         SVector::from(std::array::from_fn(
@@ -92,17 +79,43 @@ impl OdeSystem<N> for Loop<'_> {
     }
 }
 
+/// The inputs as a controller step sees them, sampled at t itself, so the extension is exact:
+/// x(t), v(t) as they are.
+fn held_at(t: f64, inputs: &ControllerInputs, u: f64, p: &ControllerParams) -> Held {
+    Held {
+        measured: Measured {
+            t_k: t,
+            x: inputs.x,
+            v: inputs.v,
+            a: inputs.a,
+            mode: MeasurementHold::Held,
+        },
+        u,
+        reference: Reference::Sinusoid {
+            offset: p.ref_offset,
+            amplitude: p.ref_amplitude,
+            omega: p.ref_omega,
+            phase: p.ref_phase,
+        },
+    }
+}
+
 /// Integrates the continuous loop with the plant and controller parameters given, sampling
-/// every state at t_k = k h; returns for each t_k (x, v, z, controller states).
+/// every state at t_k = k h; returns for each t_k (x, v, z, controller states: I-V's six, or
+/// case VI's seven).
 pub fn integrate(
     plant_params: &PlantParams,
     controller_params: &ControllerParams,
     h: f64,
     t_end: f64,
     rtol: f64,
-) -> Result<Vec<[f64; N]>, String> {
+) -> Result<Vec<Vec<f64>>, String> {
     if controller_params.external_reference {
         return Err("the continuous loop uses the internal reference trajectory".into());
+    }
+    if controller_params.case == ControlCase::MassFrictionEstimator {
+        let rows = vi_loop::integrate(plant_params, controller_params, h, t_end, rtol)?;
+        return Ok(rows.into_iter().map(Vec::from).collect());
     }
     let plant = Plant::new(*plant_params, 0.0, 0.0)?;
     let controller = Controller::new(controller_params.clone())?;
@@ -122,7 +135,7 @@ pub fn integrate(
     atol[3 + dynamics::Z_HAT] = rtol * z_scale;
     atol[3 + dynamics::U_F] = rtol * z_scale;
     let n = (t_end / h).round() as usize;
-    let mut out = Vec::with_capacity(n + 1);
+    let mut out: Vec<[f64; N]> = Vec::with_capacity(n + 1);
     out.push(y.into());
     for k in 0..n {
         let (t0, t1) = (k as f64 * h, (k + 1) as f64 * h);
@@ -142,8 +155,11 @@ pub fn integrate(
         }
         out.push(y.into());
     }
-    Ok(out)
+    Ok(out.into_iter().map(Vec::from).collect())
 }
+
+#[path = "continuous_vi.rs"]
+mod vi_loop;
 
 #[cfg(test)]
 mod tests {

@@ -17,7 +17,7 @@ use crate::law as control;
 use crate::observer::NominalFriction;
 use crate::params::ControllerParams;
 use crate::reference::RefSample;
-pub use dynamics::{AF, FF, KF_HAT, M_HAT, NV, W, YF, Z_HAT};
+pub use dynamics::{AF, FF, KF_HAT, M_HAT, NV, ViOde, W, YF, Z_HAT};
 use nalgebra::SVector;
 use ode::{Limits, Rosenbrock, Stats, Tolerance};
 pub use params::ViParams;

@@ -46,13 +46,14 @@ const SMALL_PANEL_HEIGHT: u32 = 230;
 /// where it would otherwise be a flat line under the large ones.
 const ZOOM_RATIO: f64 = 0.25;
 
-/// Colour of each case I-V (index case - 1): distinct also in greyscale order.
-const CASE_COLORS: [RGBColor; 5] = [
+/// Colour of each case I-VI (index case - 1): distinct also in greyscale order.
+const CASE_COLORS: [RGBColor; 6] = [
     RGBColor(0, 114, 178),
     RGBColor(230, 159, 0),
     RGBColor(0, 158, 115),
     RGBColor(148, 103, 189),
     RGBColor(214, 39, 40),
+    RGBColor(204, 121, 167),
 ];
 
 /// Figs 5-12 of `results`, in the order of [`FIGURES`].
@@ -238,7 +239,25 @@ fn fig11(results: &[CaseResult]) -> Figure {
     for r in results {
         push_unless_constant(&mut panel, r, "M_hat", Stroke::Solid, "M est.");
     }
-    figure(6, vec![panel], PANEL_HEIGHT * 2)
+    let mut panels = vec![panel];
+    // Case VI's estimate follows the true mass closely: its own panel shows it against M.
+    if let Some(vi) = results
+        .iter()
+        .find(|r| r.case == ControlCase::MassFrictionEstimator)
+    {
+        let title = format!("case {}: estimate against the true mass", vi.case);
+        let series = vec![
+            truth_series(vi, "M", "M (plant)"),
+            case_series(vi, "M_hat", Stroke::Solid, "VI: M est.".into()),
+        ];
+        panels.push(Panel::new(Some(title), "mass M [kg]", series));
+    }
+    let height = if panels.len() > 1 {
+        PANEL_HEIGHT
+    } else {
+        PANEL_HEIGHT * 2
+    };
+    figure(6, panels, height)
 }
 
 fn fig12(results: &[CaseResult]) -> Figure {

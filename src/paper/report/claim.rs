@@ -83,13 +83,17 @@ pub fn lead(traces: &[(ControlCase, &Trace)], case: ControlCase) -> Option<Lead>
 /// The ranking at the final time, the verdict on the claim, and V's lead over time.
 pub(super) fn section(s: &mut String, results: &[CaseResult]) {
     s.push_str("## The paper's claim: case V has the smallest integrated RMS error\n\n");
+    // The claim is about the paper's own schemes: case VI is judged in a section of its own.
+    let paper: Vec<&CaseResult> = results
+        .iter()
+        .filter(|r| r.case != ControlCase::MassFrictionEstimator)
+        .collect();
     let t_end = num(end_time(results));
-    let irms: Vec<(ControlCase, f64)> =
-        results.iter().map(|r| (r.case, r.summary.irms30)).collect();
+    let irms: Vec<(ControlCase, f64)> = paper.iter().map(|r| (r.case, r.summary.irms30)).collect();
     let ranked = ranking(&irms);
     let _ = writeln!(
         s,
-        "Measured ranking by IRMS at {t_end} s (smallest first):\n"
+        "Measured ranking of the paper's cases by IRMS at {t_end} s (smallest first):\n"
     );
     for (i, (case, v)) in ranked.iter().enumerate() {
         let _ = writeln!(s, "{}. case {}: {} m", i + 1, case.roman(), num(*v));
@@ -109,7 +113,7 @@ pub(super) fn section(s: &mut String, results: &[CaseResult]) {
     };
     s.push_str(&verdict);
     s.push_str("\n\n");
-    let traces: Vec<(ControlCase, &Trace)> = results.iter().map(|r| (r.case, &r.trace)).collect();
+    let traces: Vec<(ControlCase, &Trace)> = paper.iter().map(|r| (r.case, &r.trace)).collect();
     if let Some(l) = lead(&traces, PROPOSED) {
         let tail = match l.since {
             Some(t) => format!("and stays the smallest from t = {} s to the end", num(t)),
