@@ -16,7 +16,10 @@ fn case_vi_meets_its_targets_at_every_step_size() {
     for h in [1e-4, 1e-3, 2e-3, 5e-3, 1e-2] {
         let trace = cosimulate(VI, h, &[]);
         let s = summary(&trace);
-        eprintln!("h = {h}: IRMS30 {:.4e} m (IV {iv:.4e}), M_hat(30) {}", s.irms30, s.m_hat_final);
+        eprintln!(
+            "h = {h}: IRMS30 {:.4e} m (IV {iv:.4e}), M_hat(30) {}",
+            s.irms30, s.m_hat_final
+        );
         // Measured: 9.35e-4 m (9.51e-4 at 10 ms), 10 times smaller than IV's 0.0094 m.
         assert!(s.irms30 <= 0.0015 && s.irms30 * 6.0 <= iv, "h = {h}: {s:?}");
         // Measured: within 5 % 0.50 s and 0.38 s after the steps, 3e-5 off at 30 s.

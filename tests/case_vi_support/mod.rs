@@ -3,10 +3,10 @@
 #![allow(dead_code)]
 
 use crate::common;
+use fmu_controller::params::ControlCase;
 use lugre_servo::master::closed_loop::{self, Setup, Summary, Trace, case_value};
 use lugre_servo::master::importer::{Fmu, Value};
 use lugre_servo::paper::case_vi::{Settling, settling};
-use fmu_controller::params::ControlCase;
 
 pub const VI: ControlCase = ControlCase::MassFrictionEstimator;
 
@@ -20,7 +20,10 @@ pub fn fmus() -> (Fmu, Fmu) {
 pub fn cosimulate(case: ControlCase, h: f64, plant: &[(&str, f64)]) -> Trace {
     let (p, c) = fmus();
     let mut setup = Setup::paper(case, h);
-    setup.plant = plant.iter().map(|&(n, x)| (n.to_owned(), Value::Real(x))).collect();
+    setup.plant = plant
+        .iter()
+        .map(|&(n, x)| (n.to_owned(), Value::Real(x)))
+        .collect();
     setup.controller = vec![("case".into(), case_value(case))];
     closed_loop::cosimulate(&p, &c, &setup, &mut |_| {}).expect("co-simulation")
 }
