@@ -105,10 +105,10 @@ fn nonsense_parameters_are_refused_with_their_name() {
     let name = unique_name("cset");
     let mut inst = import.instantiate_cs(&name, false, true).unwrap();
     let case = vr(&import, "case");
-    assert!(is_error(inst.set_integer(&[case], &[6])));
+    assert!(is_error(inst.set_integer(&[case], &[7])));
     assert_logged(
         &name,
-        "refused 'case' = 6: not an item of ControlCase (1 to 5)",
+        "refused 'case' = 7: not an item of ControlCase (1 to 6)",
     );
     assert!(is_error(inst.set_real(&[vr(&import, "gamma1")], &[-1.0])));
     assert_logged(&name, "refused 'gamma1' = -1: below min = 0");
