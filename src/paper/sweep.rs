@@ -194,8 +194,11 @@ pub fn ranked_cases(outcomes: &[Outcome], variant: usize) -> Vec<(ControlCase, f
 
 /// sweep.md: IRMS(30 s) per variant and case, and the ranking.
 pub fn to_markdown(variants: &[Variant], outcomes: &[Outcome]) -> String {
-    let mut s = String::from(
-        "| variant | I | II | III | IV | V | ranking (best first) |\n|---|---|---|---|---|---|---|\n",
+    let romans: Vec<&str> = ControlCase::ALL.iter().map(|c| c.roman()).collect();
+    let mut s = format!(
+        "| variant | {} | ranking (best first) |\n|---|{}---|\n",
+        romans.join(" | "),
+        "---|".repeat(romans.len())
     );
     for (v, var) in variants.iter().enumerate() {
         s.push_str(&format!("| {} |", var.name));
@@ -273,7 +276,7 @@ mod tests {
         assert_eq!(&r[..3], &[3, 5, 1]);
         let md = to_markdown(&[variant("v", 1e-3, &[])], &outcomes);
         assert!(
-            md.contains("| v | 0.3000 | failed | 0.0100 | NaN | 0.0200 | III < V < I |"),
+            md.contains("| v | 0.3000 | failed | 0.0100 | NaN | 0.0200 | - | III < V < I |"),
             "{md}"
         );
         let csv = to_csv(&[variant("v", 1e-3, &[])], &outcomes).unwrap();
