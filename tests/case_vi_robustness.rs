@@ -8,7 +8,7 @@ mod common;
 use case_vi_support::{VI, assert_mass_follows, cosimulate, fmus, summary};
 use lugre_servo::master::importer::Value;
 use lugre_servo::master::{Slave, run, steps, wiring};
-use lugre_servo::paper::case_vi::settling;
+use lugre_servo::paper::settling::settling;
 
 #[test]
 fn plant_friction_off_by_20_percent() {

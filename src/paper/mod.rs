@@ -3,11 +3,11 @@
 //! ([`tables`]), figures ([`plots`]) and a report ([`report`]); the sweep of the paper's
 //! ambiguous readings ([`sweep`]). Data flows results -> tables, plots, report.
 
-pub mod case_vi;
 pub mod plots;
 pub mod ranking;
 pub mod report;
 pub mod results;
+pub mod settling;
 pub mod sweep;
 pub mod tables;
 #[cfg(test)]

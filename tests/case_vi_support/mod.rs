@@ -6,7 +6,7 @@ use crate::common;
 use fmu_controller::params::ControlCase;
 use lugre_servo::master::closed_loop::{self, Setup, Summary, Trace, case_value};
 use lugre_servo::master::importer::{Fmu, Value};
-use lugre_servo::paper::case_vi::{Settling, settling};
+use lugre_servo::paper::settling::{Settling, settling};
 
 pub const VI: ControlCase = ControlCase::MassFrictionEstimator;
 

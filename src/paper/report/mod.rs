@@ -8,6 +8,7 @@
 //! verdict on case V), [`notes`] (the readings and what the numbers show); [`format`] writes the
 //! numbers.
 
+mod case_vi;
 mod claim;
 mod format;
 mod notes;
@@ -44,7 +45,7 @@ pub fn render(results: &[CaseResult], h: f64) -> String {
     scenario::section(&mut s, results, h);
     tables::summary_table(&mut s, results);
     claim::section(&mut s, results);
-    crate::paper::case_vi::section(&mut s, results);
+    case_vi::section(&mut s, results);
     tables::deviation_table(&mut s, results);
     tables::figures_section(&mut s);
     notes::section(&mut s, results);
