@@ -33,6 +33,15 @@ impl ControlCase {
         ControlCase::MassFrictionEstimator,
     ];
 
+    /// The five cases of the paper's sec. 4 (I to V), without VI.
+    pub const PAPER: [ControlCase; 5] = [
+        ControlCase::Pid,
+        ControlCase::FixedCompensator,
+        ControlCase::AdaptiveCompensator,
+        ControlCase::AdaptiveScaledGain,
+        ControlCase::MassEstimator,
+    ];
+
     /// The case numbered as in the paper, 1 (I) to 5 (V), and 6 (VI).
     pub fn from_index(index: i64) -> Result<Self, String> {
         match index {

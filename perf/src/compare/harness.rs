@@ -64,13 +64,20 @@ impl Harness {
         (self.t_end / self.h).round() as usize
     }
 
-    /// The cases of the scenario table.
+    /// The paper's cases of the scenario table (those scipy's loop also has).
     pub(super) fn cases(&self) -> Vec<ControlCase> {
         if self.opts.short {
             vec![ControlCase::MassEstimator]
         } else {
-            ControlCase::ALL.to_vec()
+            ControlCase::PAPER.to_vec()
         }
+    }
+
+    /// The same with case VI (beyond the paper), which only the FMUs run.
+    pub(super) fn cases_with_vi(&self) -> Vec<ControlCase> {
+        let mut cases = self.cases();
+        cases.push(ControlCase::MassFrictionEstimator);
+        cases
     }
 }
 

@@ -207,6 +207,7 @@ pub fn scipy_row(
     }
     Ok(ScenarioRow {
         name: format!("(d) scipy solve_ivp {method}, rtol {rtol}, continuous loop"),
+        cases: x_cont.len(),
         seconds: median(&mut totals),
         max_dx,
     })

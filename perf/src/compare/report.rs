@@ -63,25 +63,27 @@ fn plant_table(w: &mut String, r: &Report<'_>) {
 
 fn scenario_table(w: &mut String, r: &Report<'_>) {
     let (t_end, n_cases) = (r.t_end, r.n_cases);
-    let project = &r.scenario[0];
-    let steps = (r.n_steps * n_cases) as f64;
+    // Per 1 ms step of one case, so that rows over different numbers of cases compare.
+    let ns_per_step = |row: &ScenarioRow| row.seconds * 1e9 / (r.n_steps * row.cases) as f64;
+    let project = ns_per_step(&r.scenario[0]);
     let _ = writeln!(
         w,
-        "## Closed loop, paper scenario ({n_cases} case(s) x {t_end} s, h = 1 ms)\n"
+        "## Closed loop, paper scenario ({n_cases} of the paper's case(s) x {t_end} s, h = 1 ms)\n"
     );
     let _ = writeln!(
         w,
-        "| implementation | wall time [s] (median) | ns per 1 ms step | ratio to project | max abs(x - x_cont) [m] |"
+        "| implementation | cases | wall time [s] (median) | ns per 1 ms step | ratio to project | max abs(x - x_cont) [m] |"
     );
-    let _ = writeln!(w, "|---|---:|---:|---:|---:|");
+    let _ = writeln!(w, "|---|---:|---:|---:|---:|---:|");
     for row in r.scenario {
         let _ = writeln!(
             w,
-            "| {} | {:.4} | {:.0} | {:.3} | {:.2e} |",
+            "| {} | {} | {:.4} | {:.0} | {:.3} | {:.2e} |",
             row.name,
+            row.cases,
             row.seconds,
-            row.seconds * 1e9 / steps,
-            row.seconds / project.seconds,
+            ns_per_step(row),
+            ns_per_step(row) / project,
             row.max_dx
         );
     }

@@ -14,6 +14,8 @@ pub struct PlantRow {
 /// One row of the scenario table.
 pub struct ScenarioRow {
     pub name: String,
+    /// How many 30 s (or --short 3 s) runs the wall time covers.
+    pub cases: usize,
     pub seconds: f64,
     pub max_dx: f64,
 }

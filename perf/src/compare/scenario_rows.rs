@@ -94,17 +94,30 @@ pub fn measure(harness: &Harness, notes: &mut Vec<String>) -> Result<Vec<Scenari
     let (raw_secs, raw_dx) = time_cosimulation(repeats, &x_cont, || {
         scenario::raw_c_abi(fmu_dir, &cases, h, t_end)
     })?;
+    let with_vi = harness.cases_with_vi();
+    let x_cont_vi = continuous_reference(harness, &with_vi)?;
+    let (vi_secs, vi_dx) = time_cosimulation(repeats, &x_cont_vi, || {
+        scenario::raw_c_abi(fmu_dir, &with_vi, h, t_end)
+    })?;
     let mut rows = vec![
         ScenarioRow {
             name: "(a) project FMUs, raw C ABI master (dlopen), loading included".into(),
+            cases: cases.len(),
             seconds: raw_secs,
             max_dx: raw_dx,
         },
         ScenarioRow {
             name: "(a) project FMUs, `fmi` importer master (paper command), loading included"
                 .into(),
+            cases: cases.len(),
             seconds: importer_secs,
             max_dx: importer_dx,
+        },
+        ScenarioRow {
+            name: "(a) project FMUs, raw C ABI master, with case VI, loading included".into(),
+            cases: with_vi.len(),
+            seconds: vi_secs,
+            max_dx: vi_dx,
         },
     ];
     let case_list = cases

@@ -2,13 +2,16 @@
 //! split at the load steps and at the end of the calibration window (the estimator's mode
 //! changes there), as the FMU splits its steps.
 
-use super::{N_VI, held_at};
+use super::held::held_at;
 use fmu_controller::case_vi::{self, NV, ViOde};
 use fmu_controller::controller::{Controller, ControllerInputs};
 use fmu_controller::params::ControllerParams;
 use fmu_plant::model::{Plant, PlantParams};
 use nalgebra::{SMatrix, SVector};
 use ode::OdeSystem;
+
+/// Plant states x, v, z then case VI's seven.
+pub const N_VI: usize = 3 + NV;
 
 struct ViLoop<'a> {
     plant: &'a Plant,

@@ -5,20 +5,15 @@
 //! It reuses the plant's and the controller's plain-Rust equations (not their integrators):
 //! what it checks is the sampled-data co-simulation, not the physics.
 
-use fmu_controller::case_vi::NV;
 use fmu_controller::controller::{Controller, ControllerInputs};
-use fmu_controller::dynamics::{self, ControllerOde, Held};
-use fmu_controller::hold::Measured;
-use fmu_controller::params::{ControlCase, ControllerParams, MeasurementHold};
-use fmu_controller::reference::Reference;
+use fmu_controller::dynamics::{self, ControllerOde};
+use fmu_controller::params::{ControlCase, ControllerParams};
 use fmu_plant::model::{MoverDynamics, Plant, PlantParams};
 use nalgebra::{SMatrix, SVector};
 use ode::OdeSystem;
 
 /// Plant states x, v, z then the controller's six (cases I-V).
 pub const N: usize = 3 + dynamics::N;
-/// Plant states x, v, z then case VI's seven.
-pub const N_VI: usize = 3 + NV;
 
 /// The closed loop between two load events (mass constant).
 struct Loop<'a> {
@@ -79,27 +74,6 @@ impl OdeSystem<N> for Loop<'_> {
     }
 }
 
-/// The inputs as a controller step sees them, sampled at t itself, so the extension is exact:
-/// x(t), v(t) as they are.
-fn held_at(t: f64, inputs: &ControllerInputs, u: f64, p: &ControllerParams) -> Held {
-    Held {
-        measured: Measured {
-            t_k: t,
-            x: inputs.x,
-            v: inputs.v,
-            a: inputs.a,
-            mode: MeasurementHold::Held,
-        },
-        u,
-        reference: Reference::Sinusoid {
-            offset: p.ref_offset,
-            amplitude: p.ref_amplitude,
-            omega: p.ref_omega,
-            phase: p.ref_phase,
-        },
-    }
-}
-
 /// Integrates the continuous loop with the plant and controller parameters given, sampling
 /// every state at t_k = k h; returns for each t_k (x, v, z, controller states: I-V's six, or
 /// case VI's seven).
@@ -114,7 +88,7 @@ pub fn integrate(
         return Err("the continuous loop uses the internal reference trajectory".into());
     }
     if controller_params.case == ControlCase::MassFrictionEstimator {
-        let rows = vi_loop::integrate(plant_params, controller_params, h, t_end, rtol)?;
+        let rows = case_vi::integrate(plant_params, controller_params, h, t_end, rtol)?;
         return Ok(rows.into_iter().map(Vec::from).collect());
     }
     let plant = Plant::new(*plant_params, 0.0, 0.0)?;
@@ -158,8 +132,10 @@ pub fn integrate(
     Ok(out.into_iter().map(Vec::from).collect())
 }
 
-#[path = "continuous_vi.rs"]
-mod vi_loop;
+mod case_vi;
+mod held;
+
+use held::held_at;
 
 #[cfg(test)]
 mod tests {
