@@ -3,6 +3,13 @@
 //! The paper's scenario (sec. 4) adds 1 kg at 10 s and 1 kg at 20 s: M = 1, 2, 3 kg, and at
 //! exactly t = 10 the mass is already 2 (steps are right-continuous). `m_ext` is an input set by
 //! the master and held over a communication step. Fixed size, no allocation.
+//!
+//! A step time counts as reached when t is within the tolerance of
+//! [`model_description::time_reached`] (1e-9 max(1, |t|)): a master that adds up its steps
+//! arrives at 9.999999999999897 for 10 s and must see the step where a master computing k h
+//! does. A step within that tolerance of the end of an interval happens at its end.
+
+use model_description::{time_reached, time_tolerance};
 
 /// One load change: `mass` [kg] is added at `time` [s] (negative: unloading, 0: inactive).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,13 +62,21 @@ impl LoadSchedule {
         steps: [LoadStep::NONE; 2],
     };
 
-    /// Sum of the mass of the steps that have happened at t (t >= time_i).
+    /// Sum of the mass of the steps that have happened at t (t >= time_i, to the tolerance).
     pub fn added_mass(&self, t: f64) -> f64 {
         self.steps
             .iter()
-            .filter(|s| s.is_active() && t >= s.time)
+            .filter(|s| s.is_active() && time_reached(t, s.time))
             .map(|s| s.mass)
             .sum()
+    }
+
+    /// The number of load steps in (t, t_end]: not reached at t, reached at t_end.
+    pub fn events_in(&self, t: f64, t_end: f64) -> usize {
+        self.steps
+            .iter()
+            .filter(|s| s.is_active() && !time_reached(t, s.time) && time_reached(t_end, s.time))
+            .count()
     }
 
     /// Total mass M(t) = m0 + added_mass(t) + m_ext.
@@ -70,11 +85,14 @@ impl LoadSchedule {
     }
 
     /// The earliest load-step time strictly inside (t, t_end), where an integration over
-    /// [t, t_end] must stop and restart with the new mass.
+    /// [t, t_end] must stop and restart with the new mass: not reached at t, and not within the
+    /// tolerance of t_end (such a step happens at t_end).
     pub fn next_event(&self, t: f64, t_end: f64) -> Option<f64> {
         self.steps
             .iter()
-            .filter(|s| s.is_active() && s.time > t && s.time < t_end)
+            .filter(|s| {
+                s.is_active() && !time_reached(t, s.time) && s.time + time_tolerance(s.time) < t_end
+            })
             .map(|s| s.time)
             .fold(None, |best: Option<f64>, ti| {
                 Some(best.map_or(ti, |b| b.min(ti)))
@@ -159,6 +177,26 @@ mod tests {
         };
         assert_eq!(one.next_event(0.0, 30.0), Some(20.0));
         assert_eq!(LoadSchedule::NONE.next_event(-1.0, 1.0), None);
+    }
+
+    #[test]
+    fn step_times_are_reached_to_the_tolerance() {
+        let l = LoadSchedule::default();
+        // 10000 steps of 1 ms added up, and 20000.
+        let (t10, t20) = (9.999_999_999_999_897, 19.999_999_999_999_574);
+        assert_eq!(l.mass(1.0, t10, 0.0), 2.0);
+        assert_eq!(l.mass(1.0, t20, 0.0), 3.0);
+        assert_eq!(l.mass(1.0, 10.0 - 2e-8, 0.0), 1.0);
+        // A step within the tolerance of the end of an interval happens at its end, not inside.
+        assert_eq!(l.next_event(t10 - 1e-3, t10), None);
+        assert_eq!(l.events_in(t10 - 1e-3, t10), 1);
+        assert_eq!(l.next_event(t10, t10 + 1e-3), None);
+        assert_eq!(l.events_in(t10, t10 + 1e-3), 0);
+        // k h overshooting the step by rounding: no sliver of an interval before it.
+        assert_eq!(l.next_event(9.9, 10.000_000_000_000_002), None);
+        assert_eq!(l.events_in(9.9, 10.000_000_000_000_002), 1);
+        assert_eq!(l.next_event(9.0, 11.0), Some(10.0));
+        assert_eq!(l.events_in(0.0, 30.0), 2);
     }
 
     #[test]

@@ -349,11 +349,7 @@ impl Plant {
         }
         let t_end = t + h;
         let load = &self.params.load;
-        report.load_events = load
-            .steps
-            .iter()
-            .filter(|s| s.mass != 0.0 && s.time > t && s.time <= t_end)
-            .count() as u32;
+        report.load_events = load.events_in(t, t_end) as u32;
 
         let (y_saved, solver_saved) = (self.y, self.solver.clone());
         // Integrate the displacement over this step, x - x(t), rather than x: the physics is

@@ -279,7 +279,11 @@ fn load_step_splits_the_interval_exactly() {
 fn mass_at_exactly_the_step_time_is_the_new_one() {
     let plant = Plant::new(PlantParams::default(), 0.0, 0.0).unwrap();
     assert_eq!(plant.mass_at(10.0, 0.0), 2.0);
-    assert_eq!(plant.mass_at(10.0 - 1e-12, 0.0), 1.0);
+    // Reached to the tolerance of time comparisons, 1e-9 max(1, |t|): a master that adds up
+    // 1 ms steps arrives at 9.999999999999897.
+    assert_eq!(plant.mass_at(9.999_999_999_999_897, 0.0), 2.0);
+    assert_eq!(plant.mass_at(10.0 - 1e-12, 0.0), 2.0);
+    assert_eq!(plant.mass_at(10.0 - 2e-8, 0.0), 1.0);
     assert_eq!(plant.mass_at(20.0, 0.0), 3.0);
     assert_eq!(plant.theta_at(25.0, 0.0), 1.0 / 3.0);
 }

@@ -5,11 +5,13 @@
 //! [`variables!`] macro) and both its runtime and its XML come from that declaration.
 
 mod guid;
+pub mod time;
 mod units;
 mod variable;
 mod xml;
 
 pub use guid::content_guid;
+pub use time::{same_time, time_reached, time_tolerance};
 pub use units::{BaseUnit, UnitElements, unit_definition, write_unit_definitions};
 pub use variable::{Causality, Initial, Kind, Variability, Variable};
 

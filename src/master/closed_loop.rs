@@ -2,8 +2,8 @@
 //! [`super::run`], the signals recorded at every communication point, and the figures of merit
 //! computed from that trace.
 
-use super::Slave;
 use super::importer::{Fmu, Value};
+use super::{Clock, Slave};
 use fmu_controller::params::ControlCase;
 
 /// The signals recorded at every communication point (one CSV column each).
@@ -108,6 +108,17 @@ pub fn cosimulate(
     setup: &Setup,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Trace, String> {
+    cosimulate_clocked(plant_fmu, controller_fmu, setup, Clock::Product, progress)
+}
+
+/// [`cosimulate`] with the communication points of `clock`.
+pub fn cosimulate_clocked(
+    plant_fmu: &Fmu,
+    controller_fmu: &Fmu,
+    setup: &Setup,
+    clock: Clock,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Trace, String> {
     let (h, n) = (setup.h, super::steps(setup.h, setup.t_end)?);
     let mut plant = plant_fmu.start("plant", &setup.plant)?;
     let mut ctrl = controller_fmu.start("controller", &setup.controller)?;
@@ -118,16 +129,23 @@ pub fn cosimulate(
     };
     let mut irms = RunningIrms::default();
     let report_every = (n / 20).max(1);
-    super::run(&mut plant, &mut ctrl, h, n, |k, t, plant, ctrl, _| {
-        let (mut p, mut c) = ([0.0; PLANT_OUT.len()], [0.0; CTRL_OUT.len()]);
-        plant.get_real(&p_out, &mut p)?;
-        ctrl.get_real(&c_out, &mut c)?;
-        trace.rows.push(row(t, &p, &c, irms.add(t, h, c[1])));
-        if k % report_every == 0 {
-            progress(t);
-        }
-        Ok(())
-    })?;
+    super::run_clocked(
+        &mut plant,
+        &mut ctrl,
+        h,
+        n,
+        clock,
+        |k, t, plant, ctrl, _| {
+            let (mut p, mut c) = ([0.0; PLANT_OUT.len()], [0.0; CTRL_OUT.len()]);
+            plant.get_real(&p_out, &mut p)?;
+            ctrl.get_real(&c_out, &mut c)?;
+            trace.rows.push(row(t, &p, &c, irms.add(t, h, c[1])));
+            if k % report_every == 0 {
+                progress(t);
+            }
+            Ok(())
+        },
+    )?;
     Ok(trace)
 }
 

@@ -74,6 +74,27 @@ pub fn step_size(k: usize, h: f64) -> f64 {
     communication_point(k + 1, h) - communication_point(k, h)
 }
 
+/// How a master computes its communication points.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Clock {
+    /// t_k = k h ([`communication_point`]), steps [`step_size`]: this project's masters and fmpy.
+    #[default]
+    Product,
+    /// t_{k+1} = t_k + h with h constant, as OMSimulator, Ecos and the FMU Compliance Checker
+    /// do: t drifts from k h by rounding (t_10000 = 9.999999999999897 for h = 1 ms).
+    Accumulated,
+}
+
+impl Clock {
+    /// The point after `t_k` (= point `k`) and the step to it.
+    pub fn next(self, k: usize, t_k: f64, h: f64) -> (f64, f64) {
+        match self {
+            Clock::Product => (communication_point(k + 1, h), step_size(k, h)),
+            Clock::Accumulated => (t_k + h, h),
+        }
+    }
+}
+
 /// Both FMUs over [t_k, t_{k+1}], plant first.
 pub fn step_both<Pl: Slave + ?Sized, Co: Slave + ?Sized>(
     plant: &mut Pl,
@@ -94,13 +115,29 @@ pub fn run<Pl: Slave, Co: Slave>(
     controller: &mut Co,
     h: f64,
     n: usize,
+    record: impl FnMut(usize, f64, &mut Pl, &mut Co, &Exchanged) -> Result<(), String>,
+) -> Result<(), String> {
+    run_clocked(plant, controller, h, n, Clock::Product, record)
+}
+
+/// [`run`] with the communication points of `clock`.
+pub fn run_clocked<Pl: Slave, Co: Slave>(
+    plant: &mut Pl,
+    controller: &mut Co,
+    h: f64,
+    n: usize,
+    clock: Clock,
     mut record: impl FnMut(usize, f64, &mut Pl, &mut Co, &Exchanged) -> Result<(), String>,
 ) -> Result<(), String> {
+    let mut t = 0.0;
     for k in 0..=n {
         let exchanged = exchange(plant, controller)?;
-        record(k, communication_point(k, h), plant, controller, &exchanged)?;
+        record(k, t, plant, controller, &exchanged)?;
         if k < n {
-            step_both(plant, controller, k, h)?;
+            let (t_next, dt) = clock.next(k, t, h);
+            plant.do_step(t, dt)?;
+            controller.do_step(t, dt)?;
+            t = t_next;
         }
     }
     Ok(())
