@@ -2,7 +2,64 @@
 //! modelDescription.xml both come from here.
 
 use crate::params::ControllerParams;
-use model_description::{EnumerationType, Variable as V, variables};
+use model_description::{
+    DependencyKind::{Constant, Fixed},
+    EnumerationType, Variable as V, variables,
+};
+
+/// What the reference xd(t0) is computed from, besides the input x_ref.
+const REFERENCE_INITIAL: &[&str] = &[
+    "external_reference",
+    "ref_offset",
+    "ref_amplitude",
+    "ref_omega",
+    "ref_phase",
+];
+/// What the friction estimate F_hat(t0) is computed from, besides x, v and x_ref: the scheme
+/// (0 in case I), the nominal LuGre parameters, the observer gain (dz_hat/dt carries k e), the
+/// reference (e) and the initial estimates.
+const FRICTION_INITIAL: &[&str] = &[
+    "case",
+    "external_reference",
+    "ref_offset",
+    "ref_amplitude",
+    "ref_omega",
+    "ref_phase",
+    "sigma0",
+    "sigma1",
+    "sigma2",
+    "Fc",
+    "Fs",
+    "vs",
+    "k",
+    "z_hat0",
+    "theta1_hat0",
+];
+/// What u(t0) is computed from, besides the inputs: the friction estimate's knowns, the gains of
+/// H(s) that act at t0 (the lag term's state starts at 0, so Ki and tau do not), and the mass
+/// that scales H(s) (M0, theta1_hat0 or theta2_hat0 by case).
+const U_INITIAL: &[&str] = &[
+    "case",
+    "Kp",
+    "Kd",
+    "E",
+    "external_reference",
+    "ref_offset",
+    "ref_amplitude",
+    "ref_omega",
+    "ref_phase",
+    "M0",
+    "sigma0",
+    "sigma1",
+    "sigma2",
+    "Fc",
+    "Fs",
+    "vs",
+    "k",
+    "z_hat0",
+    "theta1_hat0",
+    "theta2_hat0",
+];
 
 /// The parameters' start values: the controller's defaults, so that an FMU left at its start
 /// values runs `ControllerParams::default()`.
@@ -57,17 +114,29 @@ variables! {
         ARef => V::input_real("a_ref", 0.0, "m/s2", "External reference acceleration (external_reference = true)"),
         // Outputs
         U => V::output_real("u", "N", "Control input (thrust) u")
-            .depends(&["x", "v", "x_ref", "v_ref", "a_ref"]),
-        E => V::output_real("e", "m", "Position error e = x - xd").depends(&["x", "x_ref"]),
+            .depends(&["x", "v", "x_ref", "v_ref", "a_ref"])
+            .initial_depends(U_INITIAL),
+        E => V::output_real("e", "m", "Position error e = x - xd")
+            .depends(&["x", "x_ref"])
+            .kinds(&[Constant, Fixed])
+            .initial_depends(REFERENCE_INITIAL),
         Xd => V::output_real("xd", "m", "Reference position xd in use (internal sinusoid or x_ref)")
-            .depends(&["x_ref"]),
+            .depends(&["x_ref"])
+            .kinds(&[Fixed])
+            .initial_depends(REFERENCE_INITIAL),
         FHat => V::output_real("F_hat", "N", "Friction estimate sigma0 z_hat + sigma1 dz_hat/dt + sigma2 v (0 in case I)")
-            .depends(&["x", "v", "x_ref"]),
-        ZHat => V::output_real("z_hat", "m", "Observed bristle deflection"),
-        Theta1Hat => V::output_real("theta1_hat", "1", "Normal-force scale estimate (eq 17)"),
-        Theta2Hat => V::output_real("theta2_hat", "1/kg", "Inverse-mass estimate (eq 28)"),
-        MHat => V::output_real("M_hat", "kg", "Mass that scales H(s): M0 (I-III), M0/theta1_hat (IV), 1/theta2_hat (V)"),
-        ZM => V::output_real("z_m", "m", "Filtered bristle model z_m = u_f - a_f (eq 18-19)").depends(&["v"]),
+            .depends(&["x", "v", "x_ref"])
+            .initial_depends(FRICTION_INITIAL),
+        ZHat => V::output_real("z_hat", "m", "Observed bristle deflection").initial_depends(&["z_hat0"]),
+        Theta1Hat => V::output_real("theta1_hat", "1", "Normal-force scale estimate (eq 17)")
+            .initial_depends(&["theta1_hat0"]),
+        Theta2Hat => V::output_real("theta2_hat", "1/kg", "Inverse-mass estimate (eq 28)")
+            .initial_depends(&["theta2_hat0"]),
+        MHat => V::output_real("M_hat", "kg", "Mass that scales H(s): M0 (I-III), M0/theta1_hat (IV), 1/theta2_hat (V)")
+            .initial_depends(&["case", "M0", "theta1_hat0", "theta2_hat0"]),
+        ZM => V::output_real("z_m", "m", "Filtered bristle model z_m = u_f - a_f (eq 18-19)")
+            .depends(&["v"])
+            .initial_depends(&["M0", "sigma1", "theta2_hat0"]),
         // Scheme
         Case => V::parameter_enumeration("case", "ControlCase", D.case.index() as i32, "Control scheme I-V"),
         // H(s) = E (Kp + Kd s + Ki/(tau s + 1)), eq 31

@@ -2,7 +2,27 @@
 //! modelDescription.xml both come from here.
 
 use crate::model::PlantParams;
-use model_description::{Variable as V, variables};
+use model_description::{DependencyKind::Constant, Variable as V, variables};
+
+/// What the friction force (and with it a) is computed from at the start: the LuGre parameters,
+/// the initial v and z, and theta = M0/M(t0).
+const FRICTION_INITIAL: &[&str] = &[
+    "sigma0",
+    "sigma1",
+    "sigma2",
+    "Fc",
+    "Fs",
+    "vs",
+    "M0",
+    "load1_time",
+    "load1_mass",
+    "load2_time",
+    "load2_mass",
+    "v0",
+    "z0",
+];
+/// What M(t0) = M0 + the load steps reached at t0 + m_load is computed from (and theta = M0/M).
+const MASS_INITIAL: &[&str] = &["M0", "load1_time", "load1_mass", "load2_time", "load2_mass"];
 
 /// The parameters' start values: the plant's defaults, so that an FMU left at its start values
 /// simulates `PlantParams::default()`.
@@ -16,16 +36,22 @@ variables! {
         MLoad => V::input_real("m_load", 0.0, "kg",
             "Extra load mass set by the master, added to M0 and the load schedule (may be negative for unloading)"),
         // Outputs
-        X => V::output_real("x", "m", "Mover position"),
-        Vel => V::output_real("v", "m/s", "Mover velocity"),
+        X => V::output_real("x", "m", "Mover position").initial_depends(&["x0"]),
+        Vel => V::output_real("v", "m/s", "Mover velocity").initial_depends(&["v0"]),
         A => V::output_real("a", "m/s2", "Mover acceleration (u - F)/M, as an accelerometer measures it")
-            .depends(&["u", "m_load"]),
+            .depends(&["u", "m_load"])
+            .initial_depends(FRICTION_INITIAL),
         F => V::output_real("F", "N", "LuGre friction force sigma0 z + sigma1 dz/dt + sigma2 v")
-            .depends(&["m_load"]),
-        Z => V::output_real("z", "m", "Average bristle deflection"),
-        M => V::output_real("M", "kg", "Current mover mass M(t)").depends(&["m_load"]),
+            .depends(&["m_load"])
+            .initial_depends(FRICTION_INITIAL),
+        Z => V::output_real("z", "m", "Average bristle deflection").initial_depends(&["z0"]),
+        M => V::output_real("M", "kg", "Current mover mass M(t)")
+            .depends(&["m_load"])
+            .kinds(&[Constant])
+            .initial_depends(MASS_INITIAL),
         Theta => V::output_real("theta", "1", "Normal-force scale of the friction, theta = M0/M(t)")
-            .depends(&["m_load"]),
+            .depends(&["m_load"])
+            .initial_depends(MASS_INITIAL),
         // LuGre friction parameters (paper Table 1)
         Sigma0 => V::parameter_real("sigma0", D.lugre.sigma0, "N/m", "Bristle stiffness sigma0 (> 0)")
             .bounds(Some(0.0), None),

@@ -13,7 +13,7 @@ mod xml;
 pub use guid::content_guid;
 pub use time::{same_time, time_reached, time_tolerance};
 pub use units::{BaseUnit, UnitElements, unit_definition, write_unit_definitions};
-pub use variable::{Causality, Initial, Kind, Variability, Variable};
+pub use variable::{Causality, DependencyKind, Initial, Kind, Variability, Variable};
 
 /// A named log category of `<LogCategories>`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -155,8 +155,58 @@ impl ModelDescription {
                     }
                 }
             }
+            self.check_structure(v)?;
         }
         Ok(())
+    }
+
+    /// The dependency kinds match the dependencies, and initial dependencies name parameters.
+    fn check_structure(&self, v: &Variable) -> Result<(), DescriptionError> {
+        let err = |m: String| Err(DescriptionError(format!("variable '{}': {m}", v.name)));
+        if !v.depends_kinds.is_empty() && v.depends_kinds.len() != v.depends_on.len() {
+            return err(format!(
+                "{} dependency kinds for {} dependencies",
+                v.depends_kinds.len(),
+                v.depends_on.len()
+            ));
+        }
+        for dep in v.initial_depends_on {
+            match self.find(dep) {
+                Some((_, d)) if d.causality == Causality::Parameter => {}
+                _ => return err(format!("initial dependency '{dep}' is not a parameter")),
+            }
+        }
+        Ok(())
+    }
+
+    /// The `<Outputs>` dependencies of `v`: (one-based index, kind), ordered by index.
+    pub fn output_dependencies(&self, v: &Variable) -> Vec<(u32, DependencyKind)> {
+        let mut deps: Vec<(u32, DependencyKind)> = v
+            .depends_on
+            .iter()
+            .enumerate()
+            .filter_map(|(i, n)| {
+                let kind = v.depends_kinds.get(i).copied();
+                self.find(n)
+                    .map(|(vr, _)| (vr + 1, kind.unwrap_or(DependencyKind::Dependent)))
+            })
+            .collect();
+        deps.sort_by_key(|d| d.0);
+        deps
+    }
+
+    /// The `<InitialUnknowns>` dependencies of `v`: one-based indices of its inputs and
+    /// initial parameters, ordered.
+    pub fn initial_dependencies(&self, v: &Variable) -> Vec<u32> {
+        let mut deps: Vec<u32> = v
+            .depends_on
+            .iter()
+            .chain(v.initial_depends_on)
+            .filter_map(|n| self.find(n).map(|(vr, _)| vr + 1))
+            .collect();
+        deps.sort_unstable();
+        deps.dedup();
+        deps
     }
 
     /// The GUID: a hash of the rendered description without its GUID, so that any change to the

@@ -54,7 +54,7 @@ mod tests {
     fn the_tolerance_has_a_floor_of_one_second() {
         assert_eq!(time_tolerance(0.0), 1e-9);
         assert_eq!(time_tolerance(-0.5), 1e-9);
-        assert_eq!(time_tolerance(1e3), 1e-6);
+        assert!((time_tolerance(1e3) - 1e-6).abs() < 1e-21);
         assert!(time_reached(-0.9e-9, 0.0) && !time_reached(-1.1e-9, 0.0));
         assert!(same_time(1e6, 1e6 + 1e-4) && !same_time(1e6, 1e6 + 2e-3));
     }

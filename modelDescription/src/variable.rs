@@ -64,6 +64,23 @@ pub struct Variable {
     pub max: Option<f64>,
     /// For outputs: the inputs this output depends on directly (the `<Outputs>` dependencies).
     pub depends_on: &'static [&'static str],
+    /// For outputs: how each of [`Variable::depends_on`] enters (empty: all `dependent`, the
+    /// FMI default; otherwise one per dependency).
+    pub depends_kinds: &'static [DependencyKind],
+    /// For calculated outputs: the parameters its initial value depends on, besides the inputs
+    /// of [`Variable::depends_on`] (the `<InitialUnknowns>` dependencies).
+    pub initial_depends_on: &'static [&'static str],
+}
+
+/// FMI 2.0 `dependenciesKind`: how a known enters an unknown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DependencyKind {
+    /// No particular structure (the default).
+    Dependent,
+    /// A constant factor: unknown = c v + ...
+    Constant,
+    /// A factor that depends only on fixed parameters.
+    Fixed,
 }
 
 impl Variable {
@@ -85,6 +102,8 @@ impl Variable {
             min: None,
             max: None,
             depends_on: &[],
+            depends_kinds: &[],
+            initial_depends_on: &[],
         }
     }
 
@@ -207,6 +226,19 @@ impl Variable {
     /// The inputs an output depends on directly (direct feedthrough).
     pub const fn depends(mut self, inputs: &'static [&'static str]) -> Self {
         self.depends_on = inputs;
+        self
+    }
+
+    /// How each dependency of [`Variable::depends`] enters, one per dependency.
+    pub const fn kinds(mut self, kinds: &'static [DependencyKind]) -> Self {
+        self.depends_kinds = kinds;
+        self
+    }
+
+    /// The parameters the initial value of a calculated output depends on (the inputs of
+    /// [`Variable::depends`] are added to them).
+    pub const fn initial_depends(mut self, parameters: &'static [&'static str]) -> Self {
+        self.initial_depends_on = parameters;
         self
     }
 

@@ -1,8 +1,8 @@
 //! Rendering a [`ModelDescription`] as FMI 2.0 XML with quick-xml.
 
 use crate::{
-    Causality, DescriptionError, Initial, Kind, ModelDescription, UnitElements, Variability,
-    write_unit_definitions,
+    Causality, DependencyKind, DescriptionError, Initial, Kind, ModelDescription, UnitElements,
+    Variability, write_unit_definitions,
 };
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, Event};
@@ -220,32 +220,41 @@ fn write_variables(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
 }
 
 fn write_structure(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result<()> {
-    let deps = |names: &[&str]| -> String {
-        names
-            .iter()
-            .map(|n| (md.find(n).expect("checked").0 + 1).to_string())
-            .collect::<Vec<_>>()
-            .join(" ")
-    };
+    let list = |xs: &mut dyn Iterator<Item = String>| xs.collect::<Vec<_>>().join(" ");
     w.create_element("ModelStructure")
         .write_inner_content(|w| {
             w.create_element("Outputs").write_inner_content(|w| {
                 for (vr, v) in md.outputs() {
-                    w.create_element("Unknown")
+                    let deps = md.output_dependencies(v);
+                    let mut el = w
+                        .create_element("Unknown")
                         .with_attribute(("index", (vr + 1).to_string().as_str()))
-                        .with_attribute(("dependencies", deps(v.depends_on).as_str()))
-                        .write_empty()?;
+                        .with_attribute((
+                            "dependencies",
+                            list(&mut deps.iter().map(|d| d.0.to_string())).as_str(),
+                        ));
+                    // Written only where some known enters other than `dependent`.
+                    let kinds = list(&mut deps.iter().map(|d| dependency_kind(d.1).to_string()));
+                    if deps.iter().any(|d| d.1 != DependencyKind::Dependent) {
+                        el = el.with_attribute(("dependenciesKind", kinds.as_str()));
+                    }
+                    el.write_empty()?;
                 }
                 Ok(())
             })?;
-            // Initial values of calculated outputs may depend on any parameter and input: leaving
-            // out `dependencies` says exactly that.
+            // The calculated outputs' initial values: from the inputs they feed through and
+            // the parameters their declaration lists (the knowns of initialization mode).
             w.create_element("InitialUnknowns")
                 .write_inner_content(|w| {
                     for (vr, v) in md.outputs() {
                         if v.initial == Some(Initial::Calculated) {
+                            let deps = md.initial_dependencies(v);
                             w.create_element("Unknown")
                                 .with_attribute(("index", (vr + 1).to_string().as_str()))
+                                .with_attribute((
+                                    "dependencies",
+                                    list(&mut deps.iter().map(u32::to_string)).as_str(),
+                                ))
                                 .write_empty()?;
                         }
                     }
@@ -254,4 +263,12 @@ fn write_structure(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
             Ok(())
         })?;
     Ok(())
+}
+
+fn dependency_kind(k: DependencyKind) -> &'static str {
+    match k {
+        DependencyKind::Dependent => "dependent",
+        DependencyKind::Constant => "constant",
+        DependencyKind::Fixed => "fixed",
+    }
 }

@@ -178,3 +178,47 @@ fn inconsistent_descriptions_are_refused() {
     md.variables.push(Variable::output_real("x", "m", "again"));
     assert!(md.to_xml().unwrap_err().0.contains("duplicate"));
 }
+
+#[test]
+fn model_structure_lists_dependencies_in_index_order_with_kinds() {
+    let mut md = demo();
+    // a = (u - F(M0)) / M0: u with a fixed factor; initially also M0.
+    md.variables[3] = md.variables[3]
+        .kinds(&[DependencyKind::Fixed])
+        .initial_depends(&["M0", "steps"]);
+    md.variables[2] = md.variables[2].initial_depends(&["M0"]);
+    let xml = md.to_xml().unwrap();
+    let structure = &xml[xml.find("<ModelStructure>").unwrap()..];
+    assert!(
+        structure.contains(r#"<Unknown index="4" dependencies="1" dependenciesKind="fixed"/>"#),
+        "{structure}"
+    );
+    assert!(structure.contains(r#"<Unknown index="3" dependencies=""/>"#));
+    // InitialUnknowns: the inputs it feeds through and its parameters, ordered; no kinds.
+    let initial = &structure[structure.find("<InitialUnknowns>").unwrap()..];
+    assert!(
+        initial.contains(r#"<Unknown index="3" dependencies="2"/>"#),
+        "{initial}"
+    );
+    assert!(
+        initial.contains(r#"<Unknown index="4" dependencies="1 2 6"/>"#),
+        "{initial}"
+    );
+
+    let mut bad = demo();
+    bad.variables[3] = bad.variables[3].kinds(&[DependencyKind::Constant, DependencyKind::Fixed]);
+    assert!(
+        bad.to_xml()
+            .unwrap_err()
+            .0
+            .contains("2 dependency kinds for 1")
+    );
+    let mut bad = demo();
+    bad.variables[3] = bad.variables[3].initial_depends(&["u"]);
+    assert!(
+        bad.to_xml()
+            .unwrap_err()
+            .0
+            .contains("'u' is not a parameter")
+    );
+}
