@@ -6,12 +6,12 @@
 //! permissions, so the same binary always gives a byte-identical archive.
 
 pub mod archive;
+pub mod binaries;
 pub mod docs;
 pub mod ssp;
 
 use fmi2_slave::FmuInfo;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// What the packager needs to know of one FMU crate. Every name is derived from two: the model
 /// crate's name and the model identifier its description declares.
@@ -81,28 +81,23 @@ pub fn default_fmu_path(spec: &FmuSpec) -> PathBuf {
     default_fmu_dir().join(spec.archive_name())
 }
 
-/// Builds the FMU cdylibs in release mode in their own target folder and returns the folder
-/// that holds them.
+/// Builds the FMU cdylibs in release mode in their own target folder, for glibc 2.17 and with
+/// only the FMI functions exported ([`binaries`]), and returns the folder that holds the copies
+/// stripped of debug info (the unstripped ones stay in the cargo output for debugging).
 pub fn build_binaries(specs: &[&FmuSpec]) -> Result<PathBuf, String> {
     let build_dir = target_dir().join("fmu-build");
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let mut cmd = Command::new(cargo);
-    cmd.current_dir(workspace_root())
-        .args(["build", "--release", "--lib", "--locked"])
-        .env("CARGO_TARGET_DIR", &build_dir)
-        // A cdylib must not inherit flags meant for the outer build (coverage, sanitizers).
-        .env_remove("RUSTFLAGS")
-        .env_remove("CARGO_ENCODED_RUSTFLAGS");
+    let packages: Vec<String> = specs.iter().map(|s| s.cdylib_package()).collect();
+    let unstripped = binaries::zigbuild(&build_dir, &packages)?;
+    let stripped = build_dir.join("stripped");
+    std::fs::create_dir_all(&stripped)
+        .map_err(|e| format!("cannot create {}: {e}", stripped.display()))?;
     for s in specs {
-        cmd.args(["-p", &s.cdylib_package()]);
+        binaries::strip_debug(
+            &unstripped.join(s.cdylib_file()),
+            &stripped.join(s.cdylib_file()),
+        )?;
     }
-    let status = cmd
-        .status()
-        .map_err(|e| format!("cannot run cargo to build the FMU binaries: {e}"))?;
-    if !status.success() {
-        return Err(format!("cargo build of the FMU binaries failed ({status})"));
-    }
-    Ok(build_dir.join("release"))
+    Ok(stripped)
 }
 
 /// Writes one .fmu archive from the cdylib at `so_path`.
