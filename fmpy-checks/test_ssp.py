@@ -80,8 +80,19 @@ def test_archive_and_ssd_as_fmpy_reads_them(ssp_file, fmu_dir):
         ("plant", "resources/LuGreMover.fmu"), ("controller", "resources/AdaptiveController.fmu")]
     connections = {(c.startElement, c.startConnector, c.endElement, c.endConnector)
                    for c in ssd.system.connections}
+    # The loop, and the inputs no other component drives from the system's connectors.
     assert connections == {("plant", "x", "controller", "x"), ("plant", "v", "controller", "v"),
-                           ("plant", "a", "controller", "a"), ("controller", "u", "plant", "u")}
+                           ("plant", "a", "controller", "a"), ("controller", "u", "plant", "u"),
+                           (None, "m_load", "plant", "m_load"), (None, "x_ref", "controller", "x_ref"),
+                           (None, "v_ref", "controller", "v_ref"), (None, "a_ref", "controller", "a_ref")}
+    assert [(c.name, c.kind) for c in ssd.system.connectors] == [
+        ("m_load", "input"), ("x_ref", "input"), ("v_ref", "input"), ("a_ref", "input")]
+    # OMSimulator's annotation on the root system: its fixed-step master at the FMUs' step.
+    oms = {"oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
+    [master] = root.findall("ssd:System/ssd:Annotations/ssc:Annotation[@type='org.openmodelica']/"
+                            "oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster",
+                            namespaces={**ns, **oms})
+    assert master.get("description") == "oms-ma" and float(master.get("stepSize")) == H
     # The SSD schema lets any content into ParameterValues: check the set against its own.
     parameter_set = root.find("ssd:System/ssd:ParameterBindings/ssd:ParameterBinding/"
                               "ssd:ParameterValues/ssv:ParameterSet", namespaces=ns)

@@ -56,7 +56,15 @@ pub fn render_ssd() -> Result<String, String> {
     system::check_connections(&comps)?;
     parameters::check_bindings(&comps, &params)?;
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-    xml::write_ssd(&comps, &params, &mut w).map_err(|e| format!("SSD writer: {e}"))?;
+    // The master's step: the FMUs' default experiment (the paper's h = 1 ms), one for both.
+    let step = comps[0].info.description.default_experiment.step_size;
+    if comps
+        .iter()
+        .any(|c| c.info.description.default_experiment.step_size != step)
+    {
+        return Err("the components' default step sizes differ".into());
+    }
+    xml::write_ssd(&comps, &params, step, &mut w).map_err(|e| format!("SSD writer: {e}"))?;
     let mut xml = String::from_utf8(w.into_inner()).map_err(|e| e.to_string())?;
     xml.push('\n');
     Ok(xml)
@@ -191,6 +199,7 @@ mod tests {
         let root = ssd("SystemStructureDescription").next().expect("root");
         assert_eq!(attr(root, "version"), "1.0");
         let mut connections: Vec<String> = ssd("Connection")
+            .filter(|e| e.try_get_attribute("startElement").unwrap().is_some())
             .map(|e| {
                 format!(
                     "{}.{}->{}.{}",
@@ -219,12 +228,34 @@ mod tests {
                 "resources/AdaptiveController.fmu"
             ]
         );
-        // Every connected input is declared, and no input is declared that is not connected
-        // (fmpy would pair it with a wrong source).
+        // Every input is declared and connected (fmpy would pair an unconnected input connector
+        // with a wrong source): the four of the loop, and m_load, x_ref, v_ref, a_ref from the
+        // system's connectors of the same names (declared once on the system, once on the
+        // component).
         let inputs = ssd("Connector")
             .filter(|e| attr(e, "kind") == "input")
             .count();
-        assert_eq!(inputs, 4);
+        assert_eq!(inputs, 4 + 2 * 4);
+        let external: Vec<String> = ssd("Connection")
+            .filter(|e| e.try_get_attribute("startElement").unwrap().is_none())
+            .map(|e| {
+                format!(
+                    "{}->{}.{}",
+                    attr(e, "startConnector"),
+                    attr(e, "endElement"),
+                    attr(e, "endConnector")
+                )
+            })
+            .collect();
+        assert_eq!(
+            external,
+            [
+                "m_load->plant.m_load",
+                "x_ref->controller.x_ref",
+                "v_ref->controller.v_ref",
+                "a_ref->controller.a_ref"
+            ]
+        );
         // The binding: case V as an Integer, and sigma1 written round-trip exact.
         let params: Vec<&BytesStart> = els
             .iter()
@@ -242,5 +273,18 @@ mod tests {
         assert_eq!((ns.as_str(), local.as_str()), (NS_SSV, "Integer"));
         assert_eq!(attr(value, "value"), "5");
         assert!(xml.contains(r#"<ssv:Real value="316.22776601683796"/>"#));
+        // OMSimulator's annotation: a fixed-step master at the FMUs' 1 ms, the last child of the
+        // root system.
+        let fixed: Vec<&BytesStart> = els
+            .iter()
+            .filter(|(ns, l, _)| ns == xml::NS_OMS && l == "FixedStepMaster")
+            .map(|(_, _, e)| e)
+            .collect();
+        assert_eq!(fixed.len(), 1);
+        assert_eq!(attr(fixed[0], "description"), "oms-ma");
+        assert_eq!(attr(fixed[0], "stepSize").parse::<f64>().unwrap(), 1e-3);
+        let system_end = xml.find("</ssd:System>").unwrap();
+        let annotations = xml.find("<ssd:Annotations>").unwrap();
+        assert!(xml.find("</ssd:Connections>").unwrap() < annotations && annotations < system_end);
     }
 }

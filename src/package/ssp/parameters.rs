@@ -5,8 +5,8 @@
 //! sec. 4 scenario, case V): written nowhere here, so the binding and an importer that ignores it
 //! (fmpy's `simulate_ssp` unless it is passed in) simulate the same scenario.
 
-use super::system::{Component, components, description_of};
-use model_description::Kind;
+use super::system::{Component, components, description_of, is_connected_input};
+use model_description::{Causality, Kind};
 
 /// A bound parameter value.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -85,6 +85,19 @@ pub fn paper_parameters() -> Result<Vec<(String, ParamValue)>, String> {
             params.push((name, value));
         }
     }
+    // Inputs that no connection drives (plant.m_load, the controller's external reference):
+    // bound explicitly at their start values, so that an importer or a container built from the
+    // SSP finds a value for every input.
+    for comp in &comps {
+        for v in &comp.info.description.variables {
+            if v.causality == Causality::Input && !is_connected_input(comp.name, v.name) {
+                let start = v.start.ok_or_else(|| {
+                    format!("input '{}.{}' has no start value", comp.name, v.name)
+                })?;
+                params.push((format!("{}.{}", comp.name, v.name), ParamValue::Real(start)));
+            }
+        }
+    }
     Ok(params)
 }
 
@@ -145,6 +158,20 @@ mod tests {
         assert_eq!(
             bound(&params, "controller.ref_omega"),
             ParamValue::Real(c.ref_omega)
+        );
+        // Every unconnected input has its value.
+        for name in [
+            "plant.m_load",
+            "controller.x_ref",
+            "controller.v_ref",
+            "controller.a_ref",
+        ] {
+            assert_eq!(bound(&params, name), ParamValue::Real(0.0), "{name}");
+        }
+        assert!(
+            params
+                .iter()
+                .all(|(n, _)| n != "plant.u" && n != "controller.x")
         );
         // Two crates declare Table 1: the controller's nominal plant must be the plant.
         for var in ["sigma0", "sigma1", "sigma2", "Fc", "Fs", "vs", "M0"] {

@@ -52,8 +52,38 @@ fn kind_name(c: Causality) -> Option<&'static str> {
     }
 }
 
-/// The connectors of `comp`: its connected inputs and all its outputs, in declaration order,
-/// as (name, kind, unit).
+/// Whether a connection drives the input `var` of the component `elem`.
+pub fn is_connected_input(elem: &str, var: &str) -> bool {
+    CONNECTIONS
+        .iter()
+        .any(|&(_, _, e, c)| e == elem && c == var)
+}
+
+/// The inputs no connection between the components drives (plant.m_load, the controller's
+/// external reference), as (component, variable, unit): each becomes an input connector of the
+/// system of the same name, connected to it, so that every input of every component is driven
+/// (a container built from the SSP, fmu-manipulation-toolbox's `fmucontainer`, exposes them as
+/// its inputs instead of reporting them unconnected); the parameter binding gives their values.
+pub fn external_inputs(
+    comps: &[Component],
+) -> Vec<(&'static str, &'static str, Option<&'static str>)> {
+    comps
+        .iter()
+        .flat_map(|comp| {
+            comp.info.description.variables.iter().filter_map(move |v| {
+                let unit = match v.kind {
+                    Kind::Real { unit } => unit,
+                    _ => None,
+                };
+                (v.causality == Causality::Input && !is_connected_input(comp.name, v.name))
+                    .then_some((comp.name, v.name, unit))
+            })
+        })
+        .collect()
+}
+
+/// The connectors of `comp`: all its inputs (connected to another component or to the system's
+/// [`external_inputs`]) and all its outputs, in declaration order, as (name, kind, unit).
 pub(super) fn connectors(
     comp: &Component,
 ) -> Vec<(&'static str, &'static str, Option<&'static str>)> {
@@ -61,13 +91,7 @@ pub(super) fn connectors(
         .description
         .variables
         .iter()
-        .filter(|v| match v.causality {
-            Causality::Output => true,
-            Causality::Input => CONNECTIONS
-                .iter()
-                .any(|&(_, _, e, c)| e == comp.name && c == v.name),
-            _ => false,
-        })
+        .filter(|v| matches!(v.causality, Causality::Output | Causality::Input))
         .filter_map(|v| {
             let unit = match v.kind {
                 Kind::Real { unit } => unit,
@@ -90,8 +114,15 @@ pub(super) fn description_of<'a>(
         .ok_or_else(|| format!("no component '{elem}'"))
 }
 
-/// Checks that every connection joins an output to an input of the FMUs' descriptions.
+/// Checks that every connection joins an output to an input of the FMUs' descriptions, and that
+/// the system's input connectors have distinct names.
 pub(super) fn check_connections(comps: &[Component]) -> Result<(), String> {
+    let external = external_inputs(comps);
+    for (i, (e, n, _)) in external.iter().enumerate() {
+        if external[..i].iter().any(|(_, m, _)| m == n) {
+            return Err(format!("two unconnected inputs named '{n}' (one of {e})"));
+        }
+    }
     for &(se, sc, ee, ec) in &CONNECTIONS {
         let out = description_of(comps, se)?
             .find(sc)

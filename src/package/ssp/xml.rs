@@ -2,7 +2,7 @@
 //! connectors, the connections, the units and the default experiment.
 
 use super::parameters::ParamValue;
-use super::system::{CONNECTIONS, Component, connectors};
+use super::system::{CONNECTIONS, Component, connectors, external_inputs};
 use model_description::{UnitElements, write_unit_definitions};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, Event};
@@ -11,6 +11,9 @@ use std::io;
 pub(super) const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 pub(super) const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+/// OMSimulator's namespace for its vendor annotations, as its own exports declare it.
+pub(super) const NS_OMS: &str =
+    "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 
 /// The SSD's `<ssd:Units><ssc:Unit><ssc:BaseUnit/>`.
 const SSP_UNITS: UnitElements = UnitElements {
@@ -28,6 +31,7 @@ fn real(x: f64) -> String {
 pub(super) fn write_ssd(
     comps: &[Component],
     params: &[(String, ParamValue)],
+    step_size: f64,
     w: &mut Writer<Vec<u8>>,
 ) -> io::Result<()> {
     w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
@@ -36,6 +40,7 @@ pub(super) fn write_ssd(
         .with_attribute(("xmlns:ssd", NS_SSD))
         .with_attribute(("xmlns:ssc", NS_SSC))
         .with_attribute(("xmlns:ssv", NS_SSV))
+        .with_attribute(("xmlns:oms", NS_OMS))
         .with_attribute(("version", "1.0"))
         .with_attribute(("name", "LuGreServo"))
         .with_attribute((
@@ -52,9 +57,11 @@ pub(super) fn write_ssd(
                      direct feedthrough from x and v, a from u)",
                 ))
                 .write_inner_content(|w| {
+                    write_system_connectors(comps, w)?;
                     write_bindings(params, w)?;
                     write_elements(comps, w)?;
-                    write_connections(w)
+                    write_connections(comps, w)?;
+                    write_oms_annotation(step_size, w)
                 })?;
             write_units(comps, w)?;
             w.create_element("ssd:DefaultExperiment")
@@ -147,9 +154,72 @@ fn write_elements(comps: &[Component], w: &mut Writer<Vec<u8>>) -> io::Result<()
     Ok(())
 }
 
-fn write_connections(w: &mut Writer<Vec<u8>>) -> io::Result<()> {
+/// OMSimulator's vendor annotation on the root system: without it OMSimulator cannot tell which
+/// kind of system the root is ("[NewSystem] internal error") and aborts. A `FixedStepMaster`
+/// makes the root a weakly coupled system of co-simulation FMUs stepped at `step_size` by its
+/// master algorithm `oms-ma`, in the form OMSimulator writes it itself: the last child of
+/// `ssd:System`, as the SSD schema orders `ssd:Annotations`.
+fn write_oms_annotation(step_size: f64, w: &mut Writer<Vec<u8>>) -> io::Result<()> {
+    w.create_element("ssd:Annotations")
+        .write_inner_content(|w| {
+            w.create_element("ssc:Annotation")
+                .with_attribute(("type", "org.openmodelica"))
+                .write_inner_content(|w| {
+                    w.create_element("oms:Annotations")
+                        .write_inner_content(|w| {
+                            w.create_element("oms:SimulationInformation")
+                                .write_inner_content(|w| {
+                                    w.create_element("oms:FixedStepMaster")
+                                        .with_attribute(("description", "oms-ma"))
+                                        .with_attribute(("stepSize", real(step_size).as_str()))
+                                        .with_attribute(("absoluteTolerance", "0.0001"))
+                                        .with_attribute(("relativeTolerance", "0.0001"))
+                                        .write_empty()
+                                        .map(drop)
+                                })
+                                .map(drop)
+                        })
+                        .map(drop)
+                })
+                .map(drop)
+        })
+        .map(drop)
+}
+
+/// The system's input connectors: the components' [`external_inputs`].
+fn write_system_connectors(comps: &[Component], w: &mut Writer<Vec<u8>>) -> io::Result<()> {
+    w.create_element("ssd:Connectors")
+        .write_inner_content(|w| {
+            for (_, name, unit) in external_inputs(comps) {
+                w.create_element("ssd:Connector")
+                    .with_attribute(("name", name))
+                    .with_attribute(("kind", "input"))
+                    .write_inner_content(|w| {
+                        let el = w.create_element("ssc:Real");
+                        match unit {
+                            Some(u) => el.with_attribute(("unit", u)),
+                            None => el,
+                        }
+                        .write_empty()
+                        .map(drop)
+                    })?;
+            }
+            Ok(())
+        })
+        .map(drop)
+}
+
+fn write_connections(comps: &[Component], w: &mut Writer<Vec<u8>>) -> io::Result<()> {
     w.create_element("ssd:Connections")
         .write_inner_content(|w| {
+            // From the system's connectors (no startElement) to the inputs they drive.
+            for (elem, name, _) in external_inputs(comps) {
+                w.create_element("ssd:Connection")
+                    .with_attribute(("startConnector", name))
+                    .with_attribute(("endElement", elem))
+                    .with_attribute(("endConnector", name))
+                    .write_empty()?;
+            }
             for (se, sc, ee, ec) in CONNECTIONS {
                 w.create_element("ssd:Connection")
                     .with_attribute(("startElement", se))
