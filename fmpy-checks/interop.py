@@ -1,0 +1,95 @@
+"""Inputs for and comparison of scripts/interop.sh's fmusim runs (see there).
+
+interop.py inputs CASE_CSV OUT_DIR   -> OUT_DIR/plant_inputs.csv, OUT_DIR/controller_inputs.csv
+interop.py compare CASE_CSV OUT_DIR  -> exit status 1 if a replay differs from the recording
+"""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+TOL = 1e-6
+# run: (FMU, inputs, states compared with the recording row by row, outputs that feed through
+# from the inputs). fmusim records row k after the step to t_k, before it sets the inputs of t_k:
+# a feedthrough output there combines the states of t_k with the inputs of t_{k-1}, a value the
+# closed loop never had. It is compared with the same FMU replayed through fmpy in that order
+# (inputs of t_{k-1}, doStep, read), whose states are in turn the recording's.
+RUNS = {
+    "plant_case5": ("LuGreMover", ["u"], ["x", "v", "z", "F", "M", "theta"], ["a"]),
+    "controller_case5": ("AdaptiveController", ["x", "v", "a"],
+                         ["z_hat", "theta1_hat", "theta2_hat", "M_hat", "xd"],
+                         ["u", "e", "F_hat", "z_m"]),
+}
+
+
+def replay(fmu_path, rec, inputs, outputs):
+    """The FMU under the recorded inputs, outputs read as fmusim records them."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description(str(fmu_path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu_path)),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="replay")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    ins, outs = [vr[n] for n in inputs], [vr[n] for n in outputs]
+    fmu.setReal(ins, [float(rec[n][0]) for n in inputs])
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    rows = [fmu.getReal(outs)]
+    for k in range(len(rec) - 1):
+        fmu.setReal(ins, [float(rec[n][k]) for n in inputs])
+        fmu.doStep(float(rec["t"][k]), float(rec["t"][k + 1] - rec["t"][k]))
+        rows.append(fmu.getReal(outs))
+    fmu.terminate()
+    fmu.freeInstance()
+    return {n: np.array([r[i] for r in rows]) for i, n in enumerate(outputs)}
+
+
+def read(path):
+    return np.genfromtxt(path, delimiter=",", names=True, deletechars="")
+
+
+def write(path, t, cols):
+    names = ["time", *cols]
+    data = np.column_stack([t, *cols.values()])
+    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+
+
+def inputs(case_csv, out):
+    rec = read(case_csv)
+    write(out / "plant_inputs.csv", rec["t"], {"u": rec["u"]})
+    write(out / "controller_inputs.csv", rec["t"], {"x": rec["x"], "v": rec["v"], "a": rec["a"]})
+
+
+def compare(case_csv, out, fmu_dir=Path("target/fmu")):
+    rec = read(case_csv)
+    ok = True
+    for run, (fmu, inputs, states, feedthrough) in RUNS.items():
+        path = out / f"{run}.csv"
+        sim = read(path) if path.is_file() and path.stat().st_size else None
+        if sim is None or sim.ndim == 0 or len(sim) != len(rec):
+            print(f"{run}: fmusim wrote {0 if sim is None or sim.ndim == 0 else len(sim)} of "
+                  f"{len(rec)} rows")
+            ok = False
+            continue
+        ok &= bool(np.allclose(sim["time"], rec["t"], rtol=0, atol=1e-9))
+        for name in states:
+            d = float(np.max(np.abs(sim[name] - rec[name])))
+            print(f"{run}: max |{name} - recorded| = {d:.3e}")
+            ok &= d <= TOL
+        lagged = replay(fmu_dir / f"{fmu}.fmu", rec, inputs, feedthrough)
+        for name in feedthrough:
+            d = float(np.max(np.abs(sim[name] - lagged[name])))
+            print(f"{run}: max |{name} - replay with the inputs one sample late| = {d:.3e}")
+            ok &= d <= TOL
+    return ok
+
+
+if __name__ == "__main__":
+    cmd, case_csv, out = sys.argv[1], Path(sys.argv[2]), Path(sys.argv[3])
+    if cmd == "inputs":
+        inputs(case_csv, out)
+    else:
+        sys.exit(0 if compare(case_csv, out) else 1)

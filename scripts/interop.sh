@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# The FMUs in the reference importer, fmusim of the Modelica Association's Reference-FMUs, run
+# from the packaged archives (target/fmu/):
+#
+# 1. each FMU alone with fmusim's default settings (its default experiment: 0-30 s, h = 1 ms);
+# 2. each with the recorded inputs of the paper's case V (target/paper/case5.csv, the project's
+#    own co-simulation): the plant under u(t), the controller under x, v, a; the results must
+#    match the recorded run: the plant's x, v, z to 1e-6, the controller's states (z_hat,
+#    theta1_hat, theta2_hat, M_hat) to 1e-6, and the outputs that feed through from the inputs
+#    (the plant's a, the controller's u, e, F_hat, z_m) one sample later (fmusim records them
+#    before it sets the inputs of the point, an open-loop replay lags them one sample).
+#
+# Every fmusim run must exit with status 0. fmusim is not on any package registry: its path is
+# $FMUSIM (default ../shared/tools/fmusim/fmusim); its runtime libraries come from apt.
+# Usage: scripts/interop.sh [OUT_DIR] (default target/interop).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+fmusim=${FMUSIM:-../shared/tools/fmusim/fmusim}
+out=${1:-target/interop}
+if [ ! -x "$fmusim" ]; then
+  echo "interop.sh: no fmusim at $fmusim (set FMUSIM to your build)" >&2
+  exit 1
+fi
+if ldd "$fmusim" | grep -q "not found"; then
+  echo "interop.sh: installing fmusim's runtime libraries"
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libxml2 libminizip1 libsundials-cvode6 >/dev/null
+fi
+[ -f target/fmu/LuGreMover.fmu ] || cargo run --release --locked -- package
+[ -f target/paper/case5.csv ] || cargo run --release --locked -- paper
+mkdir -p "$out"
+py=fmpy-checks/.venv/bin/python
+$py fmpy-checks/interop.py inputs target/paper/case5.csv "$out"
+
+sim() { # name, fmu, extra args...
+  local name=$1 fmu=$2; shift 2
+  echo "interop.sh: fmusim $name"
+  local rc=0
+  "$fmusim" --interface-type cs --output-file "$out/$name.csv" "$@" "target/fmu/$fmu.fmu" \
+    >"$out/$name.log" 2>&1 || rc=$?
+  echo "interop.sh: $name exit status $rc"
+  tail -3 "$out/$name.log"
+  return $rc
+}
+status=0
+sim plant_alone LuGreMover || status=1
+sim controller_alone AdaptiveController || status=1
+sim plant_case5 LuGreMover --stop-time 30 --output-interval 1e-3 \
+  --input-file "$out/plant_inputs.csv" || status=1
+sim controller_case5 AdaptiveController --stop-time 30 --output-interval 1e-3 \
+  --input-file "$out/controller_inputs.csv" || status=1
+$py fmpy-checks/interop.py compare target/paper/case5.csv "$out" || status=1
+exit $status
