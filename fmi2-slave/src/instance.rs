@@ -6,11 +6,10 @@ use crate::logger::Category;
 use crate::{Call, Log, Model, SlaveState, Status};
 use std::ffi::CStr;
 
-/// A communication point matches the instance's time if it is equal up to rounding of a sum of
-/// steps: masters compute t_k by repeated addition or by multiplication, which differ by ulps.
-fn same_time(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
-}
+// A communication point matches the instance's time, and a step reaches stopTime, by the one
+// rule for times of every FMU of the project (model_description::time): masters compute t_k by
+// repeated addition or by multiplication, which differ by ulps.
+use model_description::{same_time, time_reached};
 
 pub struct Instance<M: Model> {
     pub(crate) log: Log,
@@ -230,8 +229,7 @@ impl<M: Model> Instance<M> {
             ));
         }
         if let Some(stop) = self.core.stop_time
-            && t + h > stop
-            && !same_time(t + h, stop)
+            && !time_reached(stop, t + h)
         {
             return self.fail(format_args!(
                 "{CALL}: step to {:?} goes beyond stopTime = {stop:?}",
