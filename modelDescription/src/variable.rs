@@ -62,6 +62,8 @@ pub struct Variable {
     pub start: Option<f64>,
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// `nominal` of a Real: the magnitude a master can scale it by (FMI 2.0, > 0).
+    pub nominal: Option<f64>,
     /// For outputs: the inputs this output depends on directly (the `<Outputs>` dependencies).
     pub depends_on: &'static [&'static str],
 }
@@ -84,6 +86,7 @@ impl Variable {
             start: None,
             min: None,
             max: None,
+            nominal: None,
             depends_on: &[],
         }
     }
@@ -204,6 +207,45 @@ impl Variable {
         v
     }
 
+    /// A Real computed from the parameters at initialization (`causality="calculatedParameter"`,
+    /// fixed, `initial="calculated"`, no start value).
+    pub const fn calculated_real(
+        name: &'static str,
+        unit: &'static str,
+        description: &'static str,
+    ) -> Self {
+        let mut v = Self::base(
+            name,
+            Causality::CalculatedParameter,
+            Variability::Fixed,
+            Kind::Real {
+                unit: unit_or_none(unit),
+            },
+            description,
+        );
+        v.initial = Some(Initial::Calculated);
+        v
+    }
+
+    /// A Boolean computed from the parameters at initialization (see [`Variable::calculated_real`]).
+    pub const fn calculated_boolean(name: &'static str, description: &'static str) -> Self {
+        let mut v = Self::base(
+            name,
+            Causality::CalculatedParameter,
+            Variability::Fixed,
+            Kind::Boolean,
+            description,
+        );
+        v.initial = Some(Initial::Calculated);
+        v
+    }
+
+    /// The `nominal` attribute (Reals only): the size of the value in normal operation.
+    pub const fn nominal(mut self, nominal: f64) -> Self {
+        self.nominal = Some(nominal);
+        self
+    }
+
     /// The inputs an output depends on directly (direct feedthrough).
     pub const fn depends(mut self, inputs: &'static [&'static str]) -> Self {
         self.depends_on = inputs;
@@ -244,7 +286,15 @@ impl Variable {
                     return Err("a calculated output must not have a start value".into());
                 }
             }
-            (C::Local, _) | (C::CalculatedParameter, V::Fixed | V::Tunable) => {}
+            (C::CalculatedParameter, V::Fixed | V::Tunable) => {
+                if self.initial == Some(Initial::Exact) || self.start.is_some() {
+                    return Err(
+                        "a calculated parameter needs initial=\"calculated\" and no start value"
+                            .into(),
+                    );
+                }
+            }
+            (C::Local, _) => {}
             (c, v) => {
                 return Err(format!(
                     "causality {c:?} with variability {v:?} is not used here"
@@ -258,6 +308,11 @@ impl Variable {
             && lo > hi
         {
             return Err(format!("min {lo} > max {hi}"));
+        }
+        if let Some(n) = self.nominal
+            && (!matches!(self.kind, Kind::Real { .. }) || !(n.is_finite() && n > 0.0))
+        {
+            return Err(format!("nominal {n}: only a Real has one, finite and > 0"));
         }
         if let Some(s) = self.start {
             if !s.is_finite() {

@@ -207,6 +207,10 @@ fn write_variables(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
                     if let Some(hi) = &hi {
                         el = el.with_attribute(("max", hi.as_str()));
                     }
+                    let nominal = v.nominal.map(real);
+                    if let Some(n) = &nominal {
+                        el = el.with_attribute(("nominal", n.as_str()));
+                    }
                     if let Some(s) = &start {
                         el = el.with_attribute(("start", s.as_str()));
                     }
@@ -238,12 +242,18 @@ fn write_structure(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
                 }
                 Ok(())
             })?;
-            // Initial values of calculated outputs may depend on any parameter and input: leaving
-            // out `dependencies` says exactly that.
+            // Initial values of calculated outputs and of calculated parameters (FMI 2.0 lists
+            // both, in value-reference order) may depend on any parameter and input: leaving out
+            // `dependencies` says exactly that.
             w.create_element("InitialUnknowns")
                 .write_inner_content(|w| {
-                    for (vr, v) in md.outputs() {
-                        if v.initial == Some(Initial::Calculated) {
+                    for (vr, v) in md.variables.iter().enumerate() {
+                        let listed = match v.causality {
+                            Causality::Output => v.initial == Some(Initial::Calculated),
+                            Causality::CalculatedParameter => true,
+                            _ => false,
+                        };
+                        if listed {
                             w.create_element("Unknown")
                                 .with_attribute(("index", (vr + 1).to_string().as_str()))
                                 .write_empty()?;

@@ -178,3 +178,36 @@ fn inconsistent_descriptions_are_refused() {
     md.variables.push(Variable::output_real("x", "m", "again"));
     assert!(md.to_xml().unwrap_err().0.contains("duplicate"));
 }
+
+#[test]
+fn calculated_parameters_and_nominals_are_written() {
+    let mut md = demo();
+    md.variables[0] = md.variables[0].nominal(2.5);
+    md.variables
+        .push(Variable::calculated_boolean("ok", "A verdict"));
+    md.variables
+        .push(Variable::calculated_real("margin", "m", "A margin"));
+    let xml = md.to_xml().unwrap();
+    let els = elements(&xml);
+    let svs: Vec<_> = els.iter().filter(|e| e.0 == "ScalarVariable").collect();
+    assert_eq!(attr(svs[6], "causality"), Some("calculatedParameter"));
+    assert_eq!(attr(svs[6], "variability"), Some("fixed"));
+    assert_eq!(attr(svs[6], "initial"), Some("calculated"));
+    let boolean = els.iter().find(|e| e.0 == "Boolean").unwrap();
+    assert_eq!(attr(boolean, "start"), None);
+    let u = els.iter().find(|e| e.0 == "Real").unwrap();
+    assert_eq!(attr(u, "nominal"), Some("2.5"));
+    // InitialUnknowns: the calculated outputs (indices 3, 4), then the calculated parameters.
+    let unknowns: Vec<_> = els.iter().filter(|e| e.0 == "Unknown").collect();
+    let initial: Vec<_> = unknowns[2..]
+        .iter()
+        .map(|e| attr(e, "index").unwrap())
+        .collect();
+    assert_eq!(initial, ["3", "4", "7", "8"]);
+    let mut bad = demo();
+    bad.variables[1] = bad.variables[1].nominal(0.0);
+    assert!(bad.to_xml().unwrap_err().0.contains("nominal 0"));
+    let mut bad = demo();
+    bad.variables[4] = bad.variables[4].nominal(1.0);
+    assert!(bad.to_xml().unwrap_err().0.contains("only a Real"));
+}
