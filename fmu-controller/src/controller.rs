@@ -28,6 +28,7 @@ use crate::law;
 use crate::observer::NominalFriction;
 use crate::params::{ControlCase, ControllerParams};
 use crate::projection;
+use crate::protection;
 use crate::reference::{RefSample, Reference};
 use nalgebra::SVector;
 use ode::{Limits, OdeError, Rosenbrock, Stats, Tolerance};
@@ -77,6 +78,8 @@ pub struct StepReport {
     pub theta1_at_bound: bool,
     /// theta2_hat ended the step on a projection bound.
     pub theta2_at_bound: bool,
+    /// The inputs clamped into their validity ranges ([`protection::CLAMPED_NAMES`]).
+    pub clamped: protection::Clamped,
 }
 
 /// Why a step was refused or failed; the controller state is unchanged in every case.
@@ -216,14 +219,17 @@ impl Controller {
         }
     }
 
-    /// The outputs at time `t` for the inputs at `t`.
-    pub fn outputs(&self, t: f64, inputs: &ControllerInputs) -> ControllerOutputs {
+    /// The outputs at time `t` for the inputs at `t` (clamped into their validity ranges).
+    pub fn outputs(&self, t: f64, raw: &ControllerInputs) -> ControllerOutputs {
         let (p, f, y) = (&self.params, &self.friction, &self.y);
+        let inputs = &protection::condition(&p.protection, raw).0;
         let rs = self.reference_sample(t, inputs);
         let e = inputs.x - rs.xd;
         let e_dot = inputs.v - rs.xd_dot;
         let r = f.rate(inputs.v);
-        let z_hat_dot = f.z_hat_dot(inputs.v, r, y[THETA1_HAT], y[Z_HAT], p.k, e);
+        let free = f.z_hat_dot(inputs.v, r, y[THETA1_HAT], y[Z_HAT], p.k, e);
+        let z_max = protection::z_hat_bound(p);
+        let z_hat_dot = protection::project_z_hat(z_max, y[Z_HAT], free).0;
         let f_hat = if p.case.compensates_friction() {
             f.f_hat(y[Z_HAT], z_hat_dot, inputs.v)
         } else {
@@ -231,8 +237,9 @@ impl Controller {
         };
         let m = law::masses(p.case, p.M0, y[THETA1_HAT], y[THETA2_HAT]);
         let h_e = law::h_of_e(p, e, e_dot, y[W]);
+        let u_max = p.protection.u_max;
         ControllerOutputs {
-            u: law::control(p.case, &m, h_e, rs.xd_ddot, f_hat),
+            u: law::control(p.case, &m, h_e, rs.xd_ddot, f_hat).clamp(-u_max, u_max),
             e,
             x_ref: rs.xd,
             F_hat: f_hat,
@@ -244,20 +251,23 @@ impl Controller {
         }
     }
 
-    /// Integrates the states over [t, t + h] with the inputs and the applied control `u_held`
-    /// held (see the module docs). Normally `u_held = self.outputs(t, inputs).u`.
-    /// Allocation-free; on `Err` the state is unchanged.
+    /// Integrates the states over [t, t + h] with the inputs (clamped into their validity
+    /// ranges) and the applied control `u_held` held (see the module docs). Normally
+    /// `u_held = self.outputs(t, inputs).u`. Allocation-free; on `Err` the state is unchanged.
     pub fn step(
         &mut self,
         t: f64,
         h: f64,
-        inputs: &ControllerInputs,
+        raw: &ControllerInputs,
         u_held: f64,
     ) -> Result<StepReport, ControllerError> {
         if !(t.is_finite() && h.is_finite() && h > 0.0) {
             return Err(ControllerError::InvalidStep { t, h });
         }
-        check_inputs(inputs, u_held)?;
+        check_inputs(raw, u_held)?;
+        let (inputs, clamped) = protection::condition(&self.params.protection, raw);
+        let inputs = &inputs;
+        let u_held = u_held.clamp(-self.params.protection.u_max, self.params.protection.u_max);
         let held = Held {
             measured: Measured {
                 t_k: t,
@@ -278,6 +288,8 @@ impl Controller {
             .map_err(|source| ControllerError::Integration { t, h, source })?;
         y[THETA1_HAT] = projection::clamp(&p.theta1_projection, y[THETA1_HAT]);
         y[THETA2_HAT] = projection::clamp(&p.theta2_projection, y[THETA2_HAT]);
+        let z_max = protection::z_hat_bound(p);
+        y[Z_HAT] = y[Z_HAT].clamp(-z_max, z_max);
         let t1 = t + h;
         match p.case {
             ControlCase::AdaptiveScaledGain if y[THETA1_HAT] <= 0.0 => {
@@ -302,6 +314,7 @@ impl Controller {
             stats,
             theta1_at_bound: at_bound(&p.theta1_projection, y[THETA1_HAT]),
             theta2_at_bound: at_bound(&p.theta2_projection, y[THETA2_HAT]),
+            clamped,
         };
         self.y = y;
         self.solver = solver;

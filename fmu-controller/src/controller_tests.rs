@@ -359,10 +359,15 @@ fn refused_and_failed_steps_leave_the_state_unchanged() {
 
 #[test]
 fn case_v_stops_when_the_mass_estimate_loses_its_sign() {
-    // a = -phi drives theta2_hat toward -1 through 0.
+    // a = -phi drives theta2_hat toward -1 through 0 (without its projection, on by default).
+    let unprojected = Projection {
+        enabled: false,
+        ..ControllerParams::DEFAULT.theta2_projection
+    };
     let mut c = external(ControllerParams {
         case: ControlCase::MassEstimator,
         mass_regressor: MassRegressor::ControlInput,
+        theta2_projection: unprojected,
         ..ControllerParams::default()
     });
     let inputs = pinned(0.0, 0.0, -2.0);
@@ -385,6 +390,20 @@ fn case_v_stops_when_the_mass_estimate_loses_its_sign() {
             ..
         }
     ));
+}
+
+#[test]
+fn case_v_with_its_default_projection_holds_the_mass_estimate_at_its_bound() {
+    // The same drive as above: theta2_hat now stops at theta2_min = 0.1 (M_hat = 10 M0).
+    let mut c = external(ControllerParams {
+        case: ControlCase::MassEstimator,
+        mass_regressor: MassRegressor::ControlInput,
+        ..ControllerParams::default()
+    });
+    let t = run(&mut c, 0.0, 0.05, 100, &pinned(0.0, 0.0, -2.0), 2.0);
+    assert!((t - 5.0).abs() < 1e-12);
+    assert_eq!(c.states()[THETA2_HAT], 0.1);
+    assert_eq!(c.outputs(t, &pinned(0.0, 0.0, -2.0)).M_hat, 10.0);
 }
 
 #[test]

@@ -13,6 +13,7 @@ use crate::mass_estimator;
 use crate::observer::{self, NominalFriction};
 use crate::params::{ControlCase, ControllerParams, MassRegressor, MeasurementHold};
 use crate::projection;
+use crate::protection;
 use crate::reference::Reference;
 use nalgebra::{SMatrix, SVector};
 
@@ -46,6 +47,8 @@ pub struct ControllerOde<'a> {
     p: &'a ControllerParams,
     f: NominalFriction,
     held: Held,
+    /// |z_hat| bound (infinite: no projection).
+    z_max: f64,
 }
 
 /// The signals every rate is built from, at one (t, y).
@@ -56,10 +59,15 @@ struct Signals {
     e: f64,
     /// de/dt of the extension: dx/dt - xd'(t).
     e_rate: f64,
+    /// Projected observer rate, and whether the projection acted.
     z_hat_dot: f64,
+    z_projected: bool,
     m: Masses,
     z_m: f64,
     phi: f64,
+    /// The normalisers m^2 of eq 17 and eq 28 (1 inside their scales).
+    norm1: f64,
+    norm2: f64,
 }
 
 impl<'a> ControllerOde<'a> {
@@ -68,6 +76,7 @@ impl<'a> ControllerOde<'a> {
             p,
             f: NominalFriction::from_params(p),
             held,
+            z_max: protection::z_hat_bound(p),
         }
     }
 
@@ -77,18 +86,26 @@ impl<'a> ControllerOde<'a> {
         let ms = h.measured.at(t);
         let r = f.rate(ms.v);
         let e = ms.x - rs.xd;
-        let z_hat_dot = f.z_hat_dot(ms.v, r, y[THETA1_HAT], y[Z_HAT], p.k, e);
+        let free = f.z_hat_dot(ms.v, r, y[THETA1_HAT], y[Z_HAT], p.k, e);
+        let (z_hat_dot, z_projected) = protection::project_z_hat(self.z_max, y[Z_HAT], free);
         let f_hat = f.f_hat(y[Z_HAT], z_hat_dot, ms.v);
         let m = law::masses(p.case, p.M0, y[THETA1_HAT], y[THETA2_HAT]);
+        let z_m = y[U_F] - filters::a_f(f, m.filter, ms.v, y[Q]);
+        let phi = mass_estimator::regressor(p.mass_regressor, h.u, f_hat);
+        let (norm1, norm2) =
+            protection::normalisers(p, r * y[Z_HAT], z_m - y[Z_HAT], phi, h.measured.a);
         Signals {
             v: ms.v,
             r,
             e,
             e_rate: h.measured.x_rate(t) - rs.xd_dot,
             z_hat_dot,
+            z_projected,
             m,
-            z_m: y[U_F] - filters::a_f(f, m.filter, ms.v, y[Q]),
-            phi: mass_estimator::regressor(p.mass_regressor, h.u, f_hat),
+            z_m,
+            phi,
+            norm1,
+            norm2,
         }
     }
 
@@ -97,7 +114,7 @@ impl<'a> ControllerOde<'a> {
         if !self.p.case.adapts_theta1() {
             return (0.0, false);
         }
-        let rate = observer::theta1_hat_dot(self.p.gamma1, s.r, y[Z_HAT], s.z_m);
+        let rate = observer::theta1_hat_dot(self.p.gamma1, s.r, y[Z_HAT], s.z_m) / s.norm1;
         projection::project_rate(&self.p.theta1_projection, y[THETA1_HAT], rate)
     }
 
@@ -111,7 +128,7 @@ impl<'a> ControllerOde<'a> {
             self.held.measured.a,
             y[THETA2_HAT],
             s.phi,
-        );
+        ) / s.norm2;
         projection::project_rate(&self.p.theta2_projection, y[THETA2_HAT], rate)
     }
 
@@ -144,9 +161,12 @@ impl ode::OdeSystem<N> for ControllerOde<'_> {
 
         jac[(W, W)] = -1.0 / p.tau;
 
-        // z_hat' = v - theta1_hat r z_hat - k e
-        let zd_z = -y[THETA1_HAT] * r;
-        let zd_th1 = -r * z_hat;
+        // z_hat' = v - theta1_hat r z_hat - k e (0 where projected). The normalisers' own
+        // derivatives are left out below: a W-method's error control absorbs them, and they are
+        // 1 (and constant) wherever the laws run as printed.
+        let free = f64::from(!s.z_projected);
+        let zd_z = -y[THETA1_HAT] * r * free;
+        let zd_th1 = -r * z_hat * free;
         if p.case.compensates_friction() {
             jac[(Z_HAT, Z_HAT)] = zd_z;
             jac[(Z_HAT, THETA1_HAT)] = zd_th1;
@@ -154,7 +174,7 @@ impl ode::OdeSystem<N> for ControllerOde<'_> {
 
         // theta1_hat' = -gamma1 r z_hat (z_m - z_hat), z_m = u_f - (m/sigma1)(v - q).
         if p.case.adapts_theta1() && !self.theta1_rate(y, &s).1 {
-            let c = -p.gamma1 * r;
+            let c = -p.gamma1 * r / s.norm1;
             jac[(THETA1_HAT, Z_HAT)] = c * (s.z_m - 2.0 * z_hat);
             jac[(THETA1_HAT, U_F)] = c * z_hat;
             jac[(THETA1_HAT, Q)] = c * z_hat * s.m.filter / f.sigma1;
@@ -171,9 +191,9 @@ impl ode::OdeSystem<N> for ControllerOde<'_> {
         // theta2_hat' = gamma2 (a - theta2_hat phi) phi, phi = u - F_hat or u.
         if p.case.runs_mass_estimator() && !self.theta2_rate(y, &s).1 {
             let th2 = y[THETA2_HAT];
-            jac[(THETA2_HAT, THETA2_HAT)] = -p.gamma2 * s.phi * s.phi;
+            jac[(THETA2_HAT, THETA2_HAT)] = -p.gamma2 * s.phi * s.phi / s.norm2;
             if p.mass_regressor == MassRegressor::NetForce {
-                let g_phi = p.gamma2 * (self.held.measured.a - 2.0 * th2 * s.phi);
+                let g_phi = p.gamma2 * (self.held.measured.a - 2.0 * th2 * s.phi) / s.norm2;
                 // F_hat = sigma0 z_hat + sigma1 z_hat' + sigma2 v.
                 jac[(THETA2_HAT, Z_HAT)] = -g_phi * (f.sigma0 + f.sigma1 * zd_z);
                 jac[(THETA2_HAT, THETA1_HAT)] = -g_phi * f.sigma1 * zd_th1;
@@ -197,13 +217,13 @@ impl ode::OdeSystem<N> for ControllerOde<'_> {
         let mut dt = SVector::<f64, N>::zeros();
         dt[W] = s.e_rate / p.tau;
         // d/dt of z_hat' = v - theta1_hat r z_hat - k e.
-        let dzd = dv - y[THETA1_HAT] * z_hat * dr - p.k * s.e_rate;
+        let dzd = (dv - y[THETA1_HAT] * z_hat * dr - p.k * s.e_rate) * f64::from(!s.z_projected);
         if p.case.compensates_friction() {
             dt[Z_HAT] = dzd;
         }
         if p.case.adapts_theta1() && !self.theta1_rate(y, &s).1 {
             let dz_m = -s.m.filter / f.sigma1 * dv;
-            dt[THETA1_HAT] = -p.gamma1 * z_hat * (dr * (s.z_m - z_hat) + s.r * dz_m);
+            dt[THETA1_HAT] = -p.gamma1 * z_hat * (dr * (s.z_m - z_hat) + s.r * dz_m) / s.norm1;
         }
         let du_in = if p.z_m_includes_sigma2 {
             -f.sigma2 * dv
@@ -218,7 +238,7 @@ impl ode::OdeSystem<N> for ControllerOde<'_> {
         {
             let dphi = -(f.sigma1 * dzd + f.sigma2 * dv);
             let a = self.held.measured.a;
-            dt[THETA2_HAT] = p.gamma2 * (a - 2.0 * y[THETA2_HAT] * s.phi) * dphi;
+            dt[THETA2_HAT] = p.gamma2 * (a - 2.0 * y[THETA2_HAT] * s.phi) * dphi / s.norm2;
         }
         dt
     }

@@ -1,9 +1,11 @@
 //! The controller as an FMI 2.0 model: maps the value table onto the plain-Rust [`Controller`].
 
 use crate::controller::{Controller, ControllerInputs};
+use crate::notices::Notices;
 use crate::params::{ControlCase, ControllerParams, MassRegressor, MeasurementHold, Projection};
-use crate::spr;
-use crate::variables::{CASE_TYPE, ControllerVar as C, HOLD_TYPE, REGRESSOR_TYPE};
+use crate::protection::{self, Protection};
+use crate::spr_verdict::{SprCheck, SprVerdict};
+use crate::variables::{CASE_TYPE, ControllerVar as C, HOLD_TYPE, REGRESSOR_TYPE, SPR_CHECK_TYPE};
 use fmi2_slave::{FmuInfo, InfoCell, Log, Model};
 use model_description::{DefaultExperiment, ModelDescription};
 
@@ -15,7 +17,7 @@ pub fn description() -> ModelDescription {
                       adaptation and mass estimator, cases I-V of 'A Design of Adaptive \
                       Controller for Transportation System with Dynamic Friction'",
         env!("CARGO_PKG_VERSION"),
-        vec![CASE_TYPE, REGRESSOR_TYPE, HOLD_TYPE],
+        vec![CASE_TYPE, REGRESSOR_TYPE, HOLD_TYPE, SPR_CHECK_TYPE],
         DefaultExperiment {
             start_time: 0.0,
             stop_time: 30.0,
@@ -39,6 +41,7 @@ static INFO: InfoCell = InfoCell::new();
 pub struct ControllerFmu {
     values: [f64; C::COUNT],
     controller: Option<Controller>,
+    notices: Notices,
 }
 
 impl ControllerFmu {
@@ -103,7 +106,47 @@ impl ControllerFmu {
             theta2_hat0: self.get(C::Theta2Hat0),
             rtol: self.get(C::Rtol),
             max_substeps: self.get(C::MaxSubsteps) as u32,
+            spr_check: SprCheck::from_item(self.get(C::SprCheck) as i64)?,
+            protection: self.protection(),
         })
+    }
+
+    fn protection(&self) -> Protection {
+        Protection {
+            z_hat_projection: self.flag(C::ZHatProjection),
+            theta1_regressor_scale: self.get(C::Theta1RegressorScale),
+            theta1_error_scale: self.get(C::Theta1ErrorScale),
+            theta2_regressor_scale: self.get(C::Theta2RegressorScale),
+            theta2_acceleration_scale: self.get(C::Theta2AccelerationScale),
+            x_max: self.get(C::XMax),
+            v_max: self.get(C::VMax),
+            a_max: self.get(C::AMax),
+            u_max: self.get(C::UMax),
+        }
+    }
+
+    /// The SPR verdict as calculated parameters, told once per set of gains as `spr_check` asks.
+    fn report_spr(&mut self, p: &ControllerParams, log: &mut Log) -> Result<(), String> {
+        let verdict = SprVerdict::of(p);
+        let v = &mut self.values;
+        v[C::SprSatisfied.index()] = f64::from(verdict.satisfied);
+        v[C::SprMinReG.index()] = verdict.min_re;
+        v[C::SprWorstOmega.index()] = verdict.worst_omega;
+        if verdict.satisfied || p.spr_check == SprCheck::Inform {
+            if self.notices.is_new(&verdict.message) {
+                log.event(format_args!("{}", verdict.message));
+            }
+            return Ok(());
+        }
+        match p.spr_check {
+            SprCheck::Error => Err(format!("{} (spr_check = error)", verdict.message)),
+            _ => {
+                if self.notices.is_new(&verdict.message) {
+                    log.warning(format_args!("{}", verdict.message));
+                }
+                Ok(())
+            }
+        }
     }
 
     fn inputs(&self) -> ControllerInputs {
@@ -133,6 +176,7 @@ impl Model for ControllerFmu {
         ControllerFmu {
             values: C::start_values(),
             controller: None,
+            notices: Notices::default(),
         }
     }
 
@@ -147,27 +191,24 @@ impl Model for ControllerFmu {
     fn configure(&mut self, _start_time: f64, log: &mut Log) -> Result<(), String> {
         let params = self.params()?;
         let controller = Controller::new(params)?;
-        let p = controller.params();
-        // The paper's Lyapunov argument needs G(s) (eq 11-15) strictly positive real: say so
-        // when the gains in use do not give that, which is the case for Table 1's.
-        let report = spr::check_spr(p);
-        if !report.is_spr {
-            log.warning(format_args!(
-                "stability condition of the paper not met by Kp = {}, Kd = {}, Ki = {}, tau = {}, E = {}: {report}",
-                p.Kp, p.Kd, p.Ki, p.tau, p.E
-            ));
-        }
+        let p = controller.params().clone();
+        self.report_spr(&p, log)?;
+        let z_max = protection::z_hat_bound(&p);
+        self.values[C::ZHatMax.index()] = if z_max.is_finite() { z_max } else { 0.0 };
         if p.case == ControlCase::MassEstimator && (p.theta2_hat0 * p.M0 - 1.0).abs() > 1e-12 {
-            log.warning(format_args!(
+            let m = format!(
                 "theta2_hat0 = {} differs from 1/M0 = {}: the paper starts the mass estimator at 1/M(0)",
                 p.theta2_hat0,
                 1.0 / p.M0
-            ));
+            );
+            if self.notices.is_new(&m) {
+                log.warning(format_args!("{m}"));
+            }
         }
-        log.event(format_args!(
-            "AdaptiveController configured: case {}",
-            p.case
-        ));
+        let m = format!("AdaptiveController configured: case {}", p.case);
+        if self.notices.is_new(&m) {
+            log.event(format_args!("{m}"));
+        }
         self.controller = Some(controller);
         Ok(())
     }
@@ -189,17 +230,18 @@ impl Model for ControllerFmu {
         v[C::ZM.index()] = out.z_m;
     }
 
-    fn do_step(&mut self, t: f64, h: f64, _log: &mut Log) -> Result<(), String> {
+    fn do_step(&mut self, t: f64, h: f64, log: &mut Log) -> Result<(), String> {
         let inputs = self.inputs();
         let Some(controller) = &mut self.controller else {
             return Err("the controller is not initialized".into());
         };
         // The u the master read at t_k, held by the plant over the step.
         let u_held = controller.outputs(t, &inputs).u;
-        controller
+        let report = controller
             .step(t, h, &inputs, u_held)
-            .map(|_| ())
-            .map_err(|e| e.to_string())
+            .map_err(|e| e.to_string())?;
+        self.notices.clamped(report.clamped, t, log);
+        Ok(())
     }
 
     fn save_internal(&self, out: &mut Vec<f64>) {

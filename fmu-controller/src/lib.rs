@@ -12,11 +12,14 @@ pub mod fmu;
 pub mod hold;
 pub mod law;
 pub mod mass_estimator;
+pub mod notices;
 pub mod observer;
 pub mod params;
 pub mod projection;
+pub mod protection;
 pub mod reference;
 pub mod spr;
+pub mod spr_verdict;
 pub mod variables;
 
 pub use fmu::{ControllerFmu, description, fmu_info};

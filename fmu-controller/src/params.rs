@@ -2,6 +2,8 @@
 //!
 //! Every ambiguity listed in README, "Readings of the paper" is a field here with the default reading.
 
+use crate::protection::Protection as Protected;
+use crate::spr_verdict::SprCheck;
 use std::fmt;
 
 /// The five controllers compared in the paper's sec. 4.
@@ -181,9 +183,9 @@ pub struct Projection {
 }
 
 impl Projection {
-    const fn disabled(min: f64, max: f64) -> Self {
+    const fn enabled(min: f64, max: f64) -> Self {
         Projection {
-            enabled: false,
+            enabled: true,
             min,
             max,
         }
@@ -251,6 +253,11 @@ pub struct ControllerParams {
     pub rtol: f64,
     /// Most Rosenbrock steps (accepted + rejected) in one communication step.
     pub max_substeps: u32,
+
+    /// How the SPR verdict of eq 11-15 is reported at initialization.
+    pub spr_check: SprCheck,
+    /// Protected adaptation beyond the two projections (README, "Protected adaptation").
+    pub protection: Protected,
 }
 
 impl ControllerParams {
@@ -282,13 +289,16 @@ impl ControllerParams {
         gamma2: 1.038,
         z_m_includes_sigma2: false,
         mass_regressor: MassRegressor::NetForce,
-        theta1_projection: Projection::disabled(0.1, 10.0),
-        theta2_projection: Projection::disabled(0.1, 10.0),
+        // theta1 = M0/M and theta2 = 1/M for M from 0.1 M0 to 10 M0 (M0 = 1 kg).
+        theta1_projection: Projection::enabled(0.1, 10.0),
+        theta2_projection: Projection::enabled(0.1, 10.0),
         z_hat0: 0.0,
         theta1_hat0: 1.0,
         theta2_hat0: 1.0,
         rtol: 1e-6,
         max_substeps: 100_000,
+        spr_check: SprCheck::Inform,
+        protection: Protected::DEFAULT,
     };
 }
 
@@ -381,6 +391,14 @@ impl ControllerParams {
         )?;
         if self.max_substeps == 0 {
             return Err("max_substeps = 0: expected >= 1".to_string());
+        }
+        self.protection.validate()?;
+        let t1 = &self.theta1_projection;
+        if self.protection.z_hat_projection && !(t1.min > 0.0) {
+            return Err(format!(
+                "theta1_min = {}: expected > 0, z_hat's bound Fs/(sigma0 theta1_min) needs it",
+                t1.min
+            ));
         }
         Ok(())
     }

@@ -44,30 +44,43 @@ pub const HOLD_TYPE: EnumerationType = EnumerationType {
     ],
 };
 
+/// `spr_check`: how a failed SPR condition is reported.
+pub const SPR_CHECK_TYPE: EnumerationType = EnumerationType {
+    name: "SprCheck",
+    description: "How the SPR verdict of eq 11-15 is reported at initialization",
+    items: &crate::spr_verdict::SPR_CHECK_ITEMS,
+};
+
 variables! {
     /// Value references of the AdaptiveController FMU.
     pub enum ControllerVar {
         // Inputs from the plant
-        X => V::input_real("x", 0.0, "m", "Measured mover position"),
-        Vel => V::input_real("v", 0.0, "m/s", "Measured mover velocity"),
-        A => V::input_real("a", 0.0, "m/s2", "Measured mover acceleration (mass estimator only)"),
+        // Nominal values: the paper's scenario (x in [0, 2] m, |v| <= 0.35 m/s, |a| <= 2.5 m/s2,
+        // |u| <= 4.4 N). No min/max on the inputs: any finite value is accepted, and values beyond
+        // x_max, v_max, a_max are clamped (README, "Protected adaptation").
+        X => V::input_real("x", 0.0, "m", "Measured mover position").nominal(1.0),
+        Vel => V::input_real("v", 0.0, "m/s", "Measured mover velocity").nominal(0.3),
+        A => V::input_real("a", 0.0, "m/s2", "Measured mover acceleration (mass estimator only)").nominal(1.0),
         // External reference (used when external_reference = true)
-        XRef => V::input_real("x_ref", 0.0, "m", "External reference position (external_reference = true)"),
-        VRef => V::input_real("v_ref", 0.0, "m/s", "External reference velocity (external_reference = true)"),
-        ARef => V::input_real("a_ref", 0.0, "m/s2", "External reference acceleration (external_reference = true)"),
+        XRef => V::input_real("x_ref", 0.0, "m", "External reference position (external_reference = true)").nominal(1.0),
+        VRef => V::input_real("v_ref", 0.0, "m/s", "External reference velocity (external_reference = true)").nominal(0.3),
+        ARef => V::input_real("a_ref", 0.0, "m/s2", "External reference acceleration (external_reference = true)").nominal(0.1),
         // Outputs
         U => V::output_real("u", "N", "Control input (thrust) u")
-            .depends(&["x", "v", "x_ref", "v_ref", "a_ref"]),
-        E => V::output_real("e", "m", "Position error e = x - xd").depends(&["x", "x_ref"]),
+            .depends(&["x", "v", "x_ref", "v_ref", "a_ref"]).nominal(1.0),
+        E => V::output_real("e", "m", "Position error e = x - xd").depends(&["x", "x_ref"]).nominal(0.01),
         Xd => V::output_real("xd", "m", "Reference position xd in use (internal sinusoid or x_ref)")
-            .depends(&["x_ref"]),
+            .depends(&["x_ref"]).nominal(1.0),
         FHat => V::output_real("F_hat", "N", "Friction estimate sigma0 z_hat + sigma1 dz_hat/dt + sigma2 v (0 in case I)")
-            .depends(&["x", "v", "x_ref"]),
-        ZHat => V::output_real("z_hat", "m", "Observed bristle deflection"),
-        Theta1Hat => V::output_real("theta1_hat", "1", "Normal-force scale estimate (eq 17)"),
-        Theta2Hat => V::output_real("theta2_hat", "1/kg", "Inverse-mass estimate (eq 28)"),
-        MHat => V::output_real("M_hat", "kg", "Mass that scales H(s): M0 (I-III), M0/theta1_hat (IV), 1/theta2_hat (V)"),
-        ZM => V::output_real("z_m", "m", "Filtered bristle model z_m = u_f - a_f (eq 18-19)").depends(&["v"]),
+            .depends(&["x", "v", "x_ref"]).nominal(1.0),
+        ZHat => V::output_real("z_hat", "m", "Observed bristle deflection").nominal(1e-5),
+        Theta1Hat => V::output_real("theta1_hat", "1", "Normal-force scale estimate (eq 17)").nominal(1.0),
+        // theta2_hat and M_hat stay positive (case V refuses a step that would end otherwise).
+        Theta2Hat => V::output_real("theta2_hat", "1/kg", "Inverse-mass estimate (eq 28)")
+            .nominal(1.0).bounds(Some(0.0), None),
+        MHat => V::output_real("M_hat", "kg", "Mass that scales H(s): M0 (I-III), M0/theta1_hat (IV), 1/theta2_hat (V)")
+            .nominal(1.0).bounds(Some(0.0), None),
+        ZM => V::output_real("z_m", "m", "Filtered bristle model z_m = u_f - a_f (eq 18-19)").depends(&["v"]).nominal(1e-5),
         // Scheme
         Case => V::parameter_enumeration("case", "ControlCase", D.case.index() as i32, "Control scheme I-V"),
         // H(s) = E (Kp + Kd s + Ki/(tau s + 1)), eq 31
@@ -118,5 +131,34 @@ variables! {
         MaxSubsteps => V::parameter_integer("max_substeps", D.max_substeps as i32,
             "Most integrator substeps in one doStep; beyond it doStep returns fmi2Discard")
             .bounds(Some(1.0), Some(1.0e7)),
+        // The SPR verdict of eq 11-15, computed at initialization (README, "Using the controller FMU")
+        SprCheck => V::parameter_enumeration("spr_check", "SprCheck", D.spr_check.item(),
+            "How a failed SPR condition is reported: inform (logEvents, fmi2OK), warning, error"),
+        SprSatisfied => V::calculated_boolean("spr_satisfied",
+            "G(s) of eq 11 is strictly positive real with the gains in use (the paper's stability condition)"),
+        SprMinReG => V::calculated_real("spr_min_re_G", "1",
+            "Worst SPR margin: the smallest Re G(jw) over all w (<= 0: the condition fails)"),
+        SprWorstOmega => V::calculated_real("spr_worst_omega", "1/s", "Frequency w (rad/s) of that smallest Re G(jw)"),
+        // Protected adaptation (README, "Protected adaptation")
+        ZHatProjection => V::parameter_boolean("z_hat_projection", D.protection.z_hat_projection,
+            "Project z_hat onto |z_hat| <= z_hat_max, the largest deflection LuGre allows"),
+        ZHatMax => V::calculated_real("z_hat_max", "m",
+            "Bound of |z_hat|: Fs/(sigma0 theta1_min) (0 when z_hat_projection = false)"),
+        Theta1RegressorScale => V::parameter_real("theta1_regressor_scale", D.protection.theta1_regressor_scale, "m/s",
+            "Normalisation of eq 17: scale of its regressor r(v) z_hat").bounds(Some(0.0), None),
+        Theta1ErrorScale => V::parameter_real("theta1_error_scale", D.protection.theta1_error_scale, "m",
+            "Normalisation of eq 17: scale of its error z_m - z_hat").bounds(Some(0.0), None),
+        Theta2RegressorScale => V::parameter_real("theta2_regressor_scale", D.protection.theta2_regressor_scale, "N",
+            "Normalisation of eq 28: scale of its regressor phi").bounds(Some(0.0), None),
+        Theta2AccelerationScale => V::parameter_real("theta2_acceleration_scale", D.protection.theta2_acceleration_scale,
+            "m/s2", "Normalisation of eq 28: scale of the measured acceleration").bounds(Some(0.0), None),
+        XMax => V::parameter_real("x_max", D.protection.x_max, "m",
+            "Validity range of x and x_ref: values beyond +-x_max are clamped").bounds(Some(0.0), None),
+        VMax => V::parameter_real("v_max", D.protection.v_max, "m/s",
+            "Validity range of v and v_ref: values beyond +-v_max are clamped").bounds(Some(0.0), None),
+        AMax => V::parameter_real("a_max", D.protection.a_max, "m/s2",
+            "Validity range of a and a_ref: values beyond +-a_max are clamped").bounds(Some(0.0), None),
+        UMax => V::parameter_real("u_max", D.protection.u_max, "N", "Thrust limit: u is saturated at +-u_max")
+            .bounds(Some(0.0), None),
     }
 }
