@@ -15,34 +15,74 @@ fn is_error<T: std::fmt::Debug>(r: Result<T, Fmi2Error>) -> bool {
     matches!(r, Err(Fmi2Error::Error))
 }
 
+/// Lines of `instance`'s log that contain `needle`.
+fn count_logged(instance: &str, needle: &str) -> usize {
+    log_lines(instance)
+        .iter()
+        .filter(|l| l.contains(needle))
+        .count()
+}
+
 #[test]
-fn initialization_warns_that_table_1_gains_do_not_meet_the_spr_condition() {
+fn the_spr_verdict_is_data_reported_once_and_ok_by_default() {
     let import = import("AdaptiveController");
     let name = unique_name("spr");
     let mut inst = import.instantiate_cs(&name, false, true).unwrap();
     inst.setup_experiment(None, 0.0, None).unwrap();
     inst.enter_initialization_mode().unwrap();
+    // fmi2GetReal in initialization mode configures the controller: fmi2OK, and the verdict
+    // is there to read as calculated parameters.
+    let (mut margin, mut ok) = ([0.0; 2], [1]);
+    let vrs = [vr(&import, "spr_min_re_G"), vr(&import, "spr_worst_omega")];
+    assert!(matches!(inst.get_real(&vrs, &mut margin), Ok(Fmi2Res::OK)));
+    assert!(matches!(
+        inst.get_boolean(&[vr(&import, "spr_satisfied")], &mut ok),
+        Ok(Fmi2Res::OK)
+    ));
+    assert_eq!(ok, [0]);
+    assert!((margin[0] + 1607.0).abs() < 1.0 && (margin[1] - 4.57).abs() < 0.01);
+    assert!(matches!(inst.get_real(&vrs, &mut margin), Ok(Fmi2Res::OK)));
+    assert!(matches!(inst.exit_initialization_mode(), Ok(Fmi2Res::OK)));
+    // Logged once (under logEvents), however often the controller was configured.
+    let not_met = "stability condition of the paper not met by Kp = 3, Kd = 6";
+    assert_eq!(count_logged(&name, not_met), 1);
+    assert_logged(&name, "lim w^2 Re G(jw) = -9.81");
+
+    // spr_check = warning: the call that configures says fmi2Warning, once.
+    let name = unique_name("spr-warn");
+    let mut inst = import.instantiate_cs(&name, false, true).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.set_integer(&[vr(&import, "spr_check")], &[2]).unwrap();
+    inst.enter_initialization_mode().unwrap();
     assert!(matches!(
         inst.exit_initialization_mode(),
         Ok(Fmi2Res::Warning)
     ));
-    assert_logged(
-        &name,
-        "stability condition of the paper not met by Kp = 3, Kd = 6",
-    );
-    assert_logged(&name, "lim w^2 Re G(jw) = -9.81");
+    assert_eq!(count_logged(&name, not_met), 1);
 
-    // With a derivative gain large enough (E Kd > sigma0/sigma1) the condition holds: no warning.
+    // spr_check = error: initialization is refused with the reason.
+    let name = unique_name("spr-err");
+    let mut inst = import.instantiate_cs(&name, false, true).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.set_integer(&[vr(&import, "spr_check")], &[3]).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    assert!(is_error(inst.exit_initialization_mode()));
+    assert_logged(&name, "(spr_check = error)");
+
+    // With a derivative gain large enough (E Kd > sigma0/sigma1) the condition holds.
     let name = unique_name("spr-ok");
     let mut inst = import.instantiate_cs(&name, false, true).unwrap();
     inst.setup_experiment(None, 0.0, None).unwrap();
     inst.set_real(&[vr(&import, "Kd")], &[400.0]).unwrap();
+    inst.set_integer(&[vr(&import, "spr_check")], &[3]).unwrap();
     inst.enter_initialization_mode().unwrap();
     assert!(matches!(inst.exit_initialization_mode(), Ok(Fmi2Res::OK)));
-    assert!(
-        !log_lines(&name)
-            .iter()
-            .any(|l| l.contains("stability condition"))
+    inst.get_boolean(&[vr(&import, "spr_satisfied")], &mut ok)
+        .unwrap();
+    assert_eq!(ok, [1]);
+    assert_eq!(
+        count_logged(&name, "stability condition of the paper (eq 11-15) met"),
+        1
     );
 }
 
@@ -52,6 +92,8 @@ fn set_debug_logging_switches_categories_off_and_on() {
     let name = unique_name("dbg");
     let mut inst = import.instantiate_cs(&name, false, true).unwrap();
     inst.setup_experiment(None, 0.0, None).unwrap();
+    // spr_check = warning makes Table 1's verdict a warning.
+    inst.set_integer(&[vr(&import, "spr_check")], &[2]).unwrap();
     inst.set_debug_logging(false, &["logStatusWarning"])
         .unwrap();
     inst.enter_initialization_mode().unwrap();
@@ -154,9 +196,16 @@ fn u_has_direct_feedthrough_from_x_and_v() {
 fn a_failing_estimator_is_discarded_with_the_reason() {
     let import = import("AdaptiveController");
     let name = unique_name("cdiscard");
-    let mut inst = start(&import, &name, &[("gamma2", 1e9)]);
-    // A huge adaptation gain with an acceleration that contradicts the force drives
-    // theta2_hat (1/M_hat) negative within one step: M_hat must stay positive.
+    let mut inst = import.instantiate_cs(&name, false, true).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.set_real(&[vr(&import, "gamma2")], &[1e9]).unwrap();
+    inst.set_boolean(&[vr(&import, "theta2_projection")], &[0])
+        .unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    // Without its projection (on by default), a huge adaptation gain with an acceleration that
+    // contradicts the force drives theta2_hat (1/M_hat) negative within one step: M_hat must
+    // stay positive.
     inst.set_real(&[vr(&import, "a"), vr(&import, "x")], &[-50.0, 0.5])
         .unwrap();
     let r = inst.do_step(0.0, 0.1, true);

@@ -8,24 +8,27 @@ use model_description::{Variable as V, variables};
 /// simulates `PlantParams::default()`.
 const D: PlantParams = PlantParams::DEFAULT;
 
+// Nominal values of the inputs and outputs: the paper's scenario (|u| <= 4.4 N, loads of 1 kg,
+// x in [0, 2] m, |v| <= 0.35 m/s, |a| <= 2.5 m/s2, |F| ~ 1 N, |z| <= 4e-5 m, M 1-3 kg). No
+// min/max: none of them has a physical bound that does not depend on the parameters.
 variables! {
     /// Value references of the LuGreMover FMU.
     pub enum PlantVar {
         // Inputs
-        U => V::input_real("u", 0.0, "N", "Thrust force applied to the mover"),
+        U => V::input_real("u", 0.0, "N", "Thrust force applied to the mover").nominal(1.0),
         MLoad => V::input_real("m_load", 0.0, "kg",
-            "Extra load mass set by the master, added to M0 and the load schedule (may be negative for unloading)"),
+            "Extra load mass set by the master, added to M0 and the load schedule (may be negative for unloading)").nominal(1.0),
         // Outputs
-        X => V::output_real("x", "m", "Mover position"),
-        Vel => V::output_real("v", "m/s", "Mover velocity"),
+        X => V::output_real("x", "m", "Mover position").nominal(1.0),
+        Vel => V::output_real("v", "m/s", "Mover velocity").nominal(0.3),
         A => V::output_real("a", "m/s2", "Mover acceleration (u - F)/M, as an accelerometer measures it")
-            .depends(&["u", "m_load"]),
+            .depends(&["u", "m_load"]).nominal(1.0),
         F => V::output_real("F", "N", "LuGre friction force sigma0 z + sigma1 dz/dt + sigma2 v")
-            .depends(&["m_load"]),
-        Z => V::output_real("z", "m", "Average bristle deflection"),
-        M => V::output_real("M", "kg", "Current mover mass M(t)").depends(&["m_load"]),
+            .depends(&["m_load"]).nominal(1.0),
+        Z => V::output_real("z", "m", "Average bristle deflection").nominal(1e-5),
+        M => V::output_real("M", "kg", "Current mover mass M(t)").depends(&["m_load"]).nominal(1.0),
         Theta => V::output_real("theta", "1", "Normal-force scale of the friction, theta = M0/M(t)")
-            .depends(&["m_load"]),
+            .depends(&["m_load"]).nominal(1.0),
         // LuGre friction parameters (paper Table 1)
         Sigma0 => V::parameter_real("sigma0", D.lugre.sigma0, "N/m", "Bristle stiffness sigma0 (> 0)")
             .bounds(Some(0.0), None),
