@@ -2314,23 +2314,22 @@ fn a_state_with_stop_time_infinity_restores_from_its_bytes() {
 fn outputs_that_evaluate_to_inf_or_nan_are_refused_not_handed_out() {
     // Was: fmi2GetReal answered fmi2OK with u = -inf for an input x = 1.8e308 (the controller),
     // a = NaN for an initial velocity v0 = 1.8e308, and a = NaN for m_load = -M0 (the plant's
-    // total mass 0).
+    // total mass 0). Since issue 9 the controller clamps x into x_max and saturates u at u_max,
+    // so its u stays finite (tests/controller_inputs.rs); the plant's cases remain refusals.
     install_logger();
     use fmu_controller::variables::ControllerVar as Cv;
     use fmu_plant::variables::PlantVar as Pv;
-    let (c, name) = started::<ControllerFmu>("inf-u", &[]);
+    let (c, _) = started::<ControllerFmu>("inf-u", &[]);
     assert_eq!(
         abi::set_real::<ControllerFmu>(c, &Cv::X.vr(), 1, &f64::MAX),
         fmi2Status_fmi2OK
     );
     let mut u = 0.0;
-    let _ = take_lines();
     assert_eq!(
         abi::get_real::<ControllerFmu>(c, &Cv::U.vr(), 1, &mut u),
-        fmi2Status_fmi2Error
+        fmi2Status_fmi2OK
     );
-    assert!(logged(&take_lines(), &name, "'u' evaluates to -inf"));
-    assert_eq!(u, 0.0, "nothing is written on refusal");
+    assert_eq!(u, -1e4, "x clamped to x_max, u saturated at -u_max");
     abi::free_instance::<ControllerFmu>(c);
 
     let (p, name) = started::<PlantFmu>("zero-mass", &[]);
