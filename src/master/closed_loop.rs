@@ -4,6 +4,7 @@
 
 use super::Slave;
 use super::importer::{Fmu, Value};
+use super::noise::{MeasurementNoise, NoiseSource};
 use fmu_controller::params::ControlCase;
 
 /// The signals recorded at every communication point (one CSV column each).
@@ -44,6 +45,8 @@ pub struct Setup {
     pub t_end: f64,
     pub plant: Vec<(String, Value)>,
     pub controller: Vec<(String, Value)>,
+    /// Noise on the measurements the controller is given (`None`: the exact loop).
+    pub noise: Option<MeasurementNoise>,
 }
 
 impl Setup {
@@ -54,6 +57,7 @@ impl Setup {
             t_end: 30.0,
             plant: Vec::new(),
             controller: vec![("case".into(), case_value(case))],
+            noise: None,
         }
     }
 }
@@ -118,16 +122,24 @@ pub fn cosimulate(
     };
     let mut irms = RunningIrms::default();
     let report_every = (n / 20).max(1);
-    super::run(&mut plant, &mut ctrl, h, n, |k, t, plant, ctrl, _| {
-        let (mut p, mut c) = ([0.0; PLANT_OUT.len()], [0.0; CTRL_OUT.len()]);
-        plant.get_real(&p_out, &mut p)?;
-        ctrl.get_real(&c_out, &mut c)?;
-        trace.rows.push(row(t, &p, &c, irms.add(t, h, c[1])));
-        if k % report_every == 0 {
-            progress(t);
-        }
-        Ok(())
-    })?;
+    let mut noise = setup.noise.map(NoiseSource::new);
+    super::run_measured(
+        &mut plant,
+        &mut ctrl,
+        h,
+        n,
+        noise.as_mut(),
+        |k, t, plant, ctrl, _| {
+            let (mut p, mut c) = ([0.0; PLANT_OUT.len()], [0.0; CTRL_OUT.len()]);
+            plant.get_real(&p_out, &mut p)?;
+            ctrl.get_real(&c_out, &mut c)?;
+            trace.rows.push(row(t, &p, &c, irms.add(t, h, c[1])));
+            if k % report_every == 0 {
+                progress(t);
+            }
+            Ok(())
+        },
+    )?;
     Ok(trace)
 }
 

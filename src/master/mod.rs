@@ -6,6 +6,7 @@
 pub mod closed_loop;
 pub mod fmu_log;
 pub mod importer;
+pub mod noise;
 pub mod open_loop;
 pub mod profiles;
 
@@ -48,12 +49,28 @@ pub fn exchange<Pl: Slave + ?Sized, Co: Slave + ?Sized>(
     plant: &mut Pl,
     controller: &mut Co,
 ) -> Result<Exchanged, String> {
+    exchange_measured(plant, controller, None)
+}
+
+/// [`exchange`] with optional measurement noise on the x, v and a the controller is given
+/// (`None`: exactly [`exchange`]); [`Exchanged`] holds what the controller received.
+pub fn exchange_measured<Pl: Slave + ?Sized, Co: Slave + ?Sized>(
+    plant: &mut Pl,
+    controller: &mut Co,
+    mut noise: Option<&mut noise::NoiseSource>,
+) -> Result<Exchanged, String> {
     let (mut xv, mut u, mut a) = ([0.0; 2], [0.0], [0.0]);
     plant.get_real(&wiring::PLANT_XV, &mut xv)?;
+    if let Some(n) = noise.as_deref_mut() {
+        n.perturb_xv(&mut xv);
+    }
     controller.set_real(&wiring::CONTROLLER_XV, &xv)?;
     controller.get_real(&wiring::CONTROLLER_U, &mut u)?;
     plant.set_real(&wiring::PLANT_U, &u)?;
     plant.get_real(&wiring::PLANT_A, &mut a)?;
+    if let Some(n) = noise {
+        n.perturb_a(&mut a);
+    }
     controller.set_real(&wiring::CONTROLLER_A, &a)?;
     Ok(Exchanged {
         x: xv[0],
@@ -94,10 +111,22 @@ pub fn run<Pl: Slave, Co: Slave>(
     controller: &mut Co,
     h: f64,
     n: usize,
+    record: impl FnMut(usize, f64, &mut Pl, &mut Co, &Exchanged) -> Result<(), String>,
+) -> Result<(), String> {
+    run_measured(plant, controller, h, n, None, record)
+}
+
+/// [`run`] with optional measurement noise in every exchange ([`exchange_measured`]).
+pub fn run_measured<Pl: Slave, Co: Slave>(
+    plant: &mut Pl,
+    controller: &mut Co,
+    h: f64,
+    n: usize,
+    mut noise: Option<&mut noise::NoiseSource>,
     mut record: impl FnMut(usize, f64, &mut Pl, &mut Co, &Exchanged) -> Result<(), String>,
 ) -> Result<(), String> {
     for k in 0..=n {
-        let exchanged = exchange(plant, controller)?;
+        let exchanged = exchange_measured(plant, controller, noise.as_deref_mut())?;
         record(k, communication_point(k, h), plant, controller, &exchanged)?;
         if k < n {
             step_both(plant, controller, k, h)?;
