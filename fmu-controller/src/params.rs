@@ -394,7 +394,7 @@ impl ControllerParams {
         }
         self.protection.validate()?;
         let t1 = &self.theta1_projection;
-        if self.protection.z_hat_projection && !(t1.min > 0.0) {
+        if self.protection.z_hat_projection && t1.min <= 0.0 {
             return Err(format!(
                 "theta1_min = {}: expected > 0, z_hat's bound Fs/(sigma0 theta1_min) needs it",
                 t1.min

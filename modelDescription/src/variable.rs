@@ -310,7 +310,7 @@ impl Variable {
             return Err(format!("min {lo} > max {hi}"));
         }
         if let Some(n) = self.nominal
-            && (!matches!(self.kind, Kind::Real { .. }) || !(n.is_finite() && n > 0.0))
+            && !(matches!(self.kind, Kind::Real { .. }) && n.is_finite() && n > 0.0)
         {
             return Err(format!("nominal {n}: only a Real has one, finite and > 0"));
         }

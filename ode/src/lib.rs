@@ -11,8 +11,8 @@
 use nalgebra::{SMatrix, SVector};
 use std::fmt;
 
-mod linalg;
 pub mod dopri5;
+mod linalg;
 mod rodas4;
 mod rosenbrock;
 
