@@ -274,7 +274,7 @@ fn run_case(c: &Case, totals: &Totals) -> Result<(), TestCaseError> {
     totals.calls.set(totals.calls.get() + calls.get());
     totals.simulated.set(totals.simulated.get() + t);
     // Each cause is logged once: no line twice.
-    let lines = common::log_lines(&name);
+    let lines = common::take_log_lines(&name);
     for (i, l) in lines.iter().enumerate() {
         prop_assert!(!lines[..i].contains(l), "logged twice: {}", l);
     }

@@ -68,6 +68,17 @@ pub fn log_lines(instance: &str) -> Vec<String> {
         .collect()
 }
 
+/// Every message logged so far by `instance`, removed from the capture (so that a test with
+/// many instances does not scan an ever longer list).
+pub fn take_log_lines(instance: &str) -> Vec<String> {
+    let mut lines = LINES.lock().unwrap();
+    let (mine, rest) = std::mem::take(&mut *lines)
+        .into_iter()
+        .partition::<Vec<_>, _>(|(i, _)| i == instance);
+    *lines = rest;
+    mine.into_iter().map(|(_, m)| m).collect()
+}
+
 /// Asserts that `instance` logged a line containing `needle`.
 pub fn assert_logged(instance: &str, needle: &str) {
     let lines = log_lines(instance);
