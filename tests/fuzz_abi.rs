@@ -2521,22 +2521,22 @@ fn a_state_with_stop_time_infinity_restores_from_its_bytes() {
 // mass 0). The next three tests pin each down.
 
 #[test]
-fn an_input_that_makes_u_infinite_is_refused_at_get_real() {
+fn an_input_that_would_make_u_infinite_is_clamped() {
+    // Since the controller clamps x into x_max and saturates u at u_max, its u stays finite
+    // (tests/controller_inputs.rs); the plant's cases below remain refusals.
     install_logger();
     use fmu_controller::variables::ControllerVar as Cv;
-    let (c, name) = started::<ControllerFmu>("inf-u", &[]);
+    let (c, _) = started::<ControllerFmu>("inf-u", &[]);
     assert_eq!(
         abi::set_real::<ControllerFmu>(c, &Cv::X.vr(), 1, &f64::MAX),
         fmi2Status_fmi2OK
     );
     let mut u = 0.0;
-    let _ = take_lines();
     assert_eq!(
         abi::get_real::<ControllerFmu>(c, &Cv::U.vr(), 1, &mut u),
-        fmi2Status_fmi2Error
+        fmi2Status_fmi2OK
     );
-    assert!(logged(&take_lines(), &name, "'u' evaluates to -inf"));
-    assert_eq!(u, 0.0, "nothing is written on refusal");
+    assert_eq!(u, -1e4, "x clamped to x_max, u saturated at -u_max");
     abi::free_instance::<ControllerFmu>(c);
 }
 

@@ -207,6 +207,10 @@ fn write_variables(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
                     if let Some(hi) = &hi {
                         el = el.with_attribute(("max", hi.as_str()));
                     }
+                    let nominal = v.nominal.map(real);
+                    if let Some(n) = &nominal {
+                        el = el.with_attribute(("nominal", n.as_str()));
+                    }
                     if let Some(s) = &start {
                         el = el.with_attribute(("start", s.as_str()));
                     }
@@ -242,20 +246,29 @@ fn write_structure(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
                 }
                 Ok(())
             })?;
-            // The calculated outputs' initial values: from the inputs they feed through and
-            // the parameters their declaration lists (the knowns of initialization mode).
+            // Initial values of calculated outputs and of calculated parameters, in value-reference
+            // order as FMI 2.0 lists them. An output's come from the inputs it feeds through and
+            // the parameters its declaration lists (the knowns of initialization mode); a
+            // calculated parameter declares none, so its `dependencies` is left out: it may depend
+            // on any parameter, which is what it is computed from.
             w.create_element("InitialUnknowns")
                 .write_inner_content(|w| {
-                    for (vr, v) in md.outputs() {
-                        if v.initial == Some(Initial::Calculated) {
-                            let deps = md.initial_dependencies(v);
-                            w.create_element("Unknown")
-                                .with_attribute(("index", (vr + 1).to_string().as_str()))
-                                .with_attribute((
-                                    "dependencies",
-                                    list(&mut deps.iter().map(u32::to_string)).as_str(),
-                                ))
-                                .write_empty()?;
+                    for (vr, v) in md.variables.iter().enumerate() {
+                        let index = (vr + 1).to_string();
+                        let el = w
+                            .create_element("Unknown")
+                            .with_attribute(("index", index.as_str()));
+                        match v.causality {
+                            Causality::Output if v.initial == Some(Initial::Calculated) => {
+                                let deps = md.initial_dependencies(v);
+                                let deps = list(&mut deps.iter().map(u32::to_string));
+                                el.with_attribute(("dependencies", deps.as_str()))
+                                    .write_empty()?;
+                            }
+                            Causality::CalculatedParameter => {
+                                el.write_empty()?;
+                            }
+                            _ => {}
                         }
                     }
                     Ok(())

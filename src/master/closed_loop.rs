@@ -3,7 +3,8 @@
 //! computed from that trace.
 
 use super::importer::{Fmu, Value};
-use super::{Clock, Slave};
+use super::noise::{MeasurementNoise, NoiseSource};
+use super::{Clock, RunOptions, Slave};
 use fmu_controller::params::ControlCase;
 
 /// The signals recorded at every communication point (one CSV column each).
@@ -44,6 +45,8 @@ pub struct Setup {
     pub t_end: f64,
     pub plant: Vec<(String, Value)>,
     pub controller: Vec<(String, Value)>,
+    /// Noise on the measurements the controller is given (`None`: the exact loop).
+    pub noise: Option<MeasurementNoise>,
 }
 
 impl Setup {
@@ -54,6 +57,7 @@ impl Setup {
             t_end: 30.0,
             plant: Vec::new(),
             controller: vec![("case".into(), case_value(case))],
+            noise: None,
         }
     }
 }
@@ -129,12 +133,17 @@ pub fn cosimulate_clocked(
     };
     let mut irms = RunningIrms::default();
     let report_every = (n / 20).max(1);
-    super::run_clocked(
+    let mut noise = setup.noise.map(NoiseSource::new);
+    let options = RunOptions {
+        clock,
+        noise: noise.as_mut(),
+    };
+    super::run_with(
         &mut plant,
         &mut ctrl,
         h,
         n,
-        clock,
+        options,
         |k, t, plant, ctrl, _| {
             let (mut p, mut c) = ([0.0; PLANT_OUT.len()], [0.0; CTRL_OUT.len()]);
             plant.get_real(&p_out, &mut p)?;

@@ -6,6 +6,7 @@
 pub mod closed_loop;
 pub mod fmu_log;
 pub mod importer;
+pub mod noise;
 pub mod open_loop;
 pub mod profiles;
 
@@ -48,12 +49,28 @@ pub fn exchange<Pl: Slave + ?Sized, Co: Slave + ?Sized>(
     plant: &mut Pl,
     controller: &mut Co,
 ) -> Result<Exchanged, String> {
+    exchange_measured(plant, controller, None)
+}
+
+/// [`exchange`] with optional measurement noise on the x, v and a the controller is given
+/// (`None`: exactly [`exchange`]); [`Exchanged`] holds what the controller received.
+pub fn exchange_measured<Pl: Slave + ?Sized, Co: Slave + ?Sized>(
+    plant: &mut Pl,
+    controller: &mut Co,
+    mut noise: Option<&mut noise::NoiseSource>,
+) -> Result<Exchanged, String> {
     let (mut xv, mut u, mut a) = ([0.0; 2], [0.0], [0.0]);
     plant.get_real(&wiring::PLANT_XV, &mut xv)?;
+    if let Some(n) = noise.as_deref_mut() {
+        n.perturb_xv(&mut xv);
+    }
     controller.set_real(&wiring::CONTROLLER_XV, &xv)?;
     controller.get_real(&wiring::CONTROLLER_U, &mut u)?;
     plant.set_real(&wiring::PLANT_U, &u)?;
     plant.get_real(&wiring::PLANT_A, &mut a)?;
+    if let Some(n) = noise {
+        n.perturb_a(&mut a);
+    }
     controller.set_real(&wiring::CONTROLLER_A, &a)?;
     Ok(Exchanged {
         x: xv[0],
@@ -117,24 +134,33 @@ pub fn run<Pl: Slave, Co: Slave>(
     n: usize,
     record: impl FnMut(usize, f64, &mut Pl, &mut Co, &Exchanged) -> Result<(), String>,
 ) -> Result<(), String> {
-    run_clocked(plant, controller, h, n, Clock::Product, record)
+    run_with(plant, controller, h, n, RunOptions::default(), record)
 }
 
-/// [`run`] with the communication points of `clock`.
-pub fn run_clocked<Pl: Slave, Co: Slave>(
+/// How a run differs from the plain loop of [`run`].
+#[derive(Default)]
+pub struct RunOptions<'a> {
+    /// How the communication points are computed.
+    pub clock: Clock,
+    /// Noise added to the measurements the controller is given ([`exchange_measured`]).
+    pub noise: Option<&'a mut noise::NoiseSource>,
+}
+
+/// [`run`] with the communication points of `options.clock` and its measurement noise.
+pub fn run_with<Pl: Slave, Co: Slave>(
     plant: &mut Pl,
     controller: &mut Co,
     h: f64,
     n: usize,
-    clock: Clock,
+    mut options: RunOptions<'_>,
     mut record: impl FnMut(usize, f64, &mut Pl, &mut Co, &Exchanged) -> Result<(), String>,
 ) -> Result<(), String> {
     let mut t = 0.0;
     for k in 0..=n {
-        let exchanged = exchange(plant, controller)?;
+        let exchanged = exchange_measured(plant, controller, options.noise.as_deref_mut())?;
         record(k, t, plant, controller, &exchanged)?;
         if k < n {
-            let (t_next, dt) = clock.next(k, t, h);
+            let (t_next, dt) = options.clock.next(k, t, h);
             plant.do_step(t, dt)?;
             controller.do_step(t, dt)?;
             t = t_next;

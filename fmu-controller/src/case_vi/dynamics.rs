@@ -45,6 +45,8 @@ pub struct ViOde<'a> {
     f: NominalFriction,
     held: Held,
     calibrating: bool,
+    /// The bound of |z_hat| (infinite when its projection is off), as in cases II-V.
+    z_max: f64,
 }
 
 /// The signals every rate is built from, at one (t, y).
@@ -69,6 +71,7 @@ impl<'a> ViOde<'a> {
             f: NominalFriction::from_params(p),
             held,
             calibrating,
+            z_max: crate::protection::z_hat_bound(p),
         }
     }
 
@@ -86,7 +89,12 @@ impl<'a> ViOde<'a> {
             e,
             e_rate: h.measured.x_rate(t) - rs.xd_dot,
             theta1,
-            z_hat_dot: self.f.z_hat_dot(ms.v, r, theta1, y[Z_HAT], p.k, e),
+            z_hat_dot: crate::protection::project_z_hat(
+                self.z_max,
+                y[Z_HAT],
+                self.f.z_hat_dot(ms.v, r, theta1, y[Z_HAT], p.k, e),
+            )
+            .0,
             phi,
             eps: y[YF] - y[M_HAT] * phi,
             gate: law::gate(ms.v, self.vi.v_dz),

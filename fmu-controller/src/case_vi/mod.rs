@@ -106,7 +106,9 @@ impl CaseVi {
         let (f, y) = (NominalFriction::from_params(p), &self.y);
         let e = x - rs.xd;
         let theta1 = dynamics::theta1_hat(p.M0, y);
-        let z_hat_dot = f.z_hat_dot(v, f.rate(v), theta1, y[Z_HAT], p.k, e);
+        let free = f.z_hat_dot(v, f.rate(v), theta1, y[Z_HAT], p.k, e);
+        let z_max = crate::protection::z_hat_bound(p);
+        let z_hat_dot = crate::protection::project_z_hat(z_max, y[Z_HAT], free).0;
         let f_hat = f.f_hat(y[Z_HAT], z_hat_dot, v);
         let m_hat = y[M_HAT];
         let h_e = control::h_of_e(p, e, v - rs.xd_dot, y[W]);
@@ -155,6 +157,8 @@ impl CaseVi {
             a = b;
         }
         y[M_HAT] = y[M_HAT].clamp(vi.M_min, vi.M_max);
+        let z_max = crate::protection::z_hat_bound(p);
+        y[Z_HAT] = y[Z_HAT].clamp(-z_max, z_max);
         y[KF_HAT] = y[KF_HAT].clamp(vi.kF_min, vi.kF_max);
         self.y = y;
         self.solver = solver;
@@ -162,6 +166,8 @@ impl CaseVi {
             stats,
             theta1_at_bound: false,
             theta2_at_bound: y[M_HAT] <= vi.M_min || y[M_HAT] >= vi.M_max,
+            // The caller knows which inputs it clamped.
+            clamped: Default::default(),
         })
     }
 }
