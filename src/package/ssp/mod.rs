@@ -229,13 +229,13 @@ mod tests {
             ]
         );
         // Every input is declared and connected (fmpy would pair an unconnected input connector
-        // with a wrong source): the four of the loop, and m_load, x_ref, v_ref, a_ref from the
-        // system's connectors of the same names (declared once on the system, once on the
-        // component).
+        // with a wrong source): the four of the loop, and m_load, x_ref, v_ref, a_ref, mass_known
+        // from the system's connectors of the same names (declared once on the system, once on
+        // the component).
         let inputs = ssd("Connector")
             .filter(|e| attr(e, "kind") == "input")
             .count();
-        assert_eq!(inputs, 4 + 2 * 4);
+        assert_eq!(inputs, 4 + 2 * 5);
         let external: Vec<String> = ssd("Connection")
             .filter(|e| e.try_get_attribute("startElement").unwrap().is_none())
             .map(|e| {
@@ -253,7 +253,8 @@ mod tests {
                 "m_load->plant.m_load",
                 "x_ref->controller.x_ref",
                 "v_ref->controller.v_ref",
-                "a_ref->controller.a_ref"
+                "a_ref->controller.a_ref",
+                "mass_known->controller.mass_known"
             ]
         );
         // The binding: case V as an Integer, and sigma1 written round-trip exact.

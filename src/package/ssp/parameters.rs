@@ -90,7 +90,11 @@ pub fn paper_parameters() -> Result<Vec<(String, ParamValue)>, String> {
     // SSP finds a value for every input.
     for comp in &comps {
         for v in &comp.info.description.variables {
-            if v.causality == Causality::Input && !is_connected_input(comp.name, v.name) {
+            // A Boolean input (the controller's mass_known) keeps the FMU's own start value:
+            // fmpy reads a bound Boolean as true whatever its value.
+            let boolean = matches!(v.kind, Kind::Boolean);
+            if v.causality == Causality::Input && !boolean && !is_connected_input(comp.name, v.name)
+            {
                 let start = v.start.ok_or_else(|| {
                     format!("input '{}.{}' has no start value", comp.name, v.name)
                 })?;

@@ -44,6 +44,23 @@ pub const CONNECTIONS: [(&str, &str, &str, &str); 4] = [
     ("controller", "u", "plant", "u"),
 ];
 
+/// A connector's type in the SSD: its `ssc:` element and, for a Real, its unit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConnectorType {
+    pub element: &'static str,
+    pub unit: Option<&'static str>,
+}
+
+/// The connector type of a variable of kind `k`.
+pub fn connector_type(k: Kind) -> ConnectorType {
+    let (element, unit) = match k {
+        Kind::Real { unit } => ("ssc:Real", unit),
+        Kind::Boolean => ("ssc:Boolean", None),
+        Kind::Integer | Kind::Enumeration { .. } => ("ssc:Integer", None),
+    };
+    ConnectorType { element, unit }
+}
+
 fn kind_name(c: Causality) -> Option<&'static str> {
     match c {
         Causality::Input => Some("input"),
@@ -64,41 +81,27 @@ pub fn is_connected_input(elem: &str, var: &str) -> bool {
 /// system of the same name, connected to it, so that every input of every component is driven
 /// (a container built from the SSP, fmu-manipulation-toolbox's `fmucontainer`, exposes them as
 /// its inputs instead of reporting them unconnected); the parameter binding gives their values.
-pub fn external_inputs(
-    comps: &[Component],
-) -> Vec<(&'static str, &'static str, Option<&'static str>)> {
+pub fn external_inputs(comps: &[Component]) -> Vec<(&'static str, &'static str, ConnectorType)> {
     comps
         .iter()
         .flat_map(|comp| {
             comp.info.description.variables.iter().filter_map(move |v| {
-                let unit = match v.kind {
-                    Kind::Real { unit } => unit,
-                    _ => None,
-                };
                 (v.causality == Causality::Input && !is_connected_input(comp.name, v.name))
-                    .then_some((comp.name, v.name, unit))
+                    .then_some((comp.name, v.name, connector_type(v.kind)))
             })
         })
         .collect()
 }
 
 /// The connectors of `comp`: all its inputs (connected to another component or to the system's
-/// [`external_inputs`]) and all its outputs, in declaration order, as (name, kind, unit).
-pub(super) fn connectors(
-    comp: &Component,
-) -> Vec<(&'static str, &'static str, Option<&'static str>)> {
+/// [`external_inputs`]) and all its outputs, in declaration order, as (name, kind, type).
+pub(super) fn connectors(comp: &Component) -> Vec<(&'static str, &'static str, ConnectorType)> {
     comp.info
         .description
         .variables
         .iter()
         .filter(|v| matches!(v.causality, Causality::Output | Causality::Input))
-        .filter_map(|v| {
-            let unit = match v.kind {
-                Kind::Real { unit } => unit,
-                _ => None,
-            };
-            Some((v.name, kind_name(v.causality)?, unit))
-        })
+        .filter_map(|v| Some((v.name, kind_name(v.causality)?, connector_type(v.kind))))
         .collect()
 }
 

@@ -2,7 +2,7 @@
 //! connectors, the connections, the units and the default experiment.
 
 use super::parameters::ParamValue;
-use super::system::{CONNECTIONS, Component, connectors, external_inputs};
+use super::system::{CONNECTIONS, Component, ConnectorType, connectors, external_inputs};
 use model_description::{UnitElements, write_unit_definitions};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, Event};
@@ -130,19 +130,11 @@ fn write_elements(comps: &[Component], w: &mut Writer<Vec<u8>>) -> io::Result<()
                 .write_inner_content(|w| {
                     w.create_element("ssd:Connectors")
                         .write_inner_content(|w| {
-                            for (name, kind, unit) in connectors(comp) {
+                            for (name, kind, ty) in connectors(comp) {
                                 w.create_element("ssd:Connector")
                                     .with_attribute(("name", name))
                                     .with_attribute(("kind", kind))
-                                    .write_inner_content(|w| {
-                                        let el = w.create_element("ssc:Real");
-                                        match unit {
-                                            Some(u) => el.with_attribute(("unit", u)),
-                                            None => el,
-                                        }
-                                        .write_empty()?;
-                                        Ok(())
-                                    })?;
+                                    .write_inner_content(|w| write_type(ty, w))?;
                             }
                             Ok(())
                         })?;
@@ -186,23 +178,26 @@ fn write_oms_annotation(step_size: f64, w: &mut Writer<Vec<u8>>) -> io::Result<(
         .map(drop)
 }
 
+/// A connector's type element (`ssc:Real` with its unit, `ssc:Boolean`, `ssc:Integer`).
+fn write_type(ty: ConnectorType, w: &mut Writer<Vec<u8>>) -> io::Result<()> {
+    let el = w.create_element(ty.element);
+    match ty.unit {
+        Some(u) => el.with_attribute(("unit", u)),
+        None => el,
+    }
+    .write_empty()
+    .map(drop)
+}
+
 /// The system's input connectors: the components' [`external_inputs`].
 fn write_system_connectors(comps: &[Component], w: &mut Writer<Vec<u8>>) -> io::Result<()> {
     w.create_element("ssd:Connectors")
         .write_inner_content(|w| {
-            for (_, name, unit) in external_inputs(comps) {
+            for (_, name, ty) in external_inputs(comps) {
                 w.create_element("ssd:Connector")
                     .with_attribute(("name", name))
                     .with_attribute(("kind", "input"))
-                    .write_inner_content(|w| {
-                        let el = w.create_element("ssc:Real");
-                        match unit {
-                            Some(u) => el.with_attribute(("unit", u)),
-                            None => el,
-                        }
-                        .write_empty()
-                        .map(drop)
-                    })?;
+                    .write_inner_content(|w| write_type(ty, w))?;
             }
             Ok(())
         })
@@ -237,7 +232,7 @@ fn write_connections(comps: &[Component], w: &mut Writer<Vec<u8>>) -> io::Result
 fn write_units(comps: &[Component], w: &mut Writer<Vec<u8>>) -> io::Result<()> {
     let mut units: Vec<&str> = Vec::new();
     for comp in comps {
-        for (_, _, unit) in connectors(comp) {
+        for (_, _, ConnectorType { unit, .. }) in connectors(comp) {
             if let Some(u) = unit
                 && !units.contains(&u)
             {
