@@ -7,9 +7,9 @@ mod common;
 
 use common::raw::*;
 use common::unique_name;
-use fmu_controller::ControllerFmu;
+use fmu_controller::AdaptiveController;
 use fmu_controller::variables::ControllerVar as C;
-use fmu_plant::PlantFmu;
+use fmu_plant::LuGreMover;
 use fmu_plant::variables::PlantVar as P;
 use lugre_servo::master::{self, Slave};
 
@@ -33,8 +33,8 @@ fn configs() -> Vec<Config> {
 }
 
 struct Loop {
-    plant: Raw<PlantFmu>,
-    ctrl: Raw<ControllerFmu>,
+    plant: Raw<LuGreMover>,
+    ctrl: Raw<AdaptiveController>,
 }
 
 /// The outputs of both FMUs at one communication point, as bits.

@@ -24,7 +24,7 @@ const DEFAULT_CASES: u32 = 1000;
 mod ffi {
     use fmi2_slave::sys::*;
     use fmi2_slave::{Model, abi};
-    use fmu_controller::ControllerFmu as M;
+    use fmu_controller::AdaptiveController as M;
     use std::ffi::CString;
 
     pub struct Instance(fmi2Component);

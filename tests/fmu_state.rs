@@ -5,8 +5,8 @@ mod common;
 
 use common::raw::*;
 use common::{assert_logged, unique_name};
-use fmu_controller::ControllerFmu;
-use fmu_plant::PlantFmu;
+use fmu_controller::AdaptiveController;
+use fmu_plant::LuGreMover;
 use fmu_plant::variables::PlantVar as P;
 use lugre_servo::master::{self, Slave};
 use std::ptr::null_mut;
@@ -15,8 +15,8 @@ const H: f64 = 1e-3;
 
 /// The closed loop in-process; each step returns every output of both FMUs.
 struct Loop {
-    plant: Raw<PlantFmu>,
-    ctrl: Raw<ControllerFmu>,
+    plant: Raw<LuGreMover>,
+    ctrl: Raw<AdaptiveController>,
 }
 
 impl Loop {
@@ -100,8 +100,8 @@ fn a_serialized_state_restores_into_a_fresh_instance() {
 
 #[test]
 fn bad_buffers_are_refused_with_the_reason() {
-    let plant = Raw::<PlantFmu>::started(&unique_name("bad-plant"), &[], &[]);
-    let ctrl = Raw::<ControllerFmu>::started(&unique_name("bad-ctrl"), &[], &[]);
+    let plant = Raw::<LuGreMover>::started(&unique_name("bad-plant"), &[], &[]);
+    let ctrl = Raw::<AdaptiveController>::started(&unique_name("bad-ctrl"), &[], &[]);
     let good = plant.serialize(plant.get_state());
     let mut s = null_mut();
     let mut corrupt = good.clone();
@@ -132,7 +132,8 @@ fn bad_buffers_are_refused_with_the_reason() {
 
 #[test]
 fn restoring_a_state_from_before_a_discard_lets_the_master_retry() {
-    let plant = Raw::<PlantFmu>::started(&unique_name("retry"), &[], &[(P::MaxSubsteps.vr(), 20)]);
+    let plant =
+        Raw::<LuGreMover>::started(&unique_name("retry"), &[], &[(P::MaxSubsteps.vr(), 20)]);
     assert_eq!(plant.set(&[P::U.vr()], &[3.0]), OK);
     let saved = plant.get_state();
     assert_eq!(plant.step(0.0, 5.0), DISCARD);

@@ -31,8 +31,8 @@
 
 use fmi2_slave::sys::*;
 use fmi2_slave::{Call, Model};
-use fmu_controller::ControllerFmu;
-use fmu_plant::PlantFmu;
+use fmu_controller::AdaptiveController;
+use fmu_plant::LuGreMover;
 use model_description::{Causality, Kind, Variable};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence, TestCaseError, TestRunner};
@@ -2321,12 +2321,12 @@ fn fuzz<M: Model, F: Model>(label: &'static str) {
 
 #[test]
 fn plant_answers_hostile_call_sequences_by_the_standard() {
-    fuzz::<PlantFmu, ControllerFmu>("LuGreMover");
+    fuzz::<LuGreMover, AdaptiveController>("LuGreMover");
 }
 
 #[test]
 fn controller_answers_hostile_call_sequences_by_the_standard() {
-    fuzz::<ControllerFmu, PlantFmu>("AdaptiveController");
+    fuzz::<AdaptiveController, LuGreMover>("AdaptiveController");
 }
 
 #[test]
@@ -2385,15 +2385,18 @@ fn fmu_states_the_master_did_not_free_go_with_the_instance() {
     // Was: every FMU state not freed by fmi2FreeFMUstate leaked at fmi2FreeInstance, although
     // FMI 2.0 says fmi2FreeInstance frees all the memory the FMU's functions allocated.
     install_logger();
-    let _ = PlantFmu::info();
+    let _ = LuGreMover::info();
     let _ = take_lines();
     let before = net_bytes();
-    let (c, _) = started::<PlantFmu>("states-leak", &[]);
+    let (c, _) = started::<LuGreMover>("states-leak", &[]);
     for _ in 0..3 {
         let mut s = null_mut();
-        assert_eq!(abi::get_fmu_state::<PlantFmu>(c, &mut s), fmi2Status_fmi2OK);
+        assert_eq!(
+            abi::get_fmu_state::<LuGreMover>(c, &mut s),
+            fmi2Status_fmi2OK
+        );
     }
-    abi::free_instance::<PlantFmu>(c);
+    abi::free_instance::<LuGreMover>(c);
     let _ = take_lines();
     assert_eq!(net_bytes() - before, 0, "bytes left allocated");
 }
@@ -2403,12 +2406,15 @@ fn state_pointers_not_made_by_the_instance_are_refused_without_being_read() {
     // Was: any pointer with the right tag was taken for a state, so a state of another instance
     // was accepted, and a freed one (a second fmi2FreeFMUstate) was read after being freed.
     install_logger();
-    let (a, name_a) = started::<PlantFmu>("owner", &[]);
-    let (b, name_b) = started::<PlantFmu>("other", &[]);
+    let (a, name_a) = started::<LuGreMover>("owner", &[]);
+    let (b, name_b) = started::<LuGreMover>("other", &[]);
     let mut s = null_mut();
-    assert_eq!(abi::get_fmu_state::<PlantFmu>(a, &mut s), fmi2Status_fmi2OK);
+    assert_eq!(
+        abi::get_fmu_state::<LuGreMover>(a, &mut s),
+        fmi2Status_fmi2OK
+    );
     let _ = take_lines();
-    assert_eq!(abi::set_fmu_state::<PlantFmu>(b, s), fmi2Status_fmi2Error);
+    assert_eq!(abi::set_fmu_state::<LuGreMover>(b, s), fmi2Status_fmi2Error);
     assert!(logged(
         &take_lines(),
         &name_b,
@@ -2416,41 +2422,44 @@ fn state_pointers_not_made_by_the_instance_are_refused_without_being_read() {
     ));
     let stale = s;
     assert_eq!(
-        abi::free_fmu_state::<PlantFmu>(a, &mut s),
+        abi::free_fmu_state::<LuGreMover>(a, &mut s),
         fmi2Status_fmi2OK
     );
     assert!(s.is_null());
     let mut again = stale;
     assert_eq!(
-        abi::free_fmu_state::<PlantFmu>(a, &mut again),
+        abi::free_fmu_state::<LuGreMover>(a, &mut again),
         fmi2Status_fmi2Error
     );
     assert_eq!(
-        abi::set_fmu_state::<PlantFmu>(a, stale),
+        abi::set_fmu_state::<LuGreMover>(a, stale),
         fmi2Status_fmi2Error
     );
     assert!(logged(&take_lines(), &name_a, "one already freed"));
     // States still move between instances as bytes.
     let mut s = null_mut();
-    assert_eq!(abi::get_fmu_state::<PlantFmu>(a, &mut s), fmi2Status_fmi2OK);
+    assert_eq!(
+        abi::get_fmu_state::<LuGreMover>(a, &mut s),
+        fmi2Status_fmi2OK
+    );
     let mut n = 0;
     assert_eq!(
-        abi::serialized_fmu_state_size::<PlantFmu>(a, s, &mut n),
+        abi::serialized_fmu_state_size::<LuGreMover>(a, s, &mut n),
         fmi2Status_fmi2OK
     );
     let mut buf = vec![0 as fmi2Byte; n];
     assert_eq!(
-        abi::serialize_fmu_state::<PlantFmu>(a, s, buf.as_mut_ptr(), n),
+        abi::serialize_fmu_state::<LuGreMover>(a, s, buf.as_mut_ptr(), n),
         fmi2Status_fmi2OK
     );
     let mut t = null_mut();
     assert_eq!(
-        abi::deserialize_fmu_state::<PlantFmu>(b, buf.as_ptr(), n, &mut t),
+        abi::deserialize_fmu_state::<LuGreMover>(b, buf.as_ptr(), n, &mut t),
         fmi2Status_fmi2OK
     );
-    assert_eq!(abi::set_fmu_state::<PlantFmu>(b, t), fmi2Status_fmi2OK);
-    abi::free_instance::<PlantFmu>(a);
-    abi::free_instance::<PlantFmu>(b);
+    assert_eq!(abi::set_fmu_state::<LuGreMover>(b, t), fmi2Status_fmi2OK);
+    abi::free_instance::<LuGreMover>(a);
+    abi::free_instance::<LuGreMover>(b);
 }
 
 /// Gets a state of `c`, serializes it and deserializes the bytes into a fresh instance.
@@ -2482,15 +2491,15 @@ fn a_state_saved_after_an_input_changed_restores_from_its_bytes() {
     // m_load was set to -1.96 kg (total mass < 0: legal to set, refused by the next doStep) could
     // be saved but never restored ("the saved parameters are refused").
     install_logger();
-    let (c, _) = started::<PlantFmu>("mload", &[]);
+    let (c, _) = started::<LuGreMover>("mload", &[]);
     let m_load = fmu_plant::variables::PlantVar::MLoad.vr();
     assert_eq!(
-        abi::set_real::<PlantFmu>(c, &m_load, 1, &-1.96),
+        abi::set_real::<LuGreMover>(c, &m_load, 1, &-1.96),
         fmi2Status_fmi2OK
     );
-    let (status, lines) = round_trip::<PlantFmu>(c);
+    let (status, lines) = round_trip::<LuGreMover>(c);
     assert_eq!(status, fmi2Status_fmi2OK, "{lines:?}");
-    abi::free_instance::<PlantFmu>(c);
+    abi::free_instance::<LuGreMover>(c);
 }
 
 #[test]
@@ -2499,8 +2508,8 @@ fn a_state_with_stop_time_infinity_restores_from_its_bytes() {
     // the state is not finite".
     install_logger();
     let cb = callbacks();
-    let g = CString::new(ControllerFmu::info().guid.as_str()).unwrap();
-    let c = abi::instantiate::<ControllerFmu>(
+    let g = CString::new(AdaptiveController::info().guid.as_str()).unwrap();
+    let c = abi::instantiate::<AdaptiveController>(
         c"stop-inf".as_ptr(),
         fmi2Type_fmi2CoSimulation,
         g.as_ptr(),
@@ -2508,12 +2517,12 @@ fn a_state_with_stop_time_infinity_restores_from_its_bytes() {
         0,
     );
     assert_eq!(
-        abi::setup_experiment::<ControllerFmu>(c, 0, 0.0, 0.0, 1, f64::INFINITY),
+        abi::setup_experiment::<AdaptiveController>(c, 0, 0.0, 0.0, 1, f64::INFINITY),
         fmi2Status_fmi2OK
     );
-    let (status, lines) = round_trip::<ControllerFmu>(c);
+    let (status, lines) = round_trip::<AdaptiveController>(c);
     assert_eq!(status, fmi2Status_fmi2OK, "{lines:?}");
-    abi::free_instance::<ControllerFmu>(c);
+    abi::free_instance::<AdaptiveController>(c);
 }
 
 // Was: fmi2GetReal answered fmi2OK with u = -inf for an input x = 1.8e308 (the controller),
@@ -2526,48 +2535,48 @@ fn an_input_that_would_make_u_infinite_is_clamped() {
     // (tests/controller_inputs.rs); the plant's cases below remain refusals.
     install_logger();
     use fmu_controller::variables::ControllerVar as Cv;
-    let (c, _) = started::<ControllerFmu>("inf-u", &[]);
+    let (c, _) = started::<AdaptiveController>("inf-u", &[]);
     assert_eq!(
-        abi::set_real::<ControllerFmu>(c, &Cv::X.vr(), 1, &f64::MAX),
+        abi::set_real::<AdaptiveController>(c, &Cv::X.vr(), 1, &f64::MAX),
         fmi2Status_fmi2OK
     );
     let mut u = 0.0;
     assert_eq!(
-        abi::get_real::<ControllerFmu>(c, &Cv::U.vr(), 1, &mut u),
+        abi::get_real::<AdaptiveController>(c, &Cv::U.vr(), 1, &mut u),
         fmi2Status_fmi2OK
     );
     assert_eq!(u, -1e4, "x clamped to x_max, u saturated at -u_max");
-    abi::free_instance::<ControllerFmu>(c);
+    abi::free_instance::<AdaptiveController>(c);
 }
 
 #[test]
 fn a_total_mass_of_zero_refuses_a_and_discards_the_step() {
     install_logger();
     use fmu_plant::variables::PlantVar as Pv;
-    let (p, name) = started::<PlantFmu>("zero-mass", &[]);
+    let (p, name) = started::<LuGreMover>("zero-mass", &[]);
     assert_eq!(
-        abi::set_real::<PlantFmu>(p, &Pv::MLoad.vr(), 1, &-1.0),
+        abi::set_real::<LuGreMover>(p, &Pv::MLoad.vr(), 1, &-1.0),
         fmi2Status_fmi2OK
     );
     let mut a = 0.0;
     let _ = take_lines();
     assert_eq!(
-        abi::get_real::<PlantFmu>(p, &Pv::A.vr(), 1, &mut a),
+        abi::get_real::<LuGreMover>(p, &Pv::A.vr(), 1, &mut a),
         fmi2Status_fmi2Error
     );
     assert!(logged(&take_lines(), &name, "'a' evaluates to"));
     // x and v do not depend on the mass: still readable. The step itself is discarded.
     let mut x = f64::NAN;
     assert_eq!(
-        abi::get_real::<PlantFmu>(p, &Pv::X.vr(), 1, &mut x),
+        abi::get_real::<LuGreMover>(p, &Pv::X.vr(), 1, &mut x),
         fmi2Status_fmi2OK
     );
     assert_eq!(x, 0.0);
     assert_eq!(
-        abi::do_step::<PlantFmu>(p, 0.0, 1e-3, 1),
+        abi::do_step::<LuGreMover>(p, 0.0, 1e-3, 1),
         fmi2Status_fmi2Discard
     );
-    abi::free_instance::<PlantFmu>(p);
+    abi::free_instance::<LuGreMover>(p);
 }
 
 #[test]
@@ -2575,8 +2584,8 @@ fn parameters_that_make_an_output_non_finite_are_refused_at_initialization() {
     install_logger();
     use fmu_plant::variables::PlantVar as Pv;
     let cb = callbacks();
-    let g = CString::new(PlantFmu::info().guid.as_str()).unwrap();
-    let p = abi::instantiate::<PlantFmu>(
+    let g = CString::new(LuGreMover::info().guid.as_str()).unwrap();
+    let p = abi::instantiate::<LuGreMover>(
         c"huge-v0".as_ptr(),
         fmi2Type_fmi2CoSimulation,
         g.as_ptr(),
@@ -2584,29 +2593,29 @@ fn parameters_that_make_an_output_non_finite_are_refused_at_initialization() {
         0,
     );
     assert_eq!(
-        abi::set_real::<PlantFmu>(p, &Pv::V0.vr(), 1, &f64::MAX),
+        abi::set_real::<LuGreMover>(p, &Pv::V0.vr(), 1, &f64::MAX),
         fmi2Status_fmi2OK
     );
     assert_eq!(
-        abi::enter_initialization_mode::<PlantFmu>(p),
+        abi::enter_initialization_mode::<LuGreMover>(p),
         fmi2Status_fmi2OK
     );
     let _ = take_lines();
     assert_eq!(
-        abi::exit_initialization_mode::<PlantFmu>(p),
+        abi::exit_initialization_mode::<LuGreMover>(p),
         fmi2Status_fmi2Error
     );
     assert!(logged(&take_lines(), "huge-v0", "evaluates to"));
     // Still in initialization mode: a sane v0 lets it through.
     assert_eq!(
-        abi::set_real::<PlantFmu>(p, &Pv::V0.vr(), 1, &0.5),
+        abi::set_real::<LuGreMover>(p, &Pv::V0.vr(), 1, &0.5),
         fmi2Status_fmi2OK
     );
     assert_eq!(
-        abi::exit_initialization_mode::<PlantFmu>(p),
+        abi::exit_initialization_mode::<LuGreMover>(p),
         fmi2Status_fmi2OK
     );
-    abi::free_instance::<PlantFmu>(p);
+    abi::free_instance::<LuGreMover>(p);
 }
 
 #[test]
@@ -2621,8 +2630,8 @@ fn initialization_with_gains_at_the_ends_of_the_f64_range_returns() {
             (Cv::Sigma1.vr(), f64::MIN_POSITIVE),
             (Cv::EGain.vr(), 5e-324),
         ] {
-            let (c, _) = started::<ControllerFmu>("tiny-gain", &[(vr, x)]);
-            abi::free_instance::<ControllerFmu>(c);
+            let (c, _) = started::<AdaptiveController>("tiny-gain", &[(vr, x)]);
+            abi::free_instance::<AdaptiveController>(c);
         }
         tx.send(()).unwrap();
     });

@@ -15,9 +15,9 @@ use common::raw::*;
 use common::{assert_logged, unique_name};
 use fmi2_slave::abi;
 use fmi2_slave::sys::fmi2StatusKind_fmi2LastSuccessfulTime;
-use fmu_controller::ControllerFmu;
+use fmu_controller::AdaptiveController;
 use fmu_controller::variables::ControllerVar as C;
-use fmu_plant::PlantFmu;
+use fmu_plant::LuGreMover;
 use fmu_plant::variables::PlantVar as P;
 use nalgebra::SVector;
 use std::time::{Duration, Instant};
@@ -67,7 +67,13 @@ enum PlantStep {
 }
 
 /// One plant doStep from t over h with u held, checked against the reference `y`.
-fn plant_step(plant: &Raw<PlantFmu>, y: &mut SVector<f64, 3>, t: f64, h: f64, u: f64) -> PlantStep {
+fn plant_step(
+    plant: &Raw<LuGreMover>,
+    y: &mut SVector<f64, 3>,
+    t: f64,
+    h: f64,
+    u: f64,
+) -> PlantStep {
     let before = (get1(plant, P::X.vr()), get1(plant, P::Vel.vr()));
     assert_eq!(plant.set(&[P::U.vr()], &[u]), OK);
     let (s, took) = timed_step(plant, t, h);
@@ -106,7 +112,7 @@ const PLANT_TOL: f64 = 1e-6;
 
 #[test]
 fn ten_second_steps_of_the_plant_under_a_sine_force_are_accurate() {
-    let plant = Raw::<PlantFmu>::started(&unique_name("big-plant"), &[], &[]);
+    let plant = Raw::<LuGreMover>::started(&unique_name("big-plant"), &[], &[]);
     let mut y = SVector::<f64, 3>::zeros();
     // 5 s, then 10 s steps: the load steps at 10 s and 20 s fall inside a step.
     let mut t = 0.0f64;
@@ -133,7 +139,7 @@ fn ten_second_steps_of_the_plant_under_a_sine_force_are_accurate() {
 #[test]
 fn a_step_that_needs_too_much_work_is_discarded_quickly() {
     // max_substeps bounds the work: 20 substeps cannot cover a 10 s slide.
-    let plant = Raw::<PlantFmu>::started(
+    let plant = Raw::<LuGreMover>::started(
         &unique_name("big-plant-capped"),
         &[],
         &[(P::MaxSubsteps.vr(), 20)],
@@ -143,7 +149,7 @@ fn a_step_that_needs_too_much_work_is_discarded_quickly() {
         plant_step(&plant, &mut y, 0.0, 10.0, 3.0),
         PlantStep::Discarded
     ));
-    let ctrl = Raw::<ControllerFmu>::started(
+    let ctrl = Raw::<AdaptiveController>::started(
         &unique_name("big-ctrl-capped"),
         &[],
         &[(C::MaxSubsteps.vr(), 5)],
@@ -163,7 +169,7 @@ fn a_step_that_needs_too_much_work_is_discarded_quickly() {
 fn steps_of_a_thousand_to_a_million_seconds_end_in_bounded_time() {
     // No load steps: a steady slide at v = (u - Fc)/sigma2 = 2.5 m/s once under way.
     for h in [1e3, 1e6] {
-        let plant = Raw::<PlantFmu>::started(
+        let plant = Raw::<LuGreMover>::started(
             &unique_name("huge-plant"),
             &[(P::Load1Mass.vr(), 0.0), (P::Load2Mass.vr(), 0.0)],
             &[],
@@ -185,7 +191,7 @@ fn steps_of_a_thousand_to_a_million_seconds_end_in_bounded_time() {
             }
             other => panic!("plant doStep(0, {h}) answered {other}"),
         }
-        let ctrl = Raw::<ControllerFmu>::started(&unique_name("huge-ctrl"), &[], &[]);
+        let ctrl = Raw::<AdaptiveController>::started(&unique_name("huge-ctrl"), &[], &[]);
         let (s, took) = timed_step(&ctrl, 0.0, h);
         match s {
             OK => {
@@ -267,15 +273,18 @@ fn step_against_twin<M: fmi2_slave::Model>(
 /// fed the same inputs: the 10 s steps taken by the plant and the controller, and the worst
 /// relative deviations of their outputs from the twins'.
 fn closed_loop_at_ten_seconds(case: i32) -> (usize, usize, f64, f64) {
-    let plant = Raw::<PlantFmu>::started(&unique_name("big-loop-plant"), &[], &[]);
-    let plant_twin = Raw::<PlantFmu>::started(
+    let plant = Raw::<LuGreMover>::started(&unique_name("big-loop-plant"), &[], &[]);
+    let plant_twin = Raw::<LuGreMover>::started(
         &unique_name("big-loop-plant-twin"),
         &[(P::Rtol.vr(), 1e-12)],
         &[(P::MaxSubsteps.vr(), 1_000_000)],
     );
-    let ctrl =
-        Raw::<ControllerFmu>::started(&unique_name("big-loop-ctrl"), &[], &[(C::Case.vr(), case)]);
-    let ctrl_twin = Raw::<ControllerFmu>::started(
+    let ctrl = Raw::<AdaptiveController>::started(
+        &unique_name("big-loop-ctrl"),
+        &[],
+        &[(C::Case.vr(), case)],
+    );
+    let ctrl_twin = Raw::<AdaptiveController>::started(
         &unique_name("big-loop-ctrl-twin"),
         &[(C::Rtol.vr(), 1e-9)],
         &[(C::Case.vr(), case), (C::MaxSubsteps.vr(), 1_000_000)],

@@ -13,9 +13,9 @@ mod common;
 use common::raw::*;
 use common::unique_name;
 use fmi2_slave::abi;
-use fmu_controller::ControllerFmu;
+use fmu_controller::AdaptiveController;
 use fmu_controller::variables::ControllerVar as C;
-use fmu_plant::PlantFmu;
+use fmu_plant::LuGreMover;
 use fmu_plant::variables::PlantVar as P;
 use std::ptr::null;
 use test_support::alloc::counted;
@@ -53,7 +53,7 @@ fn quiet<M: fmi2_slave::Model>(r: &Raw<M>) {
 
 #[test]
 fn plant_step_get_and_set_do_not_allocate_across_a_load_step() {
-    let plant = Raw::<PlantFmu>::started(&unique_name("noalloc-plant"), &[], &[]);
+    let plant = Raw::<LuGreMover>::started(&unique_name("noalloc-plant"), &[], &[]);
     quiet(&plant);
     let (vu, outs) = ([P::U.vr()], plant_outputs());
     let mut tally = Tally::default();
@@ -81,12 +81,12 @@ fn the_closed_loop_does_not_allocate_in_any_case() {
     let mut total = Tally::default();
     for case in 1..=5 {
         // The load step at 1 s, so 2 s of loop cross it.
-        let plant = Raw::<PlantFmu>::started(
+        let plant = Raw::<LuGreMover>::started(
             &unique_name("noalloc-loop-plant"),
             &[(P::Load1Time.vr(), 1.0)],
             &[],
         );
-        let ctrl = Raw::<ControllerFmu>::started(
+        let ctrl = Raw::<AdaptiveController>::started(
             &unique_name("noalloc-loop-ctrl"),
             &[],
             &[(C::Case.vr(), case)],
@@ -139,7 +139,7 @@ fn the_closed_loop_does_not_allocate_in_any_case() {
 fn the_counter_sees_the_allocations_of_logging() {
     // With logEvents on, the plant formats a message at the load step: the counter must see it,
     // or the zeros above would prove nothing.
-    let plant = Raw::<PlantFmu>::started(
+    let plant = Raw::<LuGreMover>::started(
         &unique_name("noalloc-logging"),
         &[(P::Load1Time.vr(), 0.0105)],
         &[],

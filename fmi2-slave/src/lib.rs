@@ -23,6 +23,8 @@ pub use fmi_sys::fmi2 as sys;
 pub use instance::Instance;
 pub use logger::{Category, Log};
 pub use model::{FmuInfo, InfoCell, Model, describe};
+#[doc(hidden)]
+pub use model_description as __model_description;
 pub use state::{Call, SlaveState};
 
 /// The status a safe-Rust FMI operation ends with; mapped 1:1 onto `fmi2Status`.

@@ -170,3 +170,47 @@ pub fn describe(
         variables,
     }
 }
+
+/// Declares an FMU's description once, in its model crate: `description()`, built from the
+/// fields given and the variable table, and `fmu_info()`, that description with its XML and GUID,
+/// built once per process, kept in a `static INFO` of the calling module (which
+/// `Model::release_info` frees when the binary is unloaded, see [`InfoCell`]).
+///
+/// `experiment: (start, stop, step)` is the default experiment; the version is the calling
+/// crate's.
+#[macro_export]
+macro_rules! fmu_description {
+    (
+        model_identifier: $id:expr,
+        description: $description:expr,
+        enumerations: [$($enumeration:expr),* $(,)?],
+        experiment: ($start:expr, $stop:expr, $step:expr),
+        variables: $variables:expr $(,)?
+    ) => {
+        /// The FMU's description, built from its variable declaration alone.
+        pub fn description() -> $crate::__model_description::ModelDescription {
+            $crate::describe(
+                $id,
+                $description,
+                env!("CARGO_PKG_VERSION"),
+                vec![$($enumeration),*],
+                $crate::__model_description::DefaultExperiment {
+                    start_time: $start,
+                    stop_time: $stop,
+                    tolerance: None,
+                    step_size: $step,
+                },
+                $variables,
+            )
+        }
+
+        /// The description with its XML and GUID, built once per process.
+        #[inline]
+        pub fn fmu_info() -> &'static $crate::FmuInfo {
+            INFO.get_or_init(|| $crate::FmuInfo::new(description()))
+        }
+
+        /// Where [`fmu_info`] keeps it; `Model::release_info` frees it at unload.
+        static INFO: $crate::InfoCell = $crate::InfoCell::new();
+    };
+}

@@ -2,51 +2,57 @@
 
 use crate::controller::{Controller, ControllerInputs};
 use crate::notices::Notices;
-use crate::params::{ControlCase, ControllerParams, MassRegressor, MeasurementHold, Projection};
+use crate::params::{
+    ControlCase, ControllerParams, MassRegressor, MeasurementHold, Projection, ViParams,
+};
 use crate::protection::{self, Protection};
 use crate::spr_verdict::{SprCheck, SprVerdict};
 use crate::variables::{CASE_TYPE, ControllerVar as C, HOLD_TYPE, REGRESSOR_TYPE, SPR_CHECK_TYPE};
-use fmi2_slave::{FmuInfo, InfoCell, Log, Model};
-use model_description::{DefaultExperiment, ModelDescription};
+use fmi2_slave::{FmuInfo, Log, Model};
 
-/// The AdaptiveController description, built from [`C`] alone.
-pub fn description() -> ModelDescription {
-    fmi2_slave::describe(
-        "AdaptiveController",
-        "Adaptive position controller with LuGre friction observer, normal-force \
-                      adaptation and mass estimator, cases I-V of 'A Design of Adaptive \
-                      Controller for Transportation System with Dynamic Friction'",
-        env!("CARGO_PKG_VERSION"),
-        vec![CASE_TYPE, REGRESSOR_TYPE, HOLD_TYPE, SPR_CHECK_TYPE],
-        DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 30.0,
-            tolerance: None,
-            step_size: 1e-3,
-        },
-        C::table(),
-    )
+fmi2_slave::fmu_description! {
+    model_identifier: "AdaptiveController",
+    description: "Adaptive position controller with LuGre friction observer, normal-force \
+                  adaptation and mass estimator: cases I-V of 'A Design of Adaptive Controller \
+                  for Transportation System with Dynamic Friction', and case VI, a mass \
+                  estimator on the sliding-friction regression that converges",
+    enumerations: [CASE_TYPE, REGRESSOR_TYPE, HOLD_TYPE, SPR_CHECK_TYPE],
+    experiment: (0.0, 30.0, 1e-3),
+    variables: C::table(),
 }
-
-/// The description with its XML and GUID, built once per process.
-#[inline]
-pub fn fmu_info() -> &'static FmuInfo {
-    INFO.get_or_init(|| FmuInfo::new(description()))
-}
-
-static INFO: InfoCell = InfoCell::new();
 
 /// The FMU's values and, once configured, its controller. `Clone` is an FMU state.
 #[derive(Clone)]
-pub struct ControllerFmu {
+pub struct AdaptiveController {
     values: [f64; C::COUNT],
     controller: Option<Controller>,
     notices: Notices,
 }
 
-impl ControllerFmu {
+impl AdaptiveController {
     fn get(&self, v: C) -> f64 {
         self.values[v.index()]
+    }
+
+    /// Case VI's parameters from the value table.
+    fn vi_params(&self) -> ViParams {
+        let get = |v| self.get(v);
+        ViParams {
+            cal_T: get(C::CalT),
+            Tf: get(C::ViTf),
+            gamma: get(C::ViGamma),
+            gammaF: get(C::ViGammaF),
+            nu: get(C::ViNu),
+            nuF: get(C::ViNuF),
+            v_dz: get(C::ViVdz),
+            v_eps: get(C::ViVeps),
+            M_hat0: get(C::MHat0),
+            kF_hat0: get(C::KFHat0),
+            M_min: get(C::MMin),
+            M_max: get(C::MMax),
+            kF_min: get(C::KFMin),
+            kF_max: get(C::KFMax),
+        }
     }
 
     fn flag(&self, v: C) -> bool {
@@ -106,7 +112,7 @@ impl ControllerFmu {
             theta2_hat0: self.get(C::Theta2Hat0),
             rtol: self.get(C::Rtol),
             max_substeps: self.get(C::MaxSubsteps) as u32,
-            vi: crate::case_vi::params::from_values(|v| self.get(v)),
+            vi: self.vi_params(),
             spr_check: SprCheck::from_item(self.get(C::SprCheck) as i64)?,
             protection: self.protection(),
         })
@@ -162,7 +168,7 @@ impl ControllerFmu {
     }
 }
 
-impl Model for ControllerFmu {
+impl Model for AdaptiveController {
     #[inline]
     fn info() -> &'static FmuInfo {
         fmu_info()
@@ -174,7 +180,7 @@ impl Model for ControllerFmu {
     }
 
     fn new() -> Self {
-        ControllerFmu {
+        AdaptiveController {
             values: C::start_values(),
             controller: None,
             notices: Notices::default(),
@@ -292,7 +298,7 @@ mod tests {
 
     #[test]
     fn start_values_are_the_default_parameters() {
-        let params = <ControllerFmu as Model>::new().params();
+        let params = <AdaptiveController as Model>::new().params();
         assert_eq!(params, Ok(ControllerParams::default()));
     }
 }

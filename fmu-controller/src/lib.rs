@@ -11,6 +11,7 @@ pub mod dynamics;
 pub mod filters;
 pub mod fmu;
 pub mod hold;
+pub mod interface;
 pub mod law;
 pub mod mass_estimator;
 pub mod notices;
@@ -23,7 +24,7 @@ pub mod spr;
 pub mod spr_verdict;
 pub mod variables;
 
-pub use fmu::{ControllerFmu, description, fmu_info};
+pub use fmu::{AdaptiveController, description, fmu_info};
 
 /// The hand-written part of the FMU's `documentation/index.html`.
 pub const DOCUMENTATION_HTML: &str = include_str!("../documentation/model.html");

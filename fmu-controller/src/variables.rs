@@ -66,7 +66,7 @@ const U_INITIAL: &[&str] = &[
 const D: ControllerParams = ControllerParams::DEFAULT;
 
 /// Case VI's defaults.
-const VI: crate::case_vi::ViParams = D.vi;
+const VI: crate::params::ViParams = D.vi;
 
 /// A Boolean input (discrete, start false).
 const fn input_boolean(name: &'static str, description: &'static str) -> V {

@@ -4,44 +4,26 @@ use crate::load::{LoadSchedule, LoadStep};
 use crate::lugre::LugreParams;
 use crate::model::{Plant, PlantParams};
 use crate::variables::PlantVar as P;
-use fmi2_slave::{FmuInfo, InfoCell, Log, Model};
-use model_description::{DefaultExperiment, ModelDescription};
+use fmi2_slave::{FmuInfo, Log, Model};
 
-/// The LuGreMover description, built from [`P`] alone.
-pub fn description() -> ModelDescription {
-    fmi2_slave::describe(
-        "LuGreMover",
-        "Linear-servo mover with LuGre dynamic friction and a load-dependent mass \
-                      (Table 1 and eq. 1-6 of 'A Design of Adaptive Controller for Transportation \
-                      System with Dynamic Friction')",
-        env!("CARGO_PKG_VERSION"),
-        Vec::new(),
-        DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 30.0,
-            tolerance: None,
-            step_size: 1e-3,
-        },
-        P::table(),
-    )
+fmi2_slave::fmu_description! {
+    model_identifier: "LuGreMover",
+    description: "Linear-servo mover with LuGre dynamic friction and a load-dependent mass \
+                  (Table 1 and eq. 1-6 of 'A Design of Adaptive Controller for Transportation \
+                  System with Dynamic Friction')",
+    enumerations: [],
+    experiment: (0.0, 30.0, 1e-3),
+    variables: P::table(),
 }
-
-/// The description with its XML and GUID, built once per process.
-#[inline]
-pub fn fmu_info() -> &'static FmuInfo {
-    INFO.get_or_init(|| FmuInfo::new(description()))
-}
-
-static INFO: InfoCell = InfoCell::new();
 
 /// The FMU's values and, once configured, its plant. `Clone` is an FMU state.
 #[derive(Clone)]
-pub struct PlantFmu {
+pub struct LuGreMover {
     values: [f64; P::COUNT],
     plant: Option<Plant>,
 }
 
-impl PlantFmu {
+impl LuGreMover {
     fn get(&self, v: P) -> f64 {
         self.values[v.index()]
     }
@@ -79,7 +61,7 @@ impl PlantFmu {
     }
 }
 
-impl Model for PlantFmu {
+impl Model for LuGreMover {
     #[inline]
     fn info() -> &'static FmuInfo {
         fmu_info()
@@ -91,7 +73,7 @@ impl Model for PlantFmu {
     }
 
     fn new() -> Self {
-        PlantFmu {
+        LuGreMover {
             values: P::start_values(),
             plant: None,
         }
@@ -170,6 +152,9 @@ mod tests {
 
     #[test]
     fn start_values_are_the_default_parameters() {
-        assert_eq!(<PlantFmu as Model>::new().params(), PlantParams::default());
+        assert_eq!(
+            <LuGreMover as Model>::new().params(),
+            PlantParams::default()
+        );
     }
 }

@@ -11,7 +11,7 @@ pub mod lugre;
 pub mod model;
 pub mod variables;
 
-pub use fmu::{PlantFmu, description, fmu_info};
+pub use fmu::{LuGreMover, description, fmu_info};
 
 /// The hand-written part of the FMU's `documentation/index.html`.
 pub const DOCUMENTATION_HTML: &str = include_str!("../documentation/model.html");

@@ -4,8 +4,8 @@
 use fmi2_slave::Model;
 use fmi2_slave::abi;
 use fmi2_slave::sys::*;
-use fmu_controller::ControllerFmu;
-use fmu_plant::PlantFmu;
+use fmu_controller::AdaptiveController;
+use fmu_plant::LuGreMover;
 use model_description::Causality;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
@@ -22,12 +22,12 @@ pub fn output_vrs<M: Model, const N: usize>(names: [&str; N]) -> [u32; N] {
 
 /// Every output of the plant ([`test_support::outputs::PLANT`]), for comparing traces.
 pub fn plant_outputs() -> [u32; 7] {
-    output_vrs::<PlantFmu, 7>(test_support::outputs::PLANT)
+    output_vrs::<LuGreMover, 7>(test_support::outputs::PLANT)
 }
 
 /// Every output of the controller ([`test_support::outputs::CONTROLLER`]).
 pub fn controller_outputs() -> [u32; 9] {
-    output_vrs::<ControllerFmu, 9>(test_support::outputs::CONTROLLER)
+    output_vrs::<AdaptiveController, 9>(test_support::outputs::CONTROLLER)
 }
 
 pub const OK: fmi2Status = fmi2Status_fmi2OK;

@@ -7,10 +7,10 @@
 //! M_hat adapts); the controller splits a step at the end of the calibration window.
 
 use super::law;
-use super::params::ViParams;
 use crate::dynamics::Held;
 use crate::law as control;
 use crate::observer::NominalFriction;
+use crate::params::ViParams;
 use crate::params::{ControllerParams, MeasurementHold};
 use nalgebra::{SMatrix, SVector};
 

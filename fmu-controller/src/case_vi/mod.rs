@@ -9,18 +9,17 @@
 
 pub mod dynamics;
 pub mod law;
-pub mod params;
 
-use crate::controller::{ControllerError, ControllerOutputs, StepReport};
 use crate::dynamics::Held;
+use crate::interface::{ControllerError, ControllerOutputs, StepReport};
 use crate::law as control;
 use crate::observer::NominalFriction;
 use crate::params::ControllerParams;
+pub use crate::params::ViParams;
 use crate::reference::RefSample;
 pub use dynamics::{AF, FF, KF_HAT, M_HAT, NV, ViOde, W, YF, Z_HAT};
 use nalgebra::SVector;
 use ode::{Limits, Rosenbrock, Stats, Tolerance};
-pub use params::ViParams;
 
 /// Case VI's states, their integrator and the calibration input. `Clone` is a snapshot.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,8 +1,6 @@
 //! Case VI's parameters: the regression filters, the adaptation gains and normalisations, the
 //! presliding gate, the bounds of both estimates and the calibration window.
 
-use crate::variables::ControllerVar as C;
-
 /// The parameters of case VI's mass and friction-level estimator.
 #[allow(non_snake_case)]
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,26 +93,6 @@ impl ViParams {
             }
         }
         Ok(())
-    }
-}
-
-/// The parameters from the FMU's value table.
-pub fn from_values(get: impl Fn(C) -> f64) -> ViParams {
-    ViParams {
-        cal_T: get(C::CalT),
-        Tf: get(C::ViTf),
-        gamma: get(C::ViGamma),
-        gammaF: get(C::ViGammaF),
-        nu: get(C::ViNu),
-        nuF: get(C::ViNuF),
-        v_dz: get(C::ViVdz),
-        v_eps: get(C::ViVeps),
-        M_hat0: get(C::MHat0),
-        kF_hat0: get(C::KFHat0),
-        M_min: get(C::MMin),
-        M_max: get(C::MMax),
-        kF_min: get(C::KFMin),
-        kF_max: get(C::KFMax),
     }
 }
 

@@ -2,8 +2,11 @@
 //!
 //! Every ambiguity listed in README, "Readings of the paper" is a field here with the default reading.
 
+mod case_vi;
+
 use crate::protection::Protection as Protected;
 use crate::spr_verdict::SprCheck;
+pub use case_vi::ViParams;
 use std::fmt;
 
 /// The five controllers compared in the paper's sec. 4.
@@ -274,7 +277,7 @@ pub struct ControllerParams {
     pub max_substeps: u32,
 
     /// Case VI's estimator (unused in I-V).
-    pub vi: crate::case_vi::ViParams,
+    pub vi: ViParams,
     /// How the SPR verdict of eq 11-15 is reported at initialization.
     pub spr_check: SprCheck,
     /// Protected adaptation beyond the two projections (README, "Protected adaptation").
@@ -318,7 +321,7 @@ impl ControllerParams {
         theta2_hat0: 1.0,
         rtol: 1e-6,
         max_substeps: 100_000,
-        vi: crate::case_vi::ViParams::DEFAULT,
+        vi: ViParams::DEFAULT,
         spr_check: SprCheck::Inform,
         protection: Protected::DEFAULT,
     };
