@@ -33,7 +33,7 @@ use crate::projection;
 use crate::protection;
 use crate::reference::{RefSample, Reference};
 use nalgebra::SVector;
-use ode::{Limits, OdeError, Rosenbrock, Stats, Tolerance};
+use ode::{Limits, Rosenbrock, Tolerance};
 
 /// The adaptive position controller. `Clone` is a complete snapshot (FMU state).
 #[derive(Clone, Debug, PartialEq)]

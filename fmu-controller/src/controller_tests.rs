@@ -4,6 +4,7 @@
 
 use super::*;
 use crate::params::{MassRegressor, MeasurementHold, Projection};
+use ode::OdeError;
 
 /// Inputs with the external reference pinned at x, at rest: with the measurements held, e = 0
 /// over the step.

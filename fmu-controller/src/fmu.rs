@@ -2,10 +2,11 @@
 
 use crate::controller::{Controller, ControllerInputs};
 use crate::notices::Notices;
+use crate::params::Protection;
 use crate::params::{
     ControlCase, ControllerParams, MassRegressor, MeasurementHold, Projection, ViParams,
 };
-use crate::protection::{self, Protection};
+use crate::protection;
 use crate::spr_verdict::{SprCheck, SprVerdict};
 use crate::variables::{CASE_TYPE, ControllerVar as C, HOLD_TYPE, REGRESSOR_TYPE, SPR_CHECK_TYPE};
 use fmi2_slave::{FmuInfo, Log, Model};

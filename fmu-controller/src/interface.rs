@@ -1,7 +1,6 @@
 //! What the controller takes and gives at a communication point, and how a step can fail: the
 //! types shared by the controller of cases I-V and case VI's estimator.
 
-use crate::protection;
 use ode::{OdeError, Stats};
 use std::fmt;
 
@@ -49,8 +48,8 @@ pub struct StepReport {
     pub theta1_at_bound: bool,
     /// theta2_hat ended the step on a projection bound.
     pub theta2_at_bound: bool,
-    /// The inputs clamped into their validity ranges ([`protection::CLAMPED_NAMES`]).
-    pub clamped: protection::Clamped,
+    /// The inputs clamped into their validity ranges ([`CLAMPED_NAMES`]).
+    pub clamped: Clamped,
 }
 
 /// Why a step was refused or failed; the controller state is unchanged in every case.
@@ -111,3 +110,9 @@ impl std::error::Error for ControllerError {
         }
     }
 }
+
+/// Which of the clamped signals left its range, one bit each, in the order of [`CLAMPED_NAMES`].
+pub type Clamped = u8;
+
+/// The measurement names, by bit of [`Clamped`].
+pub const CLAMPED_NAMES: [&str; 6] = ["x", "v", "a", "x_ref", "v_ref", "a_ref"];

@@ -32,7 +32,7 @@ const CARGO_WRAPPER: &str = "#!/bin/sh\n\
 
 /// The venv whose `bin/` holds cargo-zigbuild and the python that runs ziglang.
 fn venv_bin() -> PathBuf {
-    super::workspace_root().join("fmpy-checks/.venv/bin")
+    super::paths::workspace_root().join("fmpy-checks/.venv/bin")
 }
 
 fn write_file(path: &Path, text: &str, mode: u32) -> Result<(), String> {
@@ -69,7 +69,7 @@ pub fn zigbuild(build_dir: &Path, packages: &[String]) -> Result<PathBuf, String
         map.display()
     );
     let mut cmd = Command::new(&zigbuild);
-    cmd.current_dir(super::workspace_root())
+    cmd.current_dir(super::paths::workspace_root())
         .args(["zigbuild", "--release", "--lib", "--locked", "--target"])
         .arg(format!("{TARGET}.{GLIBC}"))
         .env("CARGO_TARGET_DIR", build_dir)

@@ -8,7 +8,10 @@
 pub mod archive;
 pub mod binaries;
 pub mod docs;
+pub mod paths;
 pub mod ssp;
+
+pub use paths::{target_dir, workspace_root};
 
 use fmi2_slave::FmuInfo;
 use std::path::{Path, PathBuf};
@@ -60,16 +63,6 @@ pub const CONTROLLER: FmuSpec = FmuSpec {
 
 /// Every FMU of the project.
 pub const FMUS: [&FmuSpec; 2] = [&PLANT, &CONTROLLER];
-
-/// The workspace this binary was built from.
-pub fn workspace_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// The cargo target folder of the workspace.
-pub fn target_dir() -> PathBuf {
-    PathBuf::from(env!("LUGRE_TARGET_DIR"))
-}
 
 /// Where packaged archives go by default.
 pub fn default_fmu_dir() -> PathBuf {

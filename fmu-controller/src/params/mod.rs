@@ -3,10 +3,12 @@
 //! Every ambiguity listed in README, "Readings of the paper" is a field here with the default reading.
 
 mod case_vi;
+mod protection;
+mod spr_check;
 
-use crate::protection::Protection as Protected;
-use crate::spr_verdict::SprCheck;
 pub use case_vi::ViParams;
+pub use protection::Protection;
+pub use spr_check::{SPR_CHECK_ITEMS, SprCheck};
 use std::fmt;
 
 /// The five controllers compared in the paper's sec. 4.
@@ -281,7 +283,7 @@ pub struct ControllerParams {
     /// How the SPR verdict of eq 11-15 is reported at initialization.
     pub spr_check: SprCheck,
     /// Protected adaptation beyond the two projections (README, "Protected adaptation").
-    pub protection: Protected,
+    pub protection: Protection,
 }
 
 impl ControllerParams {
@@ -323,7 +325,7 @@ impl ControllerParams {
         max_substeps: 100_000,
         vi: ViParams::DEFAULT,
         spr_check: SprCheck::Inform,
-        protection: Protected::DEFAULT,
+        protection: Protection::DEFAULT,
     };
 }
 

@@ -228,6 +228,17 @@ mod tests {
                 "resources/AdaptiveController.fmu"
             ]
         );
+    }
+
+    #[test]
+    fn every_input_is_connected_and_the_paper_is_bound() {
+        let xml = render_ssd().unwrap();
+        let els = elements(&xml);
+        let ssd = |local: &'static str| {
+            els.iter()
+                .filter(move |(ns, l, _)| ns == NS_SSD && l == local)
+                .map(|(_, _, e)| e)
+        };
         // Every input is declared and connected (fmpy would pair an unconnected input connector
         // with a wrong source): the four of the loop, and m_load, x_ref, v_ref, a_ref, mass_known
         // from the system's connectors of the same names (declared once on the system, once on
@@ -274,6 +285,21 @@ mod tests {
         assert_eq!((ns.as_str(), local.as_str()), (NS_SSV, "Integer"));
         assert_eq!(attr(value, "value"), "5");
         assert!(xml.contains(r#"<ssv:Real value="316.22776601683796"/>"#));
+        // mass_known's connectors are Booleans.
+        let boolean = xml
+            .find(r#"<ssd:Connector name="mass_known" kind="input">"#)
+            .unwrap();
+        assert!(
+            xml[boolean..].trim_start_matches(|c: char| c != '>')[1..]
+                .trim_start()
+                .starts_with("<ssc:Boolean/>")
+        );
+    }
+
+    #[test]
+    fn the_root_system_carries_omsimulators_fixed_step_annotation() {
+        let xml = render_ssd().unwrap();
+        let els = elements(&xml);
         // OMSimulator's annotation: a fixed-step master at the FMUs' 1 ms, the last child of the
         // root system.
         let fixed: Vec<&BytesStart> = els
