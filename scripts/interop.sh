@@ -11,11 +11,11 @@
 #    before it sets the inputs of the point, an open-loop replay lags them one sample).
 #
 # Every fmusim run must exit with status 0. fmusim is not on any package registry: its path is
-# $FMUSIM (default ../shared/tools/fmusim/fmusim); its runtime libraries come from apt.
+# $FMUSIM (point it at your build; CI sets it); its runtime libraries come from apt.
 # Usage: scripts/interop.sh [OUT_DIR] (default target/interop).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-fmusim=${FMUSIM:-../shared/tools/fmusim/fmusim}
+fmusim=${FMUSIM:?set FMUSIM to the path of an fmusim build (Reference-FMUs)}
 out=${1:-target/interop}
 if [ ! -x "$fmusim" ]; then
   echo "interop.sh: no fmusim at $fmusim (set FMUSIM to your build)" >&2

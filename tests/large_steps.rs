@@ -342,9 +342,9 @@ fn closed_loop_at_ten_seconds(case: i32) -> (usize, usize, f64, f64) {
 #[test]
 fn the_closed_loop_at_ten_second_steps_is_accurate_or_discarded() {
     // H = 10 s is far beyond anything that controls the mover (u reaches hundreds of N, the
-    // mover km/s): the test is about the FMUs' numerics, not the control. Held for 10 s, the
-    // adaptive estimators of cases II-V may run away inside a step (a discard); case I has no
-    // estimator and must get through.
+    // mover km/s): the test is about the FMUs' numerics, not the control. With the protected
+    // adaptation every case gets through (a discard would still be an acceptable answer for
+    // II-V); case I has no estimator and must.
     let (mut worst_p, mut worst_c) = (0.0f64, 0.0f64);
     for case in 1..=5 {
         let (plant_ok, ctrl_ok, wp, wc) = closed_loop_at_ten_seconds(case);
@@ -367,8 +367,12 @@ fn the_closed_loop_at_ten_second_steps_is_accurate_or_discarded() {
         worst_p < PLANT_TOL,
         "the plant deviates from its tight twin by {worst_p:e}"
     );
+    // The protected laws switch inside a step (the projection of a rate at its bound, the
+    // max(1, .) of the normalisation, the thrust limit), which the default rtol 1e-6 crosses less
+    // exactly in a 10 s step than the twin's 1e-9: case V's estimates then differ by up to about
+    // 1e-4 relative.
     assert!(
-        worst_c < 1e-4,
+        worst_c < 1e-3,
         "a controller deviates from its tight twin by {worst_c:e}"
     );
 }
