@@ -27,7 +27,7 @@ def test_case_is_an_enumeration_that_starts_at_v(controller_fmu):
     case = next(v for v in md.modelVariables if v.name == "case")
     assert (case.type, case.causality, case.start) == ("Enumeration", "parameter", "5")
     assert [(i.name, i.value) for i in case.declaredType.items] == [
-        ("I", "1"), ("II", "2"), ("III", "3"), ("IV", "4"), ("V", "5")]
+        ("I", "1"), ("II", "2"), ("III", "3"), ("IV", "4"), ("V", "5"), ("VI", "6")]
 
 
 @pytest.mark.parametrize("case", [1, 2, 3, 4, 5])

@@ -84,9 +84,11 @@ def test_archive_and_ssd_as_fmpy_reads_them(ssp_file, fmu_dir):
     assert connections == {("plant", "x", "controller", "x"), ("plant", "v", "controller", "v"),
                            ("plant", "a", "controller", "a"), ("controller", "u", "plant", "u"),
                            (None, "m_load", "plant", "m_load"), (None, "x_ref", "controller", "x_ref"),
-                           (None, "v_ref", "controller", "v_ref"), (None, "a_ref", "controller", "a_ref")}
-    assert [(c.name, c.kind) for c in ssd.system.connectors] == [
-        ("m_load", "input"), ("x_ref", "input"), ("v_ref", "input"), ("a_ref", "input")]
+                           (None, "v_ref", "controller", "v_ref"), (None, "a_ref", "controller", "a_ref"),
+                           (None, "mass_known", "controller", "mass_known")}
+    assert [(c.name, c.kind, c.type) for c in ssd.system.connectors] == [
+        ("m_load", "input", "Real"), ("x_ref", "input", "Real"), ("v_ref", "input", "Real"),
+        ("a_ref", "input", "Real"), ("mass_known", "input", "Boolean")]
     # OMSimulator's annotation on the root system: its fixed-step master at the FMUs' step.
     oms = {"oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
     [master] = root.findall("ssd:System/ssd:Annotations/ssc:Annotation[@type='org.openmodelica']/"
