@@ -85,12 +85,38 @@ pub enum DependencyKind {
     Fixed,
 }
 
+/// Causality, variability and `initial` of each role a variable of these FMUs plays.
+type Role = (Causality, Variability, Option<Initial>);
+const PARAMETER: Role = (
+    Causality::Parameter,
+    Variability::Fixed,
+    Some(Initial::Exact),
+);
+const INPUT: Role = (Causality::Input, Variability::Continuous, None);
+const OUTPUT: Role = (
+    Causality::Output,
+    Variability::Continuous,
+    Some(Initial::Calculated),
+);
+const CALCULATED: Role = (
+    Causality::CalculatedParameter,
+    Variability::Fixed,
+    Some(Initial::Calculated),
+);
+
+/// A Real of `unit` ("" for none).
+const fn real(unit: &'static str) -> Kind {
+    Kind::Real {
+        unit: unit_or_none(unit),
+    }
+}
+
 impl Variable {
-    const fn base(
+    const fn new(
         name: &'static str,
-        causality: Causality,
-        variability: Variability,
+        (causality, variability, initial): Role,
         kind: Kind,
+        start: Option<f64>,
         description: &'static str,
     ) -> Self {
         Variable {
@@ -98,9 +124,9 @@ impl Variable {
             description,
             causality,
             variability,
-            initial: None,
+            initial,
             kind,
-            start: None,
+            start,
             min: None,
             max: None,
             nominal: None,
@@ -117,18 +143,7 @@ impl Variable {
         unit: &'static str,
         description: &'static str,
     ) -> Self {
-        let mut v = Self::base(
-            name,
-            Causality::Parameter,
-            Variability::Fixed,
-            Kind::Real {
-                unit: unit_or_none(unit),
-            },
-            description,
-        );
-        v.initial = Some(Initial::Exact);
-        v.start = Some(start);
-        v
+        Self::new(name, PARAMETER, real(unit), Some(start), description)
     }
 
     /// A fixed Integer parameter.
@@ -137,16 +152,13 @@ impl Variable {
         start: i32,
         description: &'static str,
     ) -> Self {
-        let mut v = Self::base(
+        Self::new(
             name,
-            Causality::Parameter,
-            Variability::Fixed,
+            PARAMETER,
             Kind::Integer,
+            Some(start as f64),
             description,
-        );
-        v.initial = Some(Initial::Exact);
-        v.start = Some(start as f64);
-        v
+        )
     }
 
     /// A fixed Boolean parameter.
@@ -155,16 +167,8 @@ impl Variable {
         start: bool,
         description: &'static str,
     ) -> Self {
-        let mut v = Self::base(
-            name,
-            Causality::Parameter,
-            Variability::Fixed,
-            Kind::Boolean,
-            description,
-        );
-        v.initial = Some(Initial::Exact);
-        v.start = Some(if start { 1.0 } else { 0.0 });
-        v
+        let start = if start { 1.0 } else { 0.0 };
+        Self::new(name, PARAMETER, Kind::Boolean, Some(start), description)
     }
 
     /// A fixed Enumeration parameter; `start` is the item value (1-based).
@@ -174,16 +178,8 @@ impl Variable {
         start: i32,
         description: &'static str,
     ) -> Self {
-        let mut v = Self::base(
-            name,
-            Causality::Parameter,
-            Variability::Fixed,
-            Kind::Enumeration { type_name },
-            description,
-        );
-        v.initial = Some(Initial::Exact);
-        v.start = Some(start as f64);
-        v
+        let kind = Kind::Enumeration { type_name };
+        Self::new(name, PARAMETER, kind, Some(start as f64), description)
     }
 
     /// A continuous Real input with its start value.
@@ -193,17 +189,7 @@ impl Variable {
         unit: &'static str,
         description: &'static str,
     ) -> Self {
-        let mut v = Self::base(
-            name,
-            Causality::Input,
-            Variability::Continuous,
-            Kind::Real {
-                unit: unit_or_none(unit),
-            },
-            description,
-        );
-        v.start = Some(start);
-        v
+        Self::new(name, INPUT, real(unit), Some(start), description)
     }
 
     /// A continuous Real output computed by the FMU (`initial="calculated"`), with no direct
@@ -213,17 +199,7 @@ impl Variable {
         unit: &'static str,
         description: &'static str,
     ) -> Self {
-        let mut v = Self::base(
-            name,
-            Causality::Output,
-            Variability::Continuous,
-            Kind::Real {
-                unit: unit_or_none(unit),
-            },
-            description,
-        );
-        v.initial = Some(Initial::Calculated);
-        v
+        Self::new(name, OUTPUT, real(unit), None, description)
     }
 
     /// A Real computed from the parameters at initialization (`causality="calculatedParameter"`,
@@ -233,30 +209,12 @@ impl Variable {
         unit: &'static str,
         description: &'static str,
     ) -> Self {
-        let mut v = Self::base(
-            name,
-            Causality::CalculatedParameter,
-            Variability::Fixed,
-            Kind::Real {
-                unit: unit_or_none(unit),
-            },
-            description,
-        );
-        v.initial = Some(Initial::Calculated);
-        v
+        Self::new(name, CALCULATED, real(unit), None, description)
     }
 
     /// A Boolean computed from the parameters at initialization (see [`Variable::calculated_real`]).
     pub const fn calculated_boolean(name: &'static str, description: &'static str) -> Self {
-        let mut v = Self::base(
-            name,
-            Causality::CalculatedParameter,
-            Variability::Fixed,
-            Kind::Boolean,
-            description,
-        );
-        v.initial = Some(Initial::Calculated);
-        v
+        Self::new(name, CALCULATED, Kind::Boolean, None, description)
     }
 
     /// The `nominal` attribute (Reals only): the size of the value in normal operation.

@@ -18,56 +18,25 @@ pub enum ParamValue {
 /// The variables the binding sets, by component, in the order the SSD lists them: what the
 /// paper's Table 1 and sec. 4 fix. The controller's nominal friction parameters and M0 are the
 /// plant's.
-const BOUND: [(&str, &[&str]); 2] = [
-    (
-        "plant",
-        &[
-            "sigma0",
-            "sigma1",
-            "sigma2",
-            "Fc",
-            "Fs",
-            "vs",
-            "M0",
-            "load1_time",
-            "load1_mass",
-            "load2_time",
-            "load2_mass",
-        ],
-    ),
-    (
-        "controller",
-        &[
-            "case",
-            "sigma0",
-            "sigma1",
-            "sigma2",
-            "Fc",
-            "Fs",
-            "vs",
-            "M0",
-            "gamma1",
-            "gamma2",
-            "Kp",
-            "Kd",
-            "Ki",
-            "tau",
-            "ref_offset",
-            "ref_amplitude",
-            "ref_omega",
-            "ref_phase",
-        ],
-    ),
-];
+fn bound() -> [(&'static str, Vec<&'static str>); 2] {
+    const FRICTION_AND_MASS: &str = "sigma0 sigma1 sigma2 Fc Fs vs M0";
+    const LOADS: &str = "load1_time load1_mass load2_time load2_mass";
+    const CONTROL: &str = "gamma1 gamma2 Kp Kd Ki tau ref_offset ref_amplitude ref_omega ref_phase";
+    let names = |lists: &[&'static str]| lists.iter().flat_map(|l| l.split_whitespace()).collect();
+    [
+        ("plant", names(&[FRICTION_AND_MASS, LOADS])),
+        ("controller", names(&["case", FRICTION_AND_MASS, CONTROL])),
+    ]
+}
 
 /// The paper's scenario, case V (sec. 4, Table 1), as (hierarchical name, value), read from the
 /// start values the FMUs declare.
 pub fn paper_parameters() -> Result<Vec<(String, ParamValue)>, String> {
     let comps = components();
     let mut params = Vec::new();
-    for (elem, vars) in BOUND {
+    for (elem, vars) in bound() {
         let description = description_of(&comps, elem)?;
-        for &var in vars {
+        for var in vars {
             let name = format!("{elem}.{var}");
             let (_, v) = description
                 .find(var)
