@@ -260,6 +260,28 @@ pub fn tolerance(p: &ControllerParams) -> ode::Tolerance<N> {
     }
 }
 
+/// Held inputs for the state equations' tests: a sample at (t_k, x, v) with a = 0.4 m/s2, the
+/// applied u, and the paper's reference trajectory.
+#[cfg(test)]
+pub(crate) fn test_held(mode: MeasurementHold, (t_k, x, v): (f64, f64, f64), u: f64) -> Held {
+    Held {
+        measured: Measured {
+            t_k,
+            x,
+            v,
+            a: 0.4,
+            mode,
+        },
+        u,
+        reference: Reference::Sinusoid {
+            offset: 1.0,
+            amplitude: 1.0,
+            omega: 0.1 * std::f64::consts::PI,
+            phase: 1.5 * std::f64::consts::PI,
+        },
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -267,22 +289,7 @@ mod tests {
     use ode::OdeSystem;
 
     fn held(mode: MeasurementHold) -> Held {
-        Held {
-            measured: Measured {
-                t_k: 2.25,
-                x: 0.31,
-                v: 0.0012,
-                a: 0.4,
-                mode,
-            },
-            u: 1.7,
-            reference: Reference::Sinusoid {
-                offset: 1.0,
-                amplitude: 1.0,
-                omega: 0.1 * std::f64::consts::PI,
-                phase: 1.5 * std::f64::consts::PI,
-            },
-        }
+        test_held(mode, (2.25, 0.31, 0.0012), 1.7)
     }
 
     fn state() -> SVector<f64, N> {

@@ -5,22 +5,7 @@ use crate::reference::Reference;
 use ode::OdeSystem;
 
 fn held(mode: MeasurementHold, v: f64) -> Held {
-    Held {
-        measured: Measured {
-            t_k: 12.25,
-            x: 1.31,
-            v,
-            a: 0.4,
-            mode,
-        },
-        u: 2.7,
-        reference: Reference::Sinusoid {
-            offset: 1.0,
-            amplitude: 1.0,
-            omega: 0.1 * std::f64::consts::PI,
-            phase: 1.5 * std::f64::consts::PI,
-        },
-    }
+    crate::dynamics::test_held(mode, (12.25, 1.31, v), 2.7)
 }
 
 fn state() -> SVector<f64, NV> {
