@@ -86,9 +86,12 @@ def test_archive_and_ssd_as_fmpy_reads_them(ssp_file, fmu_dir):
                            (None, "m_load", "plant", "m_load"), (None, "x_ref", "controller", "x_ref"),
                            (None, "v_ref", "controller", "v_ref"), (None, "a_ref", "controller", "a_ref"),
                            (None, "mass_known", "controller", "mass_known")}
-    assert [(c.name, c.kind, c.type) for c in ssd.system.connectors] == [
-        ("m_load", "input", "Real"), ("x_ref", "input", "Real"), ("v_ref", "input", "Real"),
-        ("a_ref", "input", "Real"), ("mass_known", "input", "Boolean")]
+    assert [(c.name, c.kind) for c in ssd.system.connectors] == [
+        ("m_load", "input"), ("x_ref", "input"), ("v_ref", "input"), ("a_ref", "input"),
+        ("mass_known", "input")]
+    # Typed as its variable: the Boolean input has a Boolean connector (fmpy keeps no type).
+    [boolean] = root.findall("ssd:System/ssd:Connectors/ssd:Connector[@name='mass_known']/ssc:Boolean",
+                             namespaces=ns)
     # OMSimulator's annotation on the root system: its fixed-step master at the FMUs' step.
     oms = {"oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
     [master] = root.findall("ssd:System/ssd:Annotations/ssc:Annotation[@type='org.openmodelica']/"

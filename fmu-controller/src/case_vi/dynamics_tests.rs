@@ -1,7 +1,5 @@
 use super::*;
-use crate::hold::Measured;
 use crate::params::ControlCase;
-use crate::reference::Reference;
 use ode::OdeSystem;
 
 fn held(mode: MeasurementHold, v: f64) -> Held {
