@@ -219,6 +219,8 @@ fn controller_dependencies_are_exact() {
         with(&[("external_reference", 1.0)]),
         with(&[("measurement_hold", 2.0)]),
         with(&[("z_m_includes_sigma2", 1.0)]),
+        with(&[("case", 6.0)]),
+        with(&[("case", 6.0), ("cal_T", 0.0)]),
     ];
     check("AdaptiveController", md, &configs);
 }

@@ -37,7 +37,7 @@ const FRICTION_INITIAL: &[&str] = &[
 ];
 /// What u(t0) is computed from, besides the inputs: the friction estimate's knowns, the gains of
 /// H(s) that act at t0 (the lag term's state starts at 0, so Ki and tau do not), and the mass
-/// that scales H(s) (M0, theta1_hat0 or theta2_hat0 by case).
+/// that scales H(s) (M0, theta1_hat0, theta2_hat0 or, in case VI, M_hat0, by case).
 const U_INITIAL: &[&str] = &[
     "case",
     "Kp",
@@ -57,6 +57,7 @@ const U_INITIAL: &[&str] = &[
     "vs",
     "k",
     "z_hat0",
+    "M_hat0",
     "theta1_hat0",
     "theta2_hat0",
 ];
@@ -153,23 +154,24 @@ variables! {
             .initial_depends(FRICTION_INITIAL)
             .nominal(1.0),
         ZHat => V::output_real("z_hat", "m", "Observed bristle deflection")
-            .initial_depends(&["z_hat0"])
+            .initial_depends(&["case", "z_hat0"])
             .nominal(1e-5),
         Theta1Hat => V::output_real("theta1_hat", "1", "Normal-force scale estimate (eq 17)")
-            .initial_depends(&["theta1_hat0"])
+            // In case VI, theta1_hat = M0/(kF_hat M_hat) from its own initial estimates.
+            .initial_depends(&["case", "M0", "M_hat0", "kF_hat0", "theta1_hat0"])
             .nominal(1.0),
         // theta2_hat and M_hat stay positive (case V refuses a step that would end otherwise).
         Theta2Hat => V::output_real("theta2_hat", "1/kg", "Inverse-mass estimate (eq 28)")
-            .initial_depends(&["theta2_hat0"])
+            .initial_depends(&["M_hat0", "theta2_hat0"])
             .nominal(1.0)
             .bounds(Some(0.0), None),
         MHat => V::output_real("M_hat", "kg", "Mass that scales H(s): M0 (I-III), M0/theta1_hat (IV), 1/theta2_hat (V)")
-            .initial_depends(&["case", "M0", "theta1_hat0", "theta2_hat0"])
+            .initial_depends(&["case", "M0", "M_hat0", "theta1_hat0", "theta2_hat0"])
             .nominal(1.0)
             .bounds(Some(0.0), None),
         ZM => V::output_real("z_m", "m", "Filtered bristle model z_m = u_f - a_f (eq 18-19)")
             .depends(&["v"])
-            .initial_depends(&["M0", "sigma1", "theta2_hat0"])
+            .initial_depends(&["case", "M0", "sigma1", "theta2_hat0"])
             .nominal(1e-5),
         // Scheme
         Case => V::parameter_enumeration("case", "ControlCase", D.case.index() as i32, "Control scheme I-VI"),
@@ -225,6 +227,7 @@ variables! {
         MassKnown => input_boolean("mass_known",
             "Case VI: the mover is known to carry no load (M = M0): calibrate the friction level; calibration runs while mass_known or t < cal_T"),
         KFHat => V::output_real("kF_hat", "1", "Case VI: friction-level estimate, true over nominal friction (1 in I-V)")
+            .initial_depends(&["kF_hat0"])
             .nominal(1.0),
         CalT => V::parameter_real("cal_T", VI.cal_T, "s",
             "Case VI: calibration window [0, cal_T) in which M = M0 is assumed and kF_hat adapts (the input mass_known also opens it)")
