@@ -9,6 +9,29 @@ const NOT_OURS: &str = "is not a state of this model made by this instance (it i
      another instance or FMU, or one already freed; states move between instances through \
      fmi2SerializeFMUstate)";
 
+/// What fmi2GetFMUstate and fmi2DeSerializeFMUstate share: `*out` must be NULL or one of this
+/// instance's states; `make` gives the state, which then updates `*out` in place (the standard
+/// lets the master pass a state back for that) or becomes a new state of the instance.
+fn store_state<M: Model>(
+    slot: &mut Slot<M>,
+    call: Call,
+    out: &mut fmi2FMUstate,
+    make: impl FnOnce(&mut crate::Instance<M>) -> Result<crate::core::Core<M>, Status>,
+) -> Status {
+    if !out.is_null() && slot.states.get(*out).is_none() {
+        return slot.instance.refuse(call, &format!("*FMUstate {NOT_OURS}"));
+    }
+    let core = match make(&mut slot.instance) {
+        Ok(core) => core,
+        Err(s) => return s,
+    };
+    match slot.states.get_mut(*out) {
+        Some(existing) => existing.core = core,
+        None => *out = slot.states.insert(core),
+    }
+    Status::Ok
+}
+
 /// # Safety
 /// `c` as the [module](super) says of a component; `out` an output array of 1 element.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, out: *mut fmi2FMUstate) -> fmi2Status {
@@ -18,19 +41,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, out: *mut fmi2FMUstate) 
         let Some(out) = (unsafe { slice_mut(out, 1) }) else {
             return slot.instance.refuse(CALL, "FMUstate is a NULL pointer");
         };
-        if !out[0].is_null() && slot.states.get(out[0]).is_none() {
-            return slot.instance.refuse(CALL, &format!("*FMUstate {NOT_OURS}"));
-        }
-        let core = match slot.instance.save_state() {
-            Ok(core) => core,
-            Err(s) => return s,
-        };
-        match slot.states.get_mut(out[0]) {
-            // The standard lets the master pass a state back to be updated in place.
-            Some(existing) => existing.core = core,
-            None => out[0] = slot.states.insert(core),
-        }
-        Status::Ok
+        store_state(slot, CALL, &mut out[0], |inst| inst.save_state())
     };
     // SAFETY: the caller's contract for `c`.
     unsafe { with_slot::<M>(c, body) }
@@ -163,19 +174,10 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
                 .instance
                 .refuse(CALL, "the buffer or FMUstate is a NULL pointer");
         };
-        if !out[0].is_null() && slot.states.get(out[0]).is_none() {
-            return slot.instance.refuse(CALL, &format!("*FMUstate {NOT_OURS}"));
-        }
         let data: Vec<u8> = data.iter().map(|&b| b as u8).collect();
-        let core = match slot.instance.deserialize_state(&data) {
-            Ok(core) => core,
-            Err(s) => return s,
-        };
-        match slot.states.get_mut(out[0]) {
-            Some(existing) => existing.core = core,
-            None => out[0] = slot.states.insert(core),
-        }
-        Status::Ok
+        store_state(slot, CALL, &mut out[0], |inst| {
+            inst.deserialize_state(&data)
+        })
     };
     // SAFETY: the caller's contract for `c`.
     unsafe { with_slot::<M>(c, body) }
