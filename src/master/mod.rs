@@ -119,8 +119,21 @@ pub fn step_both<Pl: Slave + ?Sized, Co: Slave + ?Sized>(
     k: usize,
     h: f64,
 ) -> Result<(), String> {
-    let t = communication_point(k, h);
-    let dt = step_size(k, h);
+    step_both_from(
+        plant,
+        controller,
+        communication_point(k, h),
+        step_size(k, h),
+    )
+}
+
+/// Both FMUs over [t, t + dt], plant first.
+fn step_both_from<Pl: Slave + ?Sized, Co: Slave + ?Sized>(
+    plant: &mut Pl,
+    controller: &mut Co,
+    t: f64,
+    dt: f64,
+) -> Result<(), String> {
     plant.do_step(t, dt)?;
     controller.do_step(t, dt)
 }
@@ -161,8 +174,7 @@ pub fn run_with<Pl: Slave, Co: Slave>(
         record(k, t, plant, controller, &exchanged)?;
         if k < n {
             let (t_next, dt) = options.clock.next(k, t, h);
-            plant.do_step(t, dt)?;
-            controller.do_step(t, dt)?;
+            step_both_from(plant, controller, t, dt)?;
             t = t_next;
         }
     }
