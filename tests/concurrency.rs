@@ -11,7 +11,6 @@ use fmu_controller::AdaptiveController;
 use fmu_controller::variables::ControllerVar as C;
 use fmu_plant::LuGreMover;
 use fmu_plant::variables::PlantVar as P;
-use lugre_servo::master::{self, Slave};
 
 const H: f64 = 1e-3;
 
@@ -58,17 +57,7 @@ impl Loop {
 
     /// One Gauss-Seidel step from t_k = k H; the outputs at t_k.
     fn step(&mut self, k: usize) -> Row {
-        let (p, c) = (&mut self.plant, &mut self.ctrl);
-        master::exchange(p, c).unwrap();
-        let (mut p_out, mut c_out) = ([0.0; 7], [0.0; 9]);
-        p.get_real(&plant_outputs(), &mut p_out).unwrap();
-        c.get_real(&controller_outputs(), &mut c_out).unwrap();
-        master::step_both(p, c, k, H).unwrap();
-        let mut row = [0u64; 16];
-        for (r, x) in row.iter_mut().zip(p_out.iter().chain(&c_out)) {
-            *r = x.to_bits();
-        }
-        row
+        loop_step(&mut self.plant, &mut self.ctrl, k, H).map(f64::to_bits)
     }
 }
 

@@ -8,7 +8,6 @@ use common::{assert_logged, unique_name};
 use fmu_controller::AdaptiveController;
 use fmu_plant::LuGreMover;
 use fmu_plant::variables::PlantVar as P;
-use lugre_servo::master::{self, Slave};
 use std::ptr::null_mut;
 
 const H: f64 = 1e-3;
@@ -29,13 +28,7 @@ impl Loop {
 
     /// One Gauss-Seidel communication step from t_k = k H; the outputs at t_k.
     fn step(&mut self, k: usize) -> Vec<f64> {
-        let (p, c) = (&mut self.plant, &mut self.ctrl);
-        master::exchange(p, c).unwrap();
-        let (mut p_out, mut c_out) = ([0.0; 7], [0.0; 9]);
-        p.get_real(&plant_outputs(), &mut p_out).unwrap();
-        c.get_real(&controller_outputs(), &mut c_out).unwrap();
-        master::step_both(p, c, k, H).unwrap();
-        p_out.iter().chain(&c_out).copied().collect()
+        loop_step(&mut self.plant, &mut self.ctrl, k, H).to_vec()
     }
 
     fn run(&mut self, from: usize, to: usize) -> Vec<Vec<f64>> {

@@ -185,3 +185,24 @@ impl<M: Model> lugre_servo::master::Slave for Raw<M> {
         }
     }
 }
+
+/// One Gauss-Seidel step of the closed loop from t_k = k h through the project's master: the
+/// exchange, then every output of the plant and of the controller at t_k (in that order), then
+/// both steps.
+pub fn loop_step(
+    plant: &mut Raw<LuGreMover>,
+    ctrl: &mut Raw<AdaptiveController>,
+    k: usize,
+    h: f64,
+) -> [f64; 16] {
+    use lugre_servo::master::{self, Slave};
+    master::exchange(plant, ctrl).unwrap();
+    let (mut p_out, mut c_out) = ([0.0; 7], [0.0; 9]);
+    plant.get_real(&plant_outputs(), &mut p_out).unwrap();
+    ctrl.get_real(&controller_outputs(), &mut c_out).unwrap();
+    master::step_both(plant, ctrl, k, h).unwrap();
+    let mut row = [0.0; 16];
+    row[..7].copy_from_slice(&p_out);
+    row[7..].copy_from_slice(&c_out);
+    row
+}
