@@ -187,15 +187,21 @@ mod tests {
         }
     }
 
+    /// The elements of `els` named `local` in the SSD namespace.
+    fn in_ssd<'a>(
+        els: &'a [(String, String, BytesStart<'static>)],
+        local: &'a str,
+    ) -> impl Iterator<Item = &'a BytesStart<'static>> {
+        els.iter()
+            .filter(move |(ns, l, _)| ns == NS_SSD && l == local)
+            .map(|(_, _, e)| e)
+    }
+
     #[test]
     fn ssd_parses_and_has_the_four_connections() {
         let xml = render_ssd().unwrap();
         let els = elements(&xml);
-        let ssd = |local: &'static str| {
-            els.iter()
-                .filter(move |(ns, l, _)| ns == NS_SSD && l == local)
-                .map(|(_, _, e)| e)
-        };
+        let ssd = |local| in_ssd(&els, local);
         let root = ssd("SystemStructureDescription").next().expect("root");
         assert_eq!(attr(root, "version"), "1.0");
         let mut connections: Vec<String> = ssd("Connection")
@@ -234,11 +240,7 @@ mod tests {
     fn every_input_is_connected_and_the_paper_is_bound() {
         let xml = render_ssd().unwrap();
         let els = elements(&xml);
-        let ssd = |local: &'static str| {
-            els.iter()
-                .filter(move |(ns, l, _)| ns == NS_SSD && l == local)
-                .map(|(_, _, e)| e)
-        };
+        let ssd = |local| in_ssd(&els, local);
         // Every input is declared and connected (fmpy would pair an unconnected input connector
         // with a wrong source): the four of the loop, and m_load, x_ref, v_ref, a_ref, mass_known
         // from the system's connectors of the same names (declared once on the system, once on
