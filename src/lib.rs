@@ -8,7 +8,9 @@
 //!   co-simulation is compared with;
 //! - [`paper`]: the paper's scenario end to end (results, figures, report) and the sweep of its
 //!   ambiguous readings;
-//! - [`soak`]: the memory soak that valgrind runs.
+//! - [`soak`]: the memory soak that valgrind runs;
+//! - [`study`]: one sample of a Monte Carlo study or sweep, as `lugre-servo study-run` runs it
+//!   for the study driver (`study/lugre_study`).
 //!
 //! Data flows one way: package -> master -> paper.
 
@@ -17,3 +19,4 @@ pub mod master;
 pub mod package;
 pub mod paper;
 pub mod soak;
+pub mod study;

@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand};
 use fmu_controller::params::ControlCase;
 use lugre_servo::master::{fmu_log, open_loop, profiles::Profile};
-use lugre_servo::{package, paper, soak};
+use lugre_servo::{package, paper, soak, study};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -66,6 +66,23 @@ enum Command {
         /// Worker threads.
         #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..))]
         threads: u16,
+    },
+    /// Run the samples of a study (JSON lines, one sample a line: see `study/README.md`) from the
+    /// packaged FMUs and write one row of figures per sample as JSON lines, as each finishes. The
+    /// study driver (`scripts/study.sh`) calls it; it does not package the FMUs.
+    StudyRun {
+        /// Samples file [default: standard input].
+        #[arg(long)]
+        input: Option<PathBuf>,
+        /// Folder of the packaged FMUs [default: target/fmu].
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+        /// Worker threads [default: every core].
+        #[arg(long)]
+        threads: Option<std::num::NonZeroUsize>,
+        /// Only set every sample up in both FMUs (no step): one line per refused sample.
+        #[arg(long)]
+        check: bool,
     },
     /// Memory soak of the packaged FMUs (scripts/valgrind.sh runs it under valgrind): the case V
     /// co-simulation, then instance cycles of each FMU with the binary kept loaded and with it
@@ -149,6 +166,29 @@ fn run(command: Command) -> Result<(), String> {
             let fmu_dir = package_into_default()?;
             for f in paper::sweep::run_and_write(&fmu_dir, &dir, usize::from(threads))? {
                 println!("wrote {}", f.display());
+            }
+        }
+        Command::StudyRun {
+            input,
+            fmu_dir,
+            threads,
+            check,
+        } => {
+            let fmu_dir = fmu_dir.unwrap_or_else(package::default_fmu_dir);
+            let threads = threads
+                .or_else(|| std::thread::available_parallelism().ok())
+                .map_or(1, usize::from);
+            let input: Box<dyn std::io::BufRead> = match input {
+                Some(path) => Box::new(std::io::BufReader::new(
+                    std::fs::File::open(&path).map_err(|e| format!("{}: {e}", path.display()))?,
+                )),
+                None => Box::new(std::io::stdin().lock()),
+            };
+            let stdout = std::io::stdout();
+            if check {
+                study::check_stream(input, stdout, &fmu_dir)?;
+            } else {
+                study::run_stream(input, stdout, &fmu_dir, threads)?;
             }
         }
         Command::Soak {

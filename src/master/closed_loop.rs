@@ -79,6 +79,29 @@ impl Trace {
         self.rows.iter().map(move |r| r[i])
     }
 
+    /// sqrt((1/T) integral_0^T y^2 dt) of column `name` by the trapezoid rule on the points up to
+    /// `t_end` (NaN if the trace does not reach `t_end`).
+    pub fn rms_until(&self, name: &str, t_end: f64) -> f64 {
+        let (it, iy) = (col("t"), col(name));
+        let rows = &self.rows;
+        let mut integral = 0.0;
+        let mut reached = false;
+        for k in 1..rows.len() {
+            let (t, t_prev) = (rows[k][it], rows[k - 1][it]);
+            if t > t_end * (1.0 + 1e-12) {
+                break;
+            }
+            let (y, y_prev) = (rows[k][iy], rows[k - 1][iy]);
+            integral += 0.5 * (y * y + y_prev * y_prev) * (t - t_prev);
+            reached = (t - t_end).abs() <= 1e-9 * t_end.max(1.0);
+        }
+        if reached {
+            (integral / t_end).sqrt()
+        } else {
+            f64::NAN
+        }
+    }
+
     /// CSV text: the header [`COLUMNS`], then one row per point, every number written so that
     /// it reads back exactly.
     pub fn to_csv(&self) -> String {
@@ -236,30 +259,13 @@ impl Summary {
     /// irmsT = sqrt((1/T) integral_0^T e^2 dt) by the trapezoid rule on the trace (NaN if the
     /// run is shorter than T); friction_err_rms the same over the whole run for F - F_hat.
     pub fn of(trace: &Trace) -> Summary {
-        let t: Vec<f64> = trace.column("t").collect();
-        let rms_until = |name: &str, t_end: f64| -> f64 {
-            let y: Vec<f64> = trace.column(name).collect();
-            let mut integral = 0.0;
-            let mut reached = false;
-            for k in 1..t.len() {
-                if t[k] > t_end * (1.0 + 1e-12) {
-                    break;
-                }
-                integral += 0.5 * (y[k] * y[k] + y[k - 1] * y[k - 1]) * (t[k] - t[k - 1]);
-                reached = (t[k] - t_end).abs() <= 1e-9 * t_end.max(1.0);
-            }
-            if reached {
-                (integral / t_end).sqrt()
-            } else {
-                f64::NAN
-            }
-        };
+        let rms_until = |name: &str, t_end: f64| trace.rms_until(name, t_end);
         let last = trace
             .rows
             .last()
             .copied()
             .unwrap_or([f64::NAN; COLUMNS.len()]);
-        let t_final = t.last().copied().unwrap_or(0.0);
+        let t_final = trace.column("t").last().unwrap_or(0.0);
         Summary {
             irms10: rms_until("e", 10.0),
             irms20: rms_until("e", 20.0),

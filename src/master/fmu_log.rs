@@ -2,8 +2,20 @@
 //! error, so that a refused call or a discarded step tells the user why. Each distinct message
 //! is shown once: a sweep instantiates the same FMU dozens of times.
 
+use std::cell::RefCell;
 use std::collections::HashSet;
 use std::sync::Mutex;
+
+thread_local! {
+    /// The last message an FMU logged on this thread: the FMU logs from inside the call, on the
+    /// caller's thread, so this is the cause of the last refusal made to this thread.
+    static LAST_CAUSE: RefCell<Option<String>> = const { RefCell::new(None) };
+}
+
+/// The last warning, error or discard message an FMU logged on this thread since the last call.
+pub fn take_last_cause() -> Option<String> {
+    LAST_CAUSE.with(|c| c.borrow_mut().take())
+}
 
 struct StderrLog {
     seen: Mutex<HashSet<String>>,
@@ -25,6 +37,7 @@ impl log::Log for StderrLog {
             _ => "discard",
         };
         let line = format!("[{}] {what}: {}", record.target(), record.args());
+        LAST_CAUSE.with(|c| *c.borrow_mut() = Some(line.clone()));
         if self
             .seen
             .lock()
