@@ -3,8 +3,8 @@
 
 use super::merit::Row;
 use super::sample::Sample;
-use crate::master::{closed_loop, fmu_log};
 use crate::master::importer::Fmu;
+use crate::master::{closed_loop, fmu_log};
 use std::io::{BufRead, Write};
 use std::path::Path;
 use std::sync::Mutex;
@@ -20,6 +20,9 @@ pub fn run_stream(
     fmu_dir: &Path,
     threads: usize,
 ) -> Result<usize, String> {
+    // The FMUs' words on a refused sample reach its row through this logger (if the process has
+    // installed another one, rows carry the master's error alone).
+    fmu_log::init();
     let samples = read_samples(input)?;
     let plant_path = fmu_dir.join(crate::package::PLANT.archive_name());
     let controller_path = fmu_dir.join(crate::package::CONTROLLER.archive_name());
@@ -53,7 +56,8 @@ pub fn run_stream(
             .map(|_| s.spawn(worker))
             .collect();
         for w in workers {
-            w.join().map_err(|_| "a study worker panicked".to_owned())??;
+            w.join()
+                .map_err(|_| "a study worker panicked".to_owned())??;
         }
         Ok(())
     })?;
@@ -64,7 +68,12 @@ pub fn run_stream(
 /// stepping: what `lugre-servo study-run --check` does before a study runs, so that a parameter
 /// value the FMU itself refuses stops the study before any sample runs. Writes one JSON line
 /// `{"index": i, "error": "..."}` for each sample that is refused; returns how many were.
-pub fn check_stream(input: impl BufRead, mut out: impl Write, fmu_dir: &Path) -> Result<usize, String> {
+pub fn check_stream(
+    input: impl BufRead,
+    mut out: impl Write,
+    fmu_dir: &Path,
+) -> Result<usize, String> {
+    fmu_log::init();
     let samples = read_samples(input)?;
     let plant = Fmu::load(&fmu_dir.join(crate::package::PLANT.archive_name()))?;
     let controller = Fmu::load(&fmu_dir.join(crate::package::CONTROLLER.archive_name()))?;
@@ -103,9 +112,9 @@ fn read_samples(input: impl BufRead) -> Result<Vec<Sample>, String> {
 /// One sample, co-simulated from the FMUs.
 pub fn run_sample(plant: &Fmu, controller: &Fmu, sample: &Sample) -> Row {
     fmu_log::take_last_cause();
-    let result = sample.setup(plant, controller).and_then(|setup| {
-        closed_loop::cosimulate(plant, controller, &setup, &mut |_| {})
-    });
+    let result = sample
+        .setup(plant, controller)
+        .and_then(|setup| closed_loop::cosimulate(plant, controller, &setup, &mut |_| {}));
     match result {
         Ok(trace) => Row::of(sample, &trace),
         Err(e) => {
@@ -131,7 +140,8 @@ mod tests {
 
     #[test]
     fn bad_lines_are_refused_by_number() {
-        let input = "\n{\"index\": 0, \"case\": \"V\", \"h\": 0.001, \"t_end\": 1}\n{\"index\": 1}\n";
+        let input =
+            "\n{\"index\": 0, \"case\": \"V\", \"h\": 0.001, \"t_end\": 1}\n{\"index\": 1}\n";
         let e = read_samples(input.as_bytes()).unwrap_err();
         assert!(e.starts_with("sample line 3:"), "{e}");
         let e = read_samples("{\"index\": 4, \"case\": \"X\", \"h\": 1, \"t_end\": 1}".as_bytes())

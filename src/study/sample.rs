@@ -69,7 +69,9 @@ impl Sample {
                 self.index
             ));
         }
-        setup.controller.extend(typed(controller, "controller", &self.controller)?);
+        setup
+            .controller
+            .extend(typed(controller, "controller", &self.controller)?);
         setup.controller.push(("case".into(), case_value(case)));
         setup.noise = self.noise.map(|n| MeasurementNoise {
             seed: n.seed,
@@ -104,7 +106,9 @@ fn typed(
 fn to_value(base: BaseType, v: Scalar) -> Option<Value> {
     match (base, v) {
         (BaseType::Real, Scalar::Number(x)) => Some(Value::Real(x)),
-        (BaseType::Integer, Scalar::Number(x)) if x.fract() == 0.0 && x.abs() <= i32::MAX as f64 => {
+        (BaseType::Integer, Scalar::Number(x))
+            if x.fract() == 0.0 && x.abs() <= i32::MAX as f64 =>
+        {
             Some(Value::Integer(x as i32))
         }
         (BaseType::Boolean, Scalar::Bool(b)) => Some(Value::Boolean(b)),
