@@ -16,4 +16,11 @@ scripts/valgrind.sh target/fmu
 cargo bench -p lugre-perf --no-run --locked
 cargo run --release --locked -p lugre-perf -- bench-compare --short
 cargo run --release --locked -p lugre-perf -- hil --period 1e-3 --seconds 1
+# The study driver: the shipped example spec is accepted (by the descriptions and by the FMUs),
+# and the engines' benchmark runs in a short mode (figures only, never judged on speed).
+PYTHONPATH=study fmpy-checks/.venv/bin/python -m lugre_study check study/examples/friction_load.toml
+PYTHONPATH=study fmpy-checks/.venv/bin/python -m lugre_study bench --samples 8 --t-end 2 --repeats 1 \
+  --out target/study-bench-short.md
 fmpy-checks/.venv/bin/python -m pytest -q fmpy-checks
+# Separate runs: the fmpy checks import their conftest by name.
+fmpy-checks/.venv/bin/python -m pytest -q study/tests

@@ -59,8 +59,10 @@ def run(args, root: Path) -> int:
         cluster = engines.local_cluster(workers)
         with Client(cluster) as client:
             startup[workers] = time.perf_counter() - started
-            engines.run_dask(client, samples[: args.chunk], assets, args.chunk, lambda _: None)  # ships the assets
-            t = _timed(args.repeats, lambda on_row, c=client: engines.run_dask(c, samples, assets, args.chunk, on_row))
+            shared = engines.ship(client, assets)
+            # A first chunk writes the assets to the workers' disks: not part of the rate.
+            engines.run_dask(client, samples[: args.chunk], shared, args.chunk, lambda _: None)
+            t = _timed(args.repeats, lambda on_row, c=client: engines.run_dask(c, samples, shared, args.chunk, on_row))
         cluster.close()
         results.append((f"Dask local cluster, {workers} worker{'s' * (workers > 1)}", t, workers))
     per_core = n / results[0][1]

@@ -104,7 +104,7 @@ def _run_engine(args, todo, runner, fmu_dir, on_row) -> None:
     cluster = engines.local_cluster(args.dask_local) if args.dask_local else None
     try:
         with Client(cluster or args.scheduler) as client:
-            engines.run_dask(client, todo, assets, args.chunk, on_row)
+            engines.run_dask(client, todo, engines.ship(client, assets), args.chunk, on_row)
     finally:
         if cluster is not None:
             cluster.close()

@@ -62,15 +62,22 @@ def chunks(samples: Sequence[dict], size: int) -> list[list[dict]]:
     return [list(samples[k : k + size]) for k in range(0, len(samples), size)]
 
 
-def run_dask(client, samples: Sequence[dict], assets: dict[str, bytes], chunk: int, on_row: OnRow) -> None:
-    """Every chunk as one task. A task whose worker dies is run again elsewhere by the scheduler;
-    its rows come back once, whole."""
+def ship(client, assets: dict[str, bytes]):
+    """The assets on every worker of `client`'s cluster, as one future for the tasks to use.
+    Under a key of its own (hash=False): a second study in the same session must not share, and
+    so lose, the first one's copy when that is released."""
+    [shared] = client.scatter([assets], broadcast=True, hash=False)
+    return shared
+
+
+def run_dask(client, samples: Sequence[dict], shared, chunk: int, on_row: OnRow) -> None:
+    """Every chunk as one task, with the assets `shared` ([`ship`]). A task whose worker dies is
+    run again elsewhere by the scheduler; its rows come back once, whole."""
     import cloudpickle
     from distributed import as_completed
 
     # The workers need not have this package: the task function travels by value.
     cloudpickle.register_pickle_by_value(worker)
-    [shared] = client.scatter([assets], broadcast=True)
     futures = [
         client.submit(worker.run_chunk, _jsonl(part), shared, pure=False, key=f"lugre-study-{part[0]['index']}-{os.urandom(4).hex()}")
         for part in chunks(samples, chunk)

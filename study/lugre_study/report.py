@@ -83,8 +83,10 @@ def write_summary(path: Path, entries: list[dict]) -> None:
 
 
 def markdown(study: Study, entries: list[dict], headline: str) -> str:
-    """The per-case table of the study's main figures, ranked by the median of `headline`."""
+    """The per-case table of the study's main figures, ranked by the median of `headline`; the
+    mass estimate's settling as the share of runs in which it settled and their median time."""
     shown = [headline, "max_abs_e", "M_hat_rel_error_final"]
+    settles = sorted({e["figure"] for e in entries if e["figure"].startswith("M_hat_settle@")})
     by = {(e["case"], e["figure"]): e for e in entries}
     ranked = sorted(study.cases, key=lambda c: by.get((c, headline), {}).get("q50", math.inf))
     lines = [
@@ -92,8 +94,10 @@ def markdown(study: Study, entries: list[dict], headline: str) -> str:
         "",
         f"Varied: {', '.join(study.varied()) or 'nothing'}; {study.t_end:g} s at h = {study.h:g} s; seed {study.seed}.",
         "",
-        "| case | runs | discard | error | " + " | ".join(f"{f} median [q05, q95]" for f in shown) + " |",
-        "|---|---|---|---|" + "---|" * len(shown),
+        "| case | runs | discard | error | "
+        + " | ".join([*(f"{f} median [q05, q95]" for f in shown), *(f"{f}: settled, median [s]" for f in settles)])
+        + " |",
+        "|---|---|---|---|" + "---|" * (len(shown) + len(settles)),
     ]
     for case in ranked:
         first = by.get((case, headline), {"runs": 0, "discard": 0, "error": 0})
@@ -101,6 +105,10 @@ def markdown(study: Study, entries: list[dict], headline: str) -> str:
         for f in shown:
             e = by.get((case, f), {})
             cells.append(f"{e['q50']:.4g} [{e['q05']:.4g}, {e['q95']:.4g}]" if "q50" in e else "-")
+        for f in settles:
+            e = by.get((case, f), {"n": 0})
+            median = f", {e['q50']:.3g}" if "q50" in e else ""
+            cells.append(f"{e['n']}/{first['runs']}{median}")
         lines.append(f"| {case} | {first['runs']} | {first['discard']} | {first['error']} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
