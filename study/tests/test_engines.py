@@ -80,7 +80,7 @@ def test_dask_cluster_gives_the_rows_of_the_local_engine(fmu_dir, cluster, tmp_p
 def test_a_killed_worker_loses_no_sample(fmu_dir, cluster, tmp_path):
     from distributed import Client
 
-    spec_path = write_spec(tmp_path, samples=16, t_end=20.0)
+    spec_path = write_spec(tmp_path, samples=16, t_end=30.0)
     out = tmp_path / "dask"
     result = {}
     thread = threading.Thread(target=lambda: result.setdefault("rc", run(spec_path, out, "--scheduler", cluster.scheduler_address, "--chunk", "1")))
@@ -122,7 +122,8 @@ def test_an_interrupted_study_resumes_without_rerunning_what_it_finished(fmu_dir
     assert 4 <= before < 24, before
     with open(rows, "a") as f:
         f.write('{"index": 3, "case": "V", "outc')  # the line a killed run was writing
-    assert run(spec_path, out, "--threads", "2") == 0
+    # Resumed on another engine: the rows are the same whoever computes them.
+    assert run(spec_path, out, "--dask-local", "2", "--chunk", "4") == 0
     assert json.loads((out / "run.json").read_text())["computed"] == 24 - before
     assert run(spec_path, tmp_path / "fresh", "--threads", "2") == 0
     assert rows_of(out) == rows_of(tmp_path / "fresh")
