@@ -186,7 +186,7 @@ fn run(command: Command) -> Result<(), String> {
             };
             let stdout = std::io::stdout();
             if check {
-                study::check_stream(input, stdout, &fmu_dir)?;
+                study::check_stream(input, stdout, &fmu_dir, threads)?;
             } else {
                 study::run_stream(input, stdout, &fmu_dir, threads)?;
             }

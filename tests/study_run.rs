@@ -91,12 +91,12 @@ fn a_refused_sample_gives_a_row_with_the_fmus_cause() {
     assert!(message(3).starts_with("controller.Kp:"), "{}", message(3));
     let mut out = Vec::new();
     let input: String = samples.iter().map(|s| format!("{s}\n")).collect();
-    let refused = check_stream(input.as_bytes(), &mut out, &fmu_dir()).unwrap();
+    let refused = check_stream(input.as_bytes(), &mut out, &fmu_dir(), 2).unwrap();
     assert_eq!(refused, 4);
     let ok = json!({"index": 9, "case": "VI", "h": 1e-3, "t_end": 0.1, "plant": {"vs": 2e-3}});
     let mut out = Vec::new();
     assert_eq!(
-        check_stream(format!("{ok}\n").as_bytes(), &mut out, &fmu_dir()).unwrap(),
+        check_stream(format!("{ok}\n").as_bytes(), &mut out, &fmu_dir(), 1).unwrap(),
         0
     );
     assert!(out.is_empty());

@@ -1,5 +1,5 @@
-//! `lugre-servo study-run`: samples as JSON lines in, one row per sample as JSON lines out, in
-//! the order they finish, on a number of threads that each load both FMUs once.
+//! `lugre-servo study-run`: samples as JSON lines in, one line per sample out, in the order they
+//! finish, on a number of threads that each load both FMUs once.
 
 use super::merit::Row;
 use super::sample::Sample;
@@ -13,20 +13,74 @@ use std::sync::Mutex;
 /// `threads` threads from the FMUs in `fmu_dir`, and writes each row to `out` as soon as it is
 /// done, flushed, so that a driver can keep what is finished if the run is cut short. A sample
 /// that fails gives a row that says so; only unreadable input or FMUs that do not load are
-/// errors of the whole run, and they are found before any sample runs.
+/// errors of the whole run, and they are found before any sample runs. Returns the count.
 pub fn run_stream(
     input: impl BufRead,
     out: impl Write + Send,
     fmu_dir: &Path,
     threads: usize,
 ) -> Result<usize, String> {
+    let samples = read_samples(input)?;
+    for_each_sample(
+        &samples,
+        fmu_dir,
+        threads,
+        out,
+        |plant, controller, sample| {
+            Some(
+                serde_json::to_value(run_sample(plant, controller, sample)).expect("a row is JSON"),
+            )
+        },
+    )?;
+    Ok(samples.len())
+}
+
+/// Sets every sample of `input` up in both FMUs, to the end of their initialization, without
+/// stepping: what `lugre-servo study-run --check` does before a study runs, so that a parameter
+/// value the FMU itself refuses stops the study before any sample runs. Writes one JSON line
+/// `{"index": i, "error": "..."}` for each sample that is refused; returns how many were.
+pub fn check_stream(
+    input: impl BufRead,
+    out: impl Write + Send,
+    fmu_dir: &Path,
+    threads: usize,
+) -> Result<usize, String> {
+    let samples = read_samples(input)?;
+    let refused = std::sync::atomic::AtomicUsize::new(0);
+    for_each_sample(
+        &samples,
+        fmu_dir,
+        threads,
+        out,
+        |plant, controller, sample| {
+            fmu_log::take_last_cause();
+            let started = sample.setup(plant, controller).and_then(|setup| {
+                plant.start("plant", &setup.plant)?;
+                controller.start("controller", &setup.controller).map(drop)
+            });
+            let error = started.map_err(with_cause).err()?;
+            refused.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            Some(serde_json::json!({"index": sample.index, "error": error}))
+        },
+    )?;
+    Ok(refused.into_inner())
+}
+
+/// `f` of every sample on `threads` threads, each with both FMUs loaded once; each line `f`
+/// returns is written to `out` at once, flushed. The FMUs are loaded first on this thread, so
+/// that a missing one is reported before any sample is touched.
+fn for_each_sample<W: Write + Send>(
+    samples: &[Sample],
+    fmu_dir: &Path,
+    threads: usize,
+    out: W,
+    f: impl Fn(&Fmu, &Fmu, &Sample) -> Option<serde_json::Value> + Sync,
+) -> Result<(), String> {
     // The FMUs' words on a refused sample reach its row through this logger (if the process has
     // installed another one, rows carry the master's error alone).
     fmu_log::init();
-    let samples = read_samples(input)?;
     let plant_path = fmu_dir.join(crate::package::PLANT.archive_name());
     let controller_path = fmu_dir.join(crate::package::CONTROLLER.archive_name());
-    // Loaded once here so that a missing FMU is reported before any work is done.
     Fmu::load(&plant_path)?;
     Fmu::load(&controller_path)?;
     let next = Mutex::new(0usize);
@@ -43,54 +97,24 @@ pub fn run_stream(
             let Some(sample) = samples.get(k) else {
                 return Ok(());
             };
-            let row = run_sample(&plant, &controller, sample);
-            let line = serde_json::to_string(&row).map_err(|e| e.to_string())?;
-            let mut out = out.lock().expect("no panic holds it");
-            writeln!(out, "{line}")
-                .and_then(|()| out.flush())
-                .map_err(|e| format!("writing rows: {e}"))?;
+            if let Some(line) = f(&plant, &controller, sample) {
+                let mut out = out.lock().expect("no panic holds it");
+                writeln!(out, "{line}")
+                    .and_then(|()| out.flush())
+                    .map_err(|e| format!("writing: {e}"))?;
+            }
         }
     };
     std::thread::scope(|s| -> Result<(), String> {
         let workers: Vec<_> = (0..threads.clamp(1, samples.len().max(1)))
-            .map(|_| s.spawn(worker))
+            .map(|_| s.spawn(&worker))
             .collect();
         for w in workers {
             w.join()
                 .map_err(|_| "a study worker panicked".to_owned())??;
         }
         Ok(())
-    })?;
-    Ok(samples.len())
-}
-
-/// Sets every sample of `input` up in both FMUs, to the end of their initialization, without
-/// stepping: what `lugre-servo study-run --check` does before a study runs, so that a parameter
-/// value the FMU itself refuses stops the study before any sample runs. Writes one JSON line
-/// `{"index": i, "error": "..."}` for each sample that is refused; returns how many were.
-pub fn check_stream(
-    input: impl BufRead,
-    mut out: impl Write,
-    fmu_dir: &Path,
-) -> Result<usize, String> {
-    fmu_log::init();
-    let samples = read_samples(input)?;
-    let plant = Fmu::load(&fmu_dir.join(crate::package::PLANT.archive_name()))?;
-    let controller = Fmu::load(&fmu_dir.join(crate::package::CONTROLLER.archive_name()))?;
-    let mut refused = 0;
-    for sample in &samples {
-        fmu_log::take_last_cause();
-        let started = sample.setup(&plant, &controller).and_then(|setup| {
-            plant.start("plant", &setup.plant)?;
-            controller.start("controller", &setup.controller).map(drop)
-        });
-        if let Err(error) = started.map_err(with_cause) {
-            refused += 1;
-            let line = serde_json::json!({"index": sample.index, "error": error});
-            writeln!(out, "{line}").map_err(|e| format!("writing: {e}"))?;
-        }
-    }
-    Ok(refused)
+    })
 }
 
 /// Every sample of `input`, or the first line that is not one (by its line number).
