@@ -107,7 +107,7 @@ fn for_each_sample<W: Write + Send>(
     };
     std::thread::scope(|s| -> Result<(), String> {
         let workers: Vec<_> = (0..threads.clamp(1, samples.len().max(1)))
-            .map(|_| s.spawn(&worker))
+            .map(|_| s.spawn(worker))
             .collect();
         for w in workers {
             w.join()
