@@ -78,12 +78,16 @@ def run_dask(client, samples: Sequence[dict], shared, chunk: int, on_row: OnRow)
 
     # The workers need not have this package: the task function travels by value.
     cloudpickle.register_pickle_by_value(worker)
-    futures = [
+    pending = as_completed(
         client.submit(worker.run_chunk, _jsonl(part), shared, pure=False, key=f"lugre-study-{part[0]['index']}-{os.urandom(4).hex()}")
         for part in chunks(samples, chunk)
-    ]
-    for future in as_completed(futures):
-        for line in future.result():
+    )
+    for future in pending:
+        lines = future.result()
+        # Released once its rows are kept: a worker lost later must not take a finished chunk
+        # with it (the scheduler would run it again for a result nobody needs).
+        future.release()
+        for line in lines:
             on_row(line)
 
 
