@@ -156,3 +156,6 @@ def main(argv: list[str] | None = None) -> int:
     except (spec.SpecError, FileNotFoundError, RuntimeError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("interrupted: the finished samples are kept; the same command resumes the study", file=sys.stderr)
+        return 130
