@@ -5,21 +5,21 @@
 use crate::{Model, SlaveState};
 
 #[derive(Clone)]
-pub(crate) struct Core<M: Model> {
-    pub(crate) state: SlaveState,
-    pub(crate) time: f64,
-    pub(crate) start_time: f64,
-    pub(crate) stop_time: Option<f64>,
-    pub(crate) last_successful_time: f64,
-    pub(crate) model: M,
+pub struct Core<M: Model> {
+    pub state: SlaveState,
+    pub time: f64,
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    pub last_successful_time: f64,
+    pub model: M,
     /// Parameters changed since the model last validated and built its state.
-    pub(crate) needs_configure: bool,
+    pub needs_configure: bool,
     /// Inputs or state changed since the outputs were last computed.
-    pub(crate) outputs_stale: bool,
+    pub outputs_stale: bool,
 }
 
 impl<M: Model> Core<M> {
-    pub(crate) fn new() -> Self {
+    pub fn new() -> Self {
         Core {
             state: SlaveState::Instantiated,
             time: 0.0,
@@ -30,5 +30,11 @@ impl<M: Model> Core<M> {
             needs_configure: true,
             outputs_stale: true,
         }
+    }
+}
+
+impl<M: Model> Default for Core<M> {
+    fn default() -> Self {
+        Self::new()
     }
 }

@@ -7,13 +7,15 @@
 
 #[doc(hidden)]
 pub mod abi;
-mod core;
+#[doc(hidden)]
+pub mod core;
 mod export;
 mod fnv;
 mod instance;
 mod logger;
 mod model;
-mod snapshot;
+#[doc(hidden)]
+pub mod snapshot;
 mod state;
 mod values;
 
@@ -26,6 +28,7 @@ pub use model::{FmuInfo, InfoCell, Model, describe};
 #[doc(hidden)]
 pub use model_description as __model_description;
 pub use state::{Call, SlaveState};
+pub use values::check_value;
 
 /// The status a safe-Rust FMI operation ends with; mapped 1:1 onto `fmi2Status`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]

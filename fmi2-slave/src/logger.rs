@@ -105,7 +105,7 @@ pub struct Log {
 unsafe impl Send for Log {}
 
 impl Log {
-    pub(crate) fn new(
+    pub fn new(
         callback: sys::fmi2CallbackLogger,
         environment: sys::fmi2ComponentEnvironment,
         instance_name: CString,
@@ -135,11 +135,11 @@ impl Log {
         self.callback.is_some() && (self.enabled | ALWAYS) & category.bit() != 0
     }
 
-    pub(crate) fn set_all(&mut self, on: bool) {
+    pub fn set_all(&mut self, on: bool) {
         self.enabled = if on { EVERY } else { 0 };
     }
 
-    pub(crate) fn set(&mut self, category: Category, on: bool) {
+    pub fn set(&mut self, category: Category, on: bool) {
         if on {
             self.enabled |= category.bit();
         } else {
@@ -195,7 +195,7 @@ impl Log {
     }
 
     /// The worst status logged since the last call, and reset it.
-    pub(crate) fn take_worst(&mut self) -> Status {
+    pub fn take_worst(&mut self) -> Status {
         std::mem::replace(&mut self.worst, Status::Ok)
     }
 }

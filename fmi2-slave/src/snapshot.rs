@@ -22,8 +22,8 @@ const NEEDS_CONFIGURE: u8 = 2;
 const OUTPUTS_STALE: u8 = 4;
 
 /// A saved instance state, what an fmi2FMUstate points to (owned by the instance that made it).
-pub(crate) struct Snapshot<M: Model> {
-    pub(crate) core: Core<M>,
+pub struct Snapshot<M: Model> {
+    pub core: Core<M>,
 }
 
 fn state_code(s: SlaveState) -> u8 {
@@ -61,7 +61,7 @@ fn put_f64s(out: &mut Vec<u8>, xs: &[f64]) {
 }
 
 /// The serialized bytes of `core`.
-pub(crate) fn serialize<M: Model>(core: &Core<M>) -> Vec<u8> {
+pub fn serialize<M: Model>(core: &Core<M>) -> Vec<u8> {
     let info = M::info();
     let mut out = Vec::with_capacity(128 + 8 * core.model.values().len());
     out.extend_from_slice(MAGIC);
@@ -172,7 +172,7 @@ struct Saved {
 }
 
 /// Rebuilds an instance core from serialized bytes; the error says exactly what is wrong.
-pub(crate) fn deserialize<M: Model>(bytes: &[u8]) -> Result<Core<M>, String> {
+pub fn deserialize<M: Model>(bytes: &[u8]) -> Result<Core<M>, String> {
     let mut r = checked_body::<M>(bytes)?;
     let mut core = Core::<M>::new();
     let saved = read_fields(&mut r, core.model.values().len())?;

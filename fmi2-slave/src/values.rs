@@ -184,7 +184,7 @@ impl<M: Model> Instance<M> {
 }
 
 /// The value rules of a variable: finite, within declared bounds, an enumeration item.
-fn check_value(md: &ModelDescription, var: &Variable, x: f64) -> Result<(), String> {
+pub fn check_value(md: &ModelDescription, var: &Variable, x: f64) -> Result<(), String> {
     if !x.is_finite() {
         return Err("not a finite number".into());
     }

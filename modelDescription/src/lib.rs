@@ -1,9 +1,12 @@
 //! What an FMU is: its typed variable table, units, model structure and log categories, rendered
-//! as an FMI 2.0 `modelDescription.xml`, with a GUID derived from the content.
+//! as an FMI 2.0 `modelDescription.xml` with a GUID derived from the content, and as an FMI 3.0 one
+//! ([`fmi3`]) with an instantiation token derived the same way.
 //!
 //! Knows nothing of the C ABI or of any model: an FMU crate declares its variables once (with the
 //! [`variables!`] macro) and both its runtime and its XML come from that declaration.
 
+#[cfg(feature = "fmi3")]
+pub mod fmi3;
 mod guid;
 pub mod time;
 mod units;

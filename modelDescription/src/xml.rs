@@ -9,11 +9,11 @@ use quick_xml::events::{BytesDecl, Event};
 use std::io;
 
 /// Shortest text that reads back as the same f64 (Rust's `{:?}` is round-trip exact).
-fn real(x: f64) -> String {
+pub(crate) fn real(x: f64) -> String {
     format!("{x:?}")
 }
 
-fn causality(c: Causality) -> &'static str {
+pub(crate) fn causality(c: Causality) -> &'static str {
     match c {
         Causality::Parameter => "parameter",
         Causality::CalculatedParameter => "calculatedParameter",
@@ -24,7 +24,7 @@ fn causality(c: Causality) -> &'static str {
     }
 }
 
-fn variability(v: Variability) -> &'static str {
+pub(crate) fn variability(v: Variability) -> &'static str {
     match v {
         Variability::Constant => "constant",
         Variability::Fixed => "fixed",
@@ -34,7 +34,7 @@ fn variability(v: Variability) -> &'static str {
     }
 }
 
-fn initial(i: Initial) -> &'static str {
+pub(crate) fn initial(i: Initial) -> &'static str {
     match i {
         Initial::Exact => "exact",
         Initial::Approx => "approx",
@@ -42,7 +42,7 @@ fn initial(i: Initial) -> &'static str {
     }
 }
 
-fn flag(b: bool) -> &'static str {
+pub(crate) fn flag(b: bool) -> &'static str {
     if b { "true" } else { "false" }
 }
 
@@ -116,7 +116,7 @@ fn write_all(md: &ModelDescription, guid: Option<&str>, w: &mut Writer<Vec<u8>>)
     Ok(())
 }
 
-fn write_units(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result<()> {
+pub(crate) fn write_units(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result<()> {
     let mut used: Vec<&str> = Vec::new();
     for v in &md.variables {
         if let Kind::Real { unit: Some(u) } = v.kind
@@ -278,7 +278,7 @@ fn write_structure(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
     Ok(())
 }
 
-fn dependency_kind(k: DependencyKind) -> &'static str {
+pub(crate) fn dependency_kind(k: DependencyKind) -> &'static str {
     match k {
         DependencyKind::Dependent => "dependent",
         DependencyKind::Constant => "constant",

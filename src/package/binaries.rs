@@ -5,8 +5,8 @@
 //!   versions with zig's linker (cargo-zigbuild and ziglang from the Python registry, installed
 //!   into `fmpy-checks/.venv` by `scripts/setup.sh`). Without them the build stops with an error
 //!   that says so: it never falls back to a build for the host's glibc.
-//! - A version script `{ global: fmi2*; local: *; };` next to rustc's own hides every other
-//!   symbol (fmi-sys's `callback_log` among them).
+//! - A version script `{ global: fmi2*; local: *; };` (`fmi3*` for the FMI 3.0 binaries) next
+//!   to rustc's own hides every other symbol (fmi-sys's `callback_log` among them).
 //! - The packaged copies are stripped of debug info with `objcopy --strip-debug`; the unstripped
 //!   ones stay where cargo wrote them, `<target>/fmu-build/x86_64-unknown-linux-gnu/release/`,
 //!   for debugging.
@@ -18,8 +18,11 @@ use std::process::Command;
 pub const TARGET: &str = "x86_64-unknown-linux-gnu";
 pub const GLIBC: &str = "2.17";
 
-/// The symbols a binary exports: the FMI 2.0 functions.
-const VERSION_SCRIPT: &str = "{ global: fmi2*; local: *; };\n";
+/// The version script that exports the functions of one FMI version (`prefix` "fmi2" or
+/// "fmi3") and nothing else.
+fn version_script(prefix: &str) -> String {
+    format!("{{ global: {prefix}*; local: *; }};\n")
+}
 
 /// cargo-zigbuild sets `BINDGEN_EXTRA_CLANG_ARGS_<target>` to `-nostdinc` and zig's libc
 /// headers, where clang's own `stddef.h` is missing (ziglang 0.17), so fmi-sys's bindgen fails.
@@ -42,9 +45,9 @@ fn write_file(path: &Path, text: &str, mode: u32) -> Result<(), String> {
         .map_err(|e| format!("cannot chmod {}: {e}", path.display()))
 }
 
-/// Runs cargo-zigbuild for `packages` into `build_dir`; returns the folder of the unstripped
-/// libraries.
-pub fn zigbuild(build_dir: &Path, packages: &[String]) -> Result<PathBuf, String> {
+/// Runs cargo-zigbuild for `packages` into `build_dir`, exporting the symbols that start with
+/// `exports` ("fmi2", "fmi3"); returns the folder of the unstripped libraries.
+pub fn zigbuild(build_dir: &Path, packages: &[String], exports: &str) -> Result<PathBuf, String> {
     let bin = venv_bin();
     let zigbuild = bin.join("cargo-zigbuild");
     if !zigbuild.is_file() {
@@ -56,8 +59,8 @@ pub fn zigbuild(build_dir: &Path, packages: &[String]) -> Result<PathBuf, String
     }
     std::fs::create_dir_all(build_dir)
         .map_err(|e| format!("cannot create {}: {e}", build_dir.display()))?;
-    let map = build_dir.join("fmi2-exports.map");
-    write_file(&map, VERSION_SCRIPT, 0o644)?;
+    let map = build_dir.join(format!("{exports}-exports.map"));
+    write_file(&map, &version_script(exports), 0o644)?;
     let wrapper = build_dir.join("cargo-for-zigbuild.sh");
     write_file(&wrapper, CARGO_WRAPPER, 0o755)?;
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());

@@ -23,7 +23,15 @@ fn causality(c: Causality) -> &'static str {
 
 /// The whole page. `body_html` is the model's hand-written part (trusted HTML from the FMU
 /// crate); everything from the description is escaped.
-pub fn index_html(md: &ModelDescription, guid: &str, body_html: &str) -> String {
+///
+/// `(standard, token)` say what the archive is and what identifies its build: ("FMI 2.0",
+/// "GUID") or ("FMI 3.0", "instantiationToken"), with `guid` the GUID or the token.
+pub fn index_html(
+    md: &ModelDescription,
+    (standard, token): (&str, &str),
+    guid: &str,
+    body_html: &str,
+) -> String {
     let rows = variable_rows(md);
     let enums = enumeration_sections(md);
     let de = &md.default_experiment;
@@ -36,7 +44,7 @@ pub fn index_html(md: &ModelDescription, guid: &str, body_html: &str) -> String 
 <body>
 <h1>{name}</h1>
 <p>{description}</p>
-<p>FMI 2.0 co-simulation, modelIdentifier <code>{id}</code>, GUID <code>{guid}</code>, version {version}.
+<p>{standard} co-simulation, modelIdentifier <code>{id}</code>, {token} <code>{guid}</code>, version {version}.
 Default experiment: {start:?} s to {stop:?} s, communication step {step:?} s.</p>
 {body_html}
 <h2>Variables</h2>

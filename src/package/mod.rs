@@ -1,9 +1,12 @@
 //! Building the FMU cdylibs and writing reproducible .fmu archives.
 //!
 //! An archive holds `modelDescription.xml` (rendered from the FMU crate's own declaration, the
-//! one its binary checks its GUID against), `binaries/linux64/<modelIdentifier>.so` and
+//! one its binary checks its GUID or instantiation token against), the binary and
 //! `documentation/index.html`. Entries are written in a fixed order with a fixed timestamp and
-//! permissions, so the same binary always gives a byte-identical archive.
+//! permissions, so the same binary always gives a byte-identical archive. Each FMU is packaged
+//! twice from the same declaration and model: as FMI 2.0 (`<dir>/<id>.fmu`, binary
+//! `binaries/linux64/<id>.so` of the `<crate>-cdylib` crate) and as FMI 3.0
+//! (`<dir>/3.0/<id>.fmu`, binary `binaries/x86_64-linux/<id>.so` of `<crate>-cdylib3`).
 
 pub mod archive;
 pub mod binaries;
@@ -31,14 +34,14 @@ impl FmuSpec {
         (self.info)().description.model_identifier
     }
 
-    /// The cargo package of the FMU's shared library, for `cargo build -p`.
-    pub fn cdylib_package(&self) -> String {
-        format!("{}-cdylib", self.crate_name)
+    /// The cargo package of the FMU's shared library for `standard`, for `cargo build -p`.
+    pub fn cdylib_package(&self, standard: Standard) -> String {
+        format!("{}-{}", self.crate_name, standard.cdylib_suffix())
     }
 
     /// The shared library's file name as cargo writes it (`lib<crate>_cdylib.so`).
-    pub fn cdylib_file(&self) -> String {
-        format!("lib{}.so", self.cdylib_package().replace('-', "_"))
+    pub fn cdylib_file(&self, standard: Standard) -> String {
+        format!("lib{}.so", self.cdylib_package(standard).replace('-', "_"))
     }
 
     /// The archive's file name, `<modelIdentifier>.fmu`.
@@ -64,6 +67,75 @@ pub const CONTROLLER: FmuSpec = FmuSpec {
 /// Every FMU of the project.
 pub const FMUS: [&FmuSpec; 2] = [&PLANT, &CONTROLLER];
 
+/// The FMI version an archive is packaged for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Standard {
+    Fmi2,
+    Fmi3,
+}
+
+impl Standard {
+    /// The cdylib crate of an FMU is `<crate>-<suffix>`.
+    fn cdylib_suffix(self) -> &'static str {
+        match self {
+            Standard::Fmi2 => "cdylib",
+            Standard::Fmi3 => "cdylib3",
+        }
+    }
+
+    /// The prefix of the symbols the binary exports.
+    fn exports(self) -> &'static str {
+        match self {
+            Standard::Fmi2 => "fmi2",
+            Standard::Fmi3 => "fmi3",
+        }
+    }
+
+    /// Where in the archive the binary for x86-64 Linux goes: the platform folder names of
+    /// the two standards differ.
+    pub fn binary_entry(self, model_identifier: &str) -> String {
+        match self {
+            Standard::Fmi2 => format!("binaries/linux64/{model_identifier}.so"),
+            Standard::Fmi3 => format!("binaries/x86_64-linux/{model_identifier}.so"),
+        }
+    }
+
+    /// The cargo target folder of this standard's binaries: one each, so that neither build
+    /// ever rebuilds the other's (their linker flags and fmi-sys features differ).
+    fn build_dir(self) -> PathBuf {
+        match self {
+            Standard::Fmi2 => target_dir().join("fmu-build"),
+            Standard::Fmi3 => target_dir().join("fmu-build3"),
+        }
+    }
+
+    /// The FMU's modelDescription.xml and the GUID or token in it.
+    fn description(self, info: &FmuInfo) -> Result<(String, String), String> {
+        match self {
+            Standard::Fmi2 => Ok((info.xml.clone(), info.guid.clone())),
+            Standard::Fmi3 => {
+                let md = &info.description;
+                let xml = md.to_fmi3_xml().map_err(|e| e.to_string())?;
+                let token = md.instantiation_token().map_err(|e| e.to_string())?;
+                Ok((xml, token))
+            }
+        }
+    }
+
+    /// What `documentation/index.html` says the archive is, and what identifies its build.
+    fn identity(self) -> (&'static str, &'static str) {
+        match self {
+            Standard::Fmi2 => ("FMI 2.0", "GUID"),
+            Standard::Fmi3 => ("FMI 3.0", "instantiationToken"),
+        }
+    }
+}
+
+/// Where the FMI 3.0 archives go, inside the folder of the FMI 2.0 ones.
+pub fn fmi3_dir(fmu_dir: &Path) -> PathBuf {
+    fmu_dir.join("3.0")
+}
+
 /// Where packaged archives go by default.
 pub fn default_fmu_dir() -> PathBuf {
     target_dir().join("fmu")
@@ -74,33 +146,42 @@ pub fn default_fmu_path(spec: &FmuSpec) -> PathBuf {
     default_fmu_dir().join(spec.archive_name())
 }
 
-/// Builds the FMU cdylibs in release mode in their own target folder, for glibc 2.17 and with
-/// only the FMI functions exported ([`binaries`]), and returns the folder that holds the copies
-/// stripped of debug info (the unstripped ones stay in the cargo output for debugging).
-pub fn build_binaries(specs: &[&FmuSpec]) -> Result<PathBuf, String> {
-    let build_dir = target_dir().join("fmu-build");
-    let packages: Vec<String> = specs.iter().map(|s| s.cdylib_package()).collect();
-    let unstripped = binaries::zigbuild(&build_dir, &packages)?;
+/// Builds the FMU cdylibs of `standard` in release mode in their own target folder, for glibc
+/// 2.17 and with only the FMI functions exported ([`binaries`]), and returns the folder that
+/// holds the copies stripped of debug info (the unstripped ones stay in the cargo output for
+/// debugging).
+pub fn build_binaries(specs: &[&FmuSpec], standard: Standard) -> Result<PathBuf, String> {
+    let build_dir = standard.build_dir();
+    let packages: Vec<String> = specs.iter().map(|s| s.cdylib_package(standard)).collect();
+    let unstripped = binaries::zigbuild(&build_dir, &packages, standard.exports())?;
     let stripped = build_dir.join("stripped");
     std::fs::create_dir_all(&stripped)
         .map_err(|e| format!("cannot create {}: {e}", stripped.display()))?;
     for s in specs {
         binaries::strip_debug(
-            &unstripped.join(s.cdylib_file()),
-            &stripped.join(s.cdylib_file()),
+            &unstripped.join(s.cdylib_file(standard)),
+            &stripped.join(s.cdylib_file(standard)),
         )?;
     }
     Ok(stripped)
 }
 
-/// Writes one .fmu archive from the cdylib at `so_path`.
-pub fn write_fmu(spec: &FmuSpec, so_path: &Path, out: &Path) -> Result<(), String> {
+/// Writes one .fmu archive of `standard` from the cdylib at `so_path`.
+pub fn write_fmu(
+    spec: &FmuSpec,
+    standard: Standard,
+    so_path: &Path,
+    out: &Path,
+) -> Result<(), String> {
     let so =
         std::fs::read(so_path).map_err(|e| format!("cannot read {}: {e}", so_path.display()))?;
     let id = spec.model_identifier();
+    let info = (spec.info)();
+    let (xml, guid) = standard.description(info)?;
     let doc = docs::index_html(
-        &(spec.info)().description,
-        &(spec.info)().guid,
+        &info.description,
+        standard.identity(),
+        &guid,
         spec.documentation_html,
     );
     let entry = |name: String, bytes, mode| archive::Entry {
@@ -112,27 +193,30 @@ pub fn write_fmu(spec: &FmuSpec, so_path: &Path, out: &Path) -> Result<(), Strin
     archive::write(
         out,
         &[
-            entry(
-                "modelDescription.xml".into(),
-                (spec.info)().xml.as_bytes(),
-                0o644,
-            ),
-            entry(format!("binaries/linux64/{id}.so"), &so, 0o755),
+            entry("modelDescription.xml".into(), xml.as_bytes(), 0o644),
+            entry(standard.binary_entry(id), &so, 0o755),
             entry("documentation/index.html".into(), doc.as_bytes(), 0o644),
         ],
     )
 }
 
-/// Builds and packages every FMU into `out_dir`, then the closed loop of both as
-/// [`ssp::SSP_FILE`]; returns the archive paths.
+/// Builds and packages every FMU into `out_dir` (FMI 2.0) and [`fmi3_dir`] of it (FMI 3.0),
+/// then the closed loop of the FMI 2.0 pair as [`ssp::SSP_FILE`]; returns the archive paths.
 pub fn package_all(out_dir: &Path) -> Result<Vec<PathBuf>, String> {
-    let bin_dir = build_binaries(&FMUS)?;
     let mut written = Vec::new();
-    for spec in FMUS {
-        let so = bin_dir.join(spec.cdylib_file());
-        let out = out_dir.join(spec.archive_name());
-        write_fmu(spec, &so, &out)?;
-        written.push(out);
+    for (standard, dir) in [
+        (Standard::Fmi2, out_dir.to_path_buf()),
+        (Standard::Fmi3, fmi3_dir(out_dir)),
+    ] {
+        let bin_dir = build_binaries(&FMUS, standard)?;
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        for spec in FMUS {
+            let so = bin_dir.join(spec.cdylib_file(standard));
+            let out = dir.join(spec.archive_name());
+            write_fmu(spec, standard, &so, &out)?;
+            written.push(out);
+        }
     }
     let ssp = out_dir.join(ssp::SSP_FILE);
     ssp::write_ssp(out_dir, &ssp)?;

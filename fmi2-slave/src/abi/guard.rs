@@ -27,37 +27,37 @@ pub(super) struct Slot<M: Model> {
 /// `Box<Snapshot<M>>` turned into a raw pointer. A state pointer from the master is used only if
 /// it is one of these, so a freed, foreign or made-up pointer is refused without being read;
 /// dropping the list (fmi2FreeInstance) frees those the master did not.
-pub(super) struct States<M: Model> {
-    pub(super) live: Vec<*mut Snapshot<M>>,
+pub struct States<M: Model> {
+    pub live: Vec<*mut Snapshot<M>>,
 }
 
 impl<M: Model> States<M> {
     /// `s` as one of these states, if it is one.
-    pub(super) fn find(&self, s: fmi2FMUstate) -> Option<*mut Snapshot<M>> {
+    pub fn find(&self, s: fmi2FMUstate) -> Option<*mut Snapshot<M>> {
         let p = s.cast::<Snapshot<M>>();
         (!s.is_null() && self.live.contains(&p)).then_some(p)
     }
 
-    pub(super) fn get(&self, s: fmi2FMUstate) -> Option<&Snapshot<M>> {
+    pub fn get(&self, s: fmi2FMUstate) -> Option<&Snapshot<M>> {
         // SAFETY: a listed pointer is a live boxed snapshot, only ever accessed through its
         // instance, which the master calls from one thread at a time.
         self.find(s).map(|p| unsafe { &*p })
     }
 
-    pub(super) fn get_mut(&mut self, s: fmi2FMUstate) -> Option<&mut Snapshot<M>> {
+    pub fn get_mut(&mut self, s: fmi2FMUstate) -> Option<&mut Snapshot<M>> {
         // SAFETY: as in `get`; `&mut self` makes the reference unique.
         self.find(s).map(|p| unsafe { &mut *p })
     }
 
     /// A new state owned by this instance.
-    pub(super) fn insert(&mut self, core: Core<M>) -> fmi2FMUstate {
+    pub fn insert(&mut self, core: Core<M>) -> fmi2FMUstate {
         let p = Box::into_raw(Box::new(Snapshot { core }));
         self.live.push(p);
         p.cast()
     }
 
     /// Frees one of these states; false if `s` is not one.
-    pub(super) fn free(&mut self, s: fmi2FMUstate) -> bool {
+    pub fn free(&mut self, s: fmi2FMUstate) -> bool {
         let Some(k) = self.live.iter().position(|&q| q == s.cast()) else {
             return false;
         };
@@ -205,7 +205,7 @@ pub fn panic_boundary<R: PanicDefault>(body: impl FnOnce() -> R) -> R {
 ///
 /// # Safety
 /// `p` as the [module](self) says of an array of `n` elements.
-pub(super) unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         return Some(&[]);
     }
@@ -220,7 +220,7 @@ pub(super) unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
 ///
 /// # Safety
 /// `p` as the [module](self) says of an output array of `n` elements.
-pub(super) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         return Some(&mut []);
     }
@@ -233,7 +233,7 @@ pub(super) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]
 
 /// # Safety
 /// `p` is NULL or NUL-terminated.
-pub(super) unsafe fn c_str<'a>(p: fmi2String) -> Option<&'a CStr> {
+pub unsafe fn c_str<'a>(p: fmi2String) -> Option<&'a CStr> {
     if p.is_null() {
         return None;
     }

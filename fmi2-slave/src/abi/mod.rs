@@ -27,7 +27,7 @@ mod values;
 
 pub use fmu_state::*;
 pub(crate) use guard::model_tag;
-pub use guard::{PanicDefault, panic_boundary};
+pub use guard::{PanicDefault, States, c_str, panic_boundary, slice, slice_mut};
 pub use lifecycle::*;
 pub use status::*;
 pub use values::*;

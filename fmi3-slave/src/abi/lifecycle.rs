@@ -1,0 +1,230 @@
+//! Creating and freeing instances, and the calls that move an instance through the state
+//! machine: debug logging, initialization, steps, termination, reset.
+
+use super::{FREED, Slot, new_slot, null_array, slot, with};
+use crate::logger::Bridge;
+use crate::sys::*;
+use crate::{Call, Instance};
+use fmi2_slave::abi::{c_str, slice, slice_mut};
+use fmi2_slave::{Log, Model};
+use std::ffi::CStr;
+
+pub fn get_version() -> fmi3String {
+    c"3.0".as_ptr()
+}
+
+/// A logger for the instantiation call's own messages, and the bridge it logs through.
+///
+/// # Safety
+/// `name` NULL or NUL-terminated.
+unsafe fn instantiation_log(
+    name: fmi3String,
+    environment: fmi3InstanceEnvironment,
+    callback: fmi3LogMessageCallback,
+    logging_on: bool,
+) -> (Box<Bridge>, Option<&'static CStr>, Log) {
+    // SAFETY: the caller's contract for `name`.
+    let name = unsafe { c_str(name) };
+    let bridge = Bridge::new(callback, environment);
+    let log = bridge.log(name.unwrap_or(c"").into(), logging_on);
+    (bridge, name, log)
+}
+
+/// fmi3InstantiateCoSimulation: NULL, after logging why, for a NULL or empty name, a token that
+/// is not this build's, or event mode asked for. Early return may be allowed: it is never used.
+///
+/// # Safety
+/// As the [module](super) says: the strings NULL or NUL-terminated.
+pub unsafe fn instantiate_co_simulation<M: Model>(
+    instance_name: fmi3String,
+    token: fmi3String,
+    logging_on: fmi3Boolean,
+    event_mode_used: fmi3Boolean,
+    environment: fmi3InstanceEnvironment,
+    callback: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    // SAFETY: the caller's contract for the strings.
+    let (bridge, name, mut log) =
+        unsafe { instantiation_log(instance_name, environment, callback, logging_on) };
+    // SAFETY: the caller's contract for the strings.
+    let token = unsafe { c_str(token) };
+    const CALL: &str = "fmi3InstantiateCoSimulation";
+    let refusal = match (name, token) {
+        (None, _) => Some("instanceName is NULL".to_string()),
+        (Some(n), _) if n.is_empty() => Some("instanceName is empty".into()),
+        (_, None) => Some("instantiationToken is NULL".into()),
+        _ if event_mode_used => Some(
+            "eventModeUsed is true, but hasEventMode is false: the load steps happen inside \
+             fmi3DoStep"
+                .into(),
+        ),
+        (_, Some(t)) => token_mismatch::<M>(t),
+    };
+    match refusal {
+        Some(why) => {
+            log.error(format_args!("{CALL}: {why}"));
+            std::ptr::null_mut()
+        }
+        None => new_slot::<M>(bridge, log),
+    }
+}
+
+/// Why `token` is not this binary's instantiation token, if it is not.
+fn token_mismatch<M: Model>(token: &CStr) -> Option<String> {
+    let ours = match M::info().description.instantiation_token() {
+        Ok(t) => t,
+        Err(e) => return Some(format!("the model description is inconsistent: {e}")),
+    };
+    (token.to_bytes() != ours.as_bytes()).then(|| {
+        format!(
+            "instantiationToken mismatch: this binary is {ours} but the master passed {}",
+            token.to_string_lossy()
+        )
+    })
+}
+
+/// fmi3InstantiateModelExchange and fmi3InstantiateScheduledExecution: this archive offers
+/// neither interface; NULL, after logging so.
+///
+/// # Safety
+/// `instance_name` NULL or NUL-terminated.
+pub unsafe fn instantiate_other<M: Model>(
+    call: &str,
+    instance_name: fmi3String,
+    environment: fmi3InstanceEnvironment,
+    callback: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    // SAFETY: the caller's contract for the name.
+    let (_bridge, _, mut log) =
+        unsafe { instantiation_log(instance_name, environment, callback, false) };
+    log.error(format_args!(
+        "{call}: {} offers the co-simulation interface only (see <CoSimulation> in \
+         modelDescription.xml)",
+        M::info().description.model_identifier
+    ));
+    std::ptr::null_mut()
+}
+
+/// fmi3FreeInstance; allowed in every state, so it has no call-order check.
+///
+/// # Safety
+/// `c` as the [module](super) says of an instance.
+pub unsafe fn free_instance<M: Model>(c: fmi3Instance) {
+    // SAFETY: the caller's contract for `c`.
+    if unsafe { slot::<M>(c) }.is_none() {
+        return;
+    }
+    // SAFETY: `c` is a live Box<Slot<M>> (checked above); the tag is overwritten first so that a
+    // second free of the same pointer is refused, best effort. Dropping the slot frees the FMU
+    // states the master did not free.
+    let mut slot = unsafe { Box::from_raw(c.cast::<Slot<M>>()) };
+    slot.tag = FREED;
+    drop(slot);
+}
+
+/// # Safety
+/// `c` as the [module](super) says of an instance; `categories` an array of `n` strings.
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi3Instance,
+    logging_on: fmi3Boolean,
+    n: usize,
+    categories: *const fmi3String,
+) -> fmi3Status {
+    const CALL: Call = Call::SetDebugLogging;
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: the caller's contract for `categories`.
+        let Some(ptrs) = (unsafe { slice(categories, n) }) else {
+            return null_array(inst, CALL);
+        };
+        let mut names: [&CStr; 24] = [c""; 24];
+        if ptrs.len() > names.len() {
+            let why = format!(
+                "{} categories given, at most {} accepted",
+                ptrs.len(),
+                names.len()
+            );
+            return inst.refuse(CALL, &why);
+        }
+        for (slot, &p) in names.iter_mut().zip(ptrs) {
+            // SAFETY: the caller's contract: each category name NULL or NUL-terminated.
+            match unsafe { c_str(p) } {
+                Some(s) => *slot = s,
+                None => return inst.refuse(CALL, "a category name is NULL"),
+            }
+        }
+        inst.set_debug_logging(logging_on, &names[..ptrs.len()])
+    };
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, body) }
+}
+
+/// # Safety
+/// `c` as the [module](super) says of an instance.
+pub unsafe fn enter_initialization_mode<M: Model>(
+    c: fmi3Instance,
+    start_time: fmi3Float64,
+    stop_time_defined: fmi3Boolean,
+    stop_time: fmi3Float64,
+) -> fmi3Status {
+    let stop = stop_time_defined.then_some(stop_time);
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, |inst| inst.enter_initialization_mode(start_time, stop)) }
+}
+
+/// # Safety
+/// `c` as the [module](super) says of an instance.
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, |inst| inst.exit_initialization_mode()) }
+}
+
+/// # Safety
+/// `c` as the [module](super) says of an instance.
+pub unsafe fn terminate<M: Model>(c: fmi3Instance) -> fmi3Status {
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, |inst| inst.terminate()) }
+}
+
+/// # Safety
+/// `c` as the [module](super) says of an instance.
+pub unsafe fn reset<M: Model>(c: fmi3Instance) -> fmi3Status {
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, |inst| inst.reset()) }
+}
+
+/// fmi3DoStep; the four outputs are written whatever the status (fmi3Error for a NULL one).
+///
+/// # Safety
+/// `c` as the [module](super) says of an instance; each output an array of 1 element.
+pub unsafe fn do_step<M: Model>(
+    c: fmi3Instance,
+    t: fmi3Float64,
+    h: fmi3Float64,
+    (event_handling_needed, terminate_simulation, early_return, last_successful_time): (
+        *mut fmi3Boolean,
+        *mut fmi3Boolean,
+        *mut fmi3Boolean,
+        *mut fmi3Float64,
+    ),
+) -> fmi3Status {
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: the caller's contract for the outputs.
+        let outputs = unsafe {
+            (
+                slice_mut(event_handling_needed, 1),
+                slice_mut(terminate_simulation, 1),
+                slice_mut(early_return, 1),
+                slice_mut(last_successful_time, 1),
+            )
+        };
+        let (Some(event), Some(terminate), Some(early), Some(last)) = outputs else {
+            return null_array(inst, Call::DoStep);
+        };
+        let (status, outcome) = inst.do_step(t, h);
+        (event[0], terminate[0], early[0]) = (false, false, false);
+        last[0] = outcome.last_successful_time;
+        status
+    };
+    // SAFETY: the caller's contract for `c`.
+    unsafe { with::<M>(c, body) }
+}

@@ -1,0 +1,61 @@
+//! How an FMI 3.0 co-simulation FMU behaves at the C ABI, for the same models as the FMI 2.0
+//! layer: every function of the FMI 3.0 API exported, the FMI 3 call-order rules in one table
+//! (`state.rs`), argument guards, logging through the master's fmi3LogMessageCallback, the panic
+//! boundary, and get/set/serialize FMU state.
+//!
+//! A model is an [`fmi2_slave::Model`] (plain Rust, no `unsafe`): the contract of the
+//! co-simulation models does not depend on the interface. What is interface-neutral comes from
+//! fmi2-slave: the instance core (call-order state, times, model) and its snapshots and their
+//! serialized form, the value rules ([`fmi2_slave::check_value`]), the logger and its categories,
+//! the FMU-state registry, the array guards and the panic boundary. What is FMI 3.0 lives here:
+//! the call names and masks, the types (Float64, Int32, Int64 for enumerations, Boolean), the
+//! independent variable `time`, the instantiation token, and the functions not offered (model
+//! exchange, event mode, clocks, early return, directional derivatives: the co-simulation
+//! `Model` has no Jacobian), each refused with fmi3Error and its reason in the log.
+//!
+//! An FMU expands [`export_fmi3!`] once in its FMI 3.0 cdylib.
+
+#[doc(hidden)]
+pub mod abi;
+mod export;
+mod instance;
+mod logger;
+mod state;
+mod values;
+
+#[doc(hidden)]
+pub use abi as __abi;
+pub use fmi_sys::fmi3 as sys;
+#[doc(hidden)]
+pub use fmi2_slave as __fmi2_slave;
+pub use instance::Instance;
+pub use state::Call;
+pub use values::Type;
+
+use fmi2_slave::Status;
+
+/// `fmi3Status` of a status of the shared layer (the same five values as FMI 2.0's).
+pub fn to_fmi3(status: Status) -> sys::fmi3Status {
+    match status {
+        Status::Ok => sys::fmi3Status_fmi3OK,
+        Status::Warning => sys::fmi3Status_fmi3Warning,
+        Status::Discard => sys::fmi3Status_fmi3Discard,
+        Status::Error => sys::fmi3Status_fmi3Error,
+        Status::Fatal => sys::fmi3Status_fmi3Fatal,
+    }
+}
+
+/// The FMI 3.0 state name of a slave state of the shared core: a co-simulation instance without
+/// event mode has exactly these (its Step Mode is the core's StepComplete; after a doStep that
+/// returned fmi3Discard it stays in Step Mode but may not step again until it is restored).
+pub fn state_name(state: fmi2_slave::SlaveState) -> &'static str {
+    use fmi2_slave::SlaveState as S;
+    match state {
+        S::Instantiated => "Instantiated",
+        S::InitializationMode => "Initialization Mode",
+        S::StepComplete => "Step Mode",
+        S::StepFailed => "Step Mode after a discarded step",
+        S::Terminated => "Terminated",
+        S::Fatal => "Fatal",
+    }
+}
