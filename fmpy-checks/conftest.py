@@ -38,9 +38,25 @@ def read_csv(path):
 
 
 @pytest.fixture(scope="session")
-def rust_paper(tmp_path_factory):
-    """The Rust master's paper scenario (30 s, h = 1e-3) for all five cases, {case: columns};
-    the paper command packages the FMUs into target/fmu first."""
+def rust_paper_dir(tmp_path_factory):
+    """Where the Rust master's paper scenario (30 s, h = 1e-3, all five cases) is written; the
+    paper command packages the FMUs into target/fmu first."""
     out = tmp_path_factory.mktemp("paper")
     cargo_run("paper", "--out", str(out), "--cases", "1,2,3,4,5")
-    return {case: read_csv(out / f"case{case}.csv") for case in range(1, 6)}
+    return out
+
+
+@pytest.fixture(scope="session")
+def rust_paper(rust_paper_dir):
+    """The Rust master's paper scenario, {case: columns}."""
+    return {case: read_csv(rust_paper_dir / f"case{case}.csv") for case in range(1, 6)}
+
+
+@pytest.fixture(scope="session")
+def rust_summary(rust_paper_dir):
+    """The Rust master's summary.csv, {case number: {column: value}}."""
+    rows = np.genfromtxt(rust_paper_dir / "summary.csv", delimiter=",", names=True, dtype=None,
+                         encoding="utf-8")
+    numerals = ["I", "II", "III", "IV", "V", "VI"]
+    return {numerals.index(r["case"]) + 1: {n: float(r[n]) for n in rows.dtype.names[1:]}
+            for r in rows}

@@ -1,4 +1,5 @@
-"""Two closed-loop masters written on fmpy.fmi2.FMU2Slave, for the checks of the packaged FMUs.
+"""Two closed-loop masters written on fmpy's FMU2Slave, for the checks of the packaged FMUs; the
+first also steps the FMI 3.0 archives (fmpy.fmi3.FMU3Slave, behind the same five calls).
 
 - `gauss_seidel` is the Rust master of src/master/ (the exchange of mod.rs, the recording of
   closed_loop.rs), call for call: at t_k = k h, get x, v from the plant, set them into the
@@ -15,6 +16,7 @@ from contextlib import contextmanager
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
 
 # The Rust master's CSV columns (closed_loop::COLUMNS) and the outputs it reads, in its order.
 COLUMNS = ["t", "xd", "x", "e", "v", "a", "u", "F", "F_hat", "F_err", "z", "z_hat", "z_m",
@@ -23,8 +25,26 @@ PLANT_OUT = ["x", "v", "a", "F", "z", "theta", "M"]
 CTRL_OUT = ["u", "e", "xd", "F_hat", "z_hat", "z_m", "theta1_hat", "theta2_hat", "M_hat"]
 
 
+class Fmi3Calls:
+    """An FMU3Slave behind the FMI 2.0 names the masters call (getReal, setReal, doStep): the
+    Float64 functions, and fmi3DoStep with its lastSuccessfulTime checked."""
+
+    def __init__(self, fmu):
+        self.fmu = fmu
+
+    def getReal(self, vr):
+        return self.fmu.getFloat64(vr)
+
+    def setReal(self, vr, values):
+        self.fmu.setFloat64(vr, values)
+
+    def doStep(self, t, h):
+        event, terminate, early, last = self.fmu.doStep(t, h)
+        assert (event, terminate, early, last) == (False, False, False, t + h), (t, h)
+
+
 class Slave:
-    """One initialized FMU2Slave with its value references by name."""
+    """One initialized FMU2Slave or FMU3Slave with its value references by name."""
 
     def __init__(self, fmu, unzipdir, vrs):
         self.fmu, self.unzipdir, self.vrs = fmu, unzipdir, vrs
@@ -35,22 +55,31 @@ class Slave:
 
 @contextmanager
 def started(path, instance_name, integers=None):
-    """Extracts and instantiates `path`, sets `integers` {name: value} by value reference with
-    fmi2SetInteger after setupExperiment(t0 = 0), as the Rust master does, and initializes."""
+    """Extracts and instantiates `path` (FMI 2.0 or 3.0, as its description says), sets
+    `integers` {name: value} by value reference (fmi2SetInteger after setupExperiment(t0 = 0), as
+    the Rust master does; fmi3SetInt64, the enumerations' function, before
+    fmi3EnterInitializationMode(t0 = 0)), and initializes."""
     md = read_model_description(str(path))
     unzipdir = extract(str(path))
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
+    fmi3 = md.fmiVersion.startswith("3.")
+    make = FMU3Slave if fmi3 else FMU2Slave
+    fmu = make(guid=md.guid, unzipDirectory=unzipdir,
+               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
     vrs = {v.name: v.valueReference for v in md.modelVariables}
     try:
         fmu.instantiate()
         try:
-            fmu.setupExperiment(startTime=0.0)
-            for name, value in (integers or {}).items():
-                fmu.setInteger([vrs[name]], [int(value)])
-            fmu.enterInitializationMode()
+            if fmi3:
+                for name, value in (integers or {}).items():
+                    fmu.setInt64([vrs[name]], [int(value)])
+                fmu.enterInitializationMode(startTime=0.0)
+            else:
+                fmu.setupExperiment(startTime=0.0)
+                for name, value in (integers or {}).items():
+                    fmu.setInteger([vrs[name]], [int(value)])
+                fmu.enterInitializationMode()
             fmu.exitInitializationMode()
-            yield Slave(fmu, unzipdir, vrs)
+            yield Slave(Fmi3Calls(fmu) if fmi3 else fmu, unzipdir, vrs)
             fmu.terminate()
         finally:
             fmu.freeInstance()
@@ -86,6 +115,32 @@ def gauss_seidel(plant, ctrl, h, t_end):
             p.doStep(t, dt)
             c.doStep(t, dt)
     return {name: rows[:, i] for i, name in enumerate(COLUMNS)}
+
+
+def summary(trace):
+    """The paper's summary of a trace, as src/master/closed_loop.rs's Summary::of computes it
+    (trapezoid rule): {column of summary.csv: value}."""
+    t = trace["t"]
+
+    def rms_until(name, t_end):
+        y, integral, reached = trace[name], 0.0, False
+        for k in range(1, len(t)):
+            if t[k] > t_end * (1.0 + 1e-12):
+                break
+            integral += 0.5 * (y[k] * y[k] + y[k - 1] * y[k - 1]) * (t[k] - t[k - 1])
+            reached = abs(t[k] - t_end) <= 1e-9 * max(t_end, 1.0)
+        return float(np.sqrt(integral / t_end)) if reached else float("nan")
+
+    return {
+        "irms10": rms_until("e", 10.0),
+        "irms20": rms_until("e", 20.0),
+        "irms30": rms_until("e", 30.0),
+        "max_abs_e": float(np.max(np.abs(trace["e"]))),
+        "M_hat_final": float(trace["M_hat"][-1]),
+        "theta1_hat_final": float(trace["theta1_hat"][-1]),
+        "theta2_hat_final": float(trace["theta2_hat"][-1]),
+        "friction_err_rms": rms_until("F_err", float(t[-1])),
+    }
 
 
 def jacobi_like_fmpy_ssp(plant, ctrl, h, t_end):
