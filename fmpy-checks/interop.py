@@ -2,6 +2,7 @@
 
 interop.py inputs CASE_CSV OUT_DIR   -> OUT_DIR/plant_inputs.csv, OUT_DIR/controller_inputs.csv
 interop.py compare CASE_CSV OUT_DIR  -> exit status 1 if a replay differs from the recording
+interop.py same FMI2_CSV FMI3_CSV    -> exit status 1 unless the two fmusim runs agree to 1e-12
 """
 
 import sys
@@ -87,8 +88,24 @@ def compare(case_csv, out, fmu_dir=Path("target/fmu")):
     return ok
 
 
+def same(fmi2_csv, fmi3_csv, tol=1e-12):
+    """An FMI 3.0 run against the FMI 2.0 run of the same FMU: the same rows and columns, every
+    value within `tol`; prints the largest difference per column."""
+    a, b = read(fmi2_csv), read(fmi3_csv)
+    if a.shape != b.shape or a.dtype.names != b.dtype.names:
+        print(f"{fmi3_csv.name}: {b.shape} rows of {b.dtype.names}, the FMI 2.0 run has "
+              f"{a.shape} of {a.dtype.names}")
+        return False
+    worst = {n: float(np.max(np.abs(a[n] - b[n]))) for n in a.dtype.names}
+    print(f"{fmi3_csv.stem}: {len(a)} rows; max |FMI 3.0 - FMI 2.0| = "
+          + ", ".join(f"{n} {d:.1e}" for n, d in worst.items()))
+    return all(d <= tol for d in worst.values())
+
+
 if __name__ == "__main__":
     cmd, case_csv, out = sys.argv[1], Path(sys.argv[2]), Path(sys.argv[3])
+    if cmd == "same":
+        sys.exit(0 if same(case_csv, out) else 1)
     if cmd == "inputs":
         inputs(case_csv, out)
     else:

@@ -9,6 +9,8 @@
 #    theta1_hat, theta2_hat, M_hat) to 1e-6, and the outputs that feed through from the inputs
 #    (the plant's a, the controller's u, e, F_hat, z_m) one sample later (fmusim records them
 #    before it sets the inputs of the point, an open-loop replay lags them one sample).
+# 3. the same four runs of the FMI 3.0 archives (target/fmu/3.0/): each must match the FMI 2.0
+#    run of the same FMU column by column to 1e-12 (the same model code behind both).
 #
 # Every fmusim run must exit with status 0. fmusim is not on any package registry: its path is
 # $FMUSIM (point it at your build; CI sets it); its runtime libraries come from apt.
@@ -27,13 +29,13 @@ if ldd "$fmusim" | grep -q "not found"; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libxml2 libminizip1 libsundials-cvode6 >/dev/null
 fi
-[ -f target/fmu/LuGreMover.fmu ] || cargo run --release --locked -- package
+{ [ -f target/fmu/LuGreMover.fmu ] && [ -f target/fmu/3.0/LuGreMover.fmu ]; } || cargo run --release --locked -- package
 [ -f target/paper/case5.csv ] || cargo run --release --locked -- paper
 mkdir -p "$out"
 py=fmpy-checks/.venv/bin/python
 $py fmpy-checks/interop.py inputs target/paper/case5.csv "$out"
 
-sim() { # name, fmu, extra args...
+sim() { # name, fmu (path below target/fmu, without .fmu), extra args...
   local name=$1 fmu=$2; shift 2
   echo "interop.sh: fmusim $name"
   local rc=0
@@ -51,4 +53,14 @@ sim plant_case5 LuGreMover --stop-time 30 --output-interval 1e-3 \
 sim controller_case5 AdaptiveController --stop-time 30 --output-interval 1e-3 \
   --input-file "$out/controller_inputs.csv" || status=1
 $py fmpy-checks/interop.py compare target/paper/case5.csv "$out" || status=1
+# FMI 3.0: the same runs, each compared with its FMI 2.0 twin.
+sim plant_alone_fmi3 3.0/LuGreMover || status=1
+sim controller_alone_fmi3 3.0/AdaptiveController || status=1
+sim plant_case5_fmi3 3.0/LuGreMover --stop-time 30 --output-interval 1e-3 \
+  --input-file "$out/plant_inputs.csv" || status=1
+sim controller_case5_fmi3 3.0/AdaptiveController --stop-time 30 --output-interval 1e-3 \
+  --input-file "$out/controller_inputs.csv" || status=1
+for run in plant_alone controller_alone plant_case5 controller_case5; do
+  $py fmpy-checks/interop.py same "$out/$run.csv" "$out/${run}_fmi3.csv" || status=1
+done
 exit $status
