@@ -155,10 +155,17 @@ fn packaging_is_reproducible() {
     let dir = fmu_dir();
     let again = lugre_servo::package::target_dir().join("fmu-test-again");
     lugre_servo::package::package_all(&again).unwrap();
-    for spec in lugre_servo::package::FMUS {
-        let id = spec.model_identifier();
-        let a = std::fs::read(dir.join(format!("{id}.fmu"))).unwrap();
-        let b = std::fs::read(again.join(format!("{id}.fmu"))).unwrap();
-        assert!(a == b, "{id}.fmu differs between two packaging runs");
+    let fmi3 = lugre_servo::package::fmi3_dir;
+    for (first, second) in [(dir.clone(), again.clone()), (fmi3(&dir), fmi3(&again))] {
+        for spec in lugre_servo::package::FMUS {
+            let name = spec.archive_name();
+            let a = std::fs::read(first.join(&name)).unwrap();
+            let b = std::fs::read(second.join(&name)).unwrap();
+            assert!(
+                a == b,
+                "{} differs between two packaging runs",
+                first.join(&name).display()
+            );
+        }
     }
 }

@@ -1,5 +1,6 @@
-//! The binaries inside the packaged archives load on glibc 2.17 and later, export the FMI 2.0
-//! functions and nothing else, and are small (no debug info): read from the .fmu files as a user
+//! The binaries inside the packaged archives load on glibc 2.17 and later, export the functions
+//! of their FMI version and nothing else (FMI 2.0: `binaries/linux64/`, FMI 3.0 in `3.0/`:
+//! `binaries/x86_64-linux/`), and are small (no debug info): read from the .fmu files as a user
 //! gets them, with the `object` crate.
 
 mod common;
@@ -61,14 +62,111 @@ const FMI2_ME: [&str; 10] = [
     "fmi2GetNominalsOfContinuousStates",
 ];
 
+/// Every function of the FMI 3.0 API (common, model exchange, co-simulation, scheduled
+/// execution): an FMI 3.0 binary exports them all, those it does not offer answering fmi3Error.
+const FMI3: [&str; 75] = [
+    // Common: inquire version, instantiate and free, modes, debug logging.
+    "fmi3GetVersion",
+    "fmi3SetDebugLogging",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3FreeInstance",
+    "fmi3EnterInitializationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3EnterEventMode",
+    "fmi3Terminate",
+    "fmi3Reset",
+    // Getting and setting variable values.
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt8",
+    "fmi3GetUInt8",
+    "fmi3GetInt16",
+    "fmi3GetUInt16",
+    "fmi3GetInt32",
+    "fmi3GetUInt32",
+    "fmi3GetInt64",
+    "fmi3GetUInt64",
+    "fmi3GetBoolean",
+    "fmi3GetString",
+    "fmi3GetBinary",
+    "fmi3GetClock",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt8",
+    "fmi3SetUInt8",
+    "fmi3SetInt16",
+    "fmi3SetUInt16",
+    "fmi3SetInt32",
+    "fmi3SetUInt32",
+    "fmi3SetInt64",
+    "fmi3SetUInt64",
+    "fmi3SetBoolean",
+    "fmi3SetString",
+    "fmi3SetBinary",
+    "fmi3SetClock",
+    // Dependencies, FMU state, derivatives, configuration mode.
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetVariableDependencies",
+    "fmi3GetFMUState",
+    "fmi3SetFMUState",
+    "fmi3FreeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState",
+    "fmi3DeserializeFMUState",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative",
+    "fmi3EnterConfigurationMode",
+    "fmi3ExitConfigurationMode",
+    // Clocks and discrete states.
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3UpdateDiscreteStates",
+    // Model exchange.
+    "fmi3EnterContinuousTimeMode",
+    "fmi3CompletedIntegratorStep",
+    "fmi3SetTime",
+    "fmi3SetContinuousStates",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetEventIndicators",
+    "fmi3GetContinuousStates",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfContinuousStates",
+    // Co-simulation and scheduled execution.
+    "fmi3EnterStepMode",
+    "fmi3GetOutputDerivatives",
+    "fmi3DoStep",
+    "fmi3ActivateModelPartition",
+];
+
 const MAX_BYTES: usize = 2 << 20;
 
-fn binary(model_identifier: &str) -> Vec<u8> {
-    let file = std::fs::File::open(common::fmu_path(model_identifier)).expect("archive");
+/// (archive, binary entry) of an FMU's FMI 2.0 or FMI 3.0 archive.
+fn location(model_identifier: &str, fmi3: bool) -> (std::path::PathBuf, String) {
+    if fmi3 {
+        let dir = lugre_servo::package::fmi3_dir(&common::fmu_dir());
+        let entry = format!("binaries/x86_64-linux/{model_identifier}.so");
+        (dir.join(format!("{model_identifier}.fmu")), entry)
+    } else {
+        let entry = format!("binaries/linux64/{model_identifier}.so");
+        (common::fmu_path(model_identifier), entry)
+    }
+}
+
+fn binary(model_identifier: &str, fmi3: bool) -> Vec<u8> {
+    let (archive, name) = location(model_identifier, fmi3);
+    let file = std::fs::File::open(archive).expect("archive");
     let mut zip = zip::ZipArchive::new(file).expect("zip");
-    let mut entry = zip
-        .by_name(&format!("binaries/linux64/{model_identifier}.so"))
-        .expect("binary in the archive");
+    let mut entry = zip.by_name(&name).expect("binary in the archive");
     let mut bytes = Vec::new();
     entry.read_to_end(&mut bytes).expect("read");
     bytes
@@ -103,8 +201,13 @@ fn dynamic_interface(data: &[u8]) -> (Vec<String>, Vec<(u32, u32)>) {
     (exports, glibc)
 }
 
-fn check(model_identifier: &str) {
-    let so = binary(model_identifier);
+fn check(model_identifier: &str, fmi3: bool) {
+    let so = binary(model_identifier, fmi3);
+    let (expected, allowed): (&[&str], &[&str]) = if fmi3 {
+        (&FMI3, &[])
+    } else {
+        (&FMI2_CS, &FMI2_ME)
+    };
     assert!(
         so.len() <= MAX_BYTES,
         "{model_identifier}.so is {} bytes (debug info left in?)",
@@ -113,16 +216,16 @@ fn check(model_identifier: &str) {
     let (exports, glibc) = dynamic_interface(&so);
     let foreign: Vec<_> = exports
         .iter()
-        .filter(|s| !FMI2_CS.contains(&s.as_str()) && !FMI2_ME.contains(&s.as_str()))
+        .filter(|s| !expected.contains(&s.as_str()) && !allowed.contains(&s.as_str()))
         .collect();
     assert!(foreign.is_empty(), "{model_identifier} exports {foreign:?}");
-    for f in FMI2_CS {
+    for f in expected {
         assert!(
             exports.iter().any(|e| e == f),
             "{model_identifier} lacks {f}"
         );
     }
-    assert_eq!(exports.len(), FMI2_CS.len());
+    assert_eq!(exports.len(), expected.len());
     assert!(
         !glibc.is_empty(),
         "{model_identifier} names no GLIBC version"
@@ -145,10 +248,20 @@ fn check(model_identifier: &str) {
 
 #[test]
 fn plant_binary_is_portable() {
-    check("LuGreMover");
+    check("LuGreMover", false);
 }
 
 #[test]
 fn controller_binary_is_portable() {
-    check("AdaptiveController");
+    check("AdaptiveController", false);
+}
+
+#[test]
+fn fmi3_plant_binary_is_portable_and_exports_the_fmi3_api() {
+    check("LuGreMover", true);
+}
+
+#[test]
+fn fmi3_controller_binary_is_portable_and_exports_the_fmi3_api() {
+    check("AdaptiveController", true);
 }
