@@ -28,7 +28,7 @@ pub use model::{FmuInfo, InfoCell, Model, describe};
 #[doc(hidden)]
 pub use model_description as __model_description;
 pub use state::{Call, SlaveState};
-pub use values::check_value;
+pub use values::{check_value, settable};
 
 /// The status a safe-Rust FMI operation ends with; mapped 1:1 onto `fmi2Status`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]

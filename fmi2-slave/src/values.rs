@@ -142,22 +142,7 @@ impl<M: Model> Instance<M> {
     }
 
     fn settable(&self, var: &Variable) -> Result<(), &'static str> {
-        if !var.is_settable() {
-            return Err(match var.causality {
-                Causality::Output => "it is an output",
-                Causality::CalculatedParameter => "it is a calculated parameter",
-                Causality::Independent => "it is the independent variable",
-                _ => "it is not a parameter or an input",
-            });
-        }
-        let after_init = self.core.state == SlaveState::StepComplete;
-        if after_init
-            && var.causality == Causality::Parameter
-            && var.variability != model_description::Variability::Tunable
-        {
-            return Err("a fixed parameter cannot change after initialization");
-        }
-        Ok(())
+        settable(var, self.core.state == SlaveState::StepComplete)
     }
 
     pub fn get_string(&mut self, vrs: &[u32]) -> Status {
@@ -181,6 +166,26 @@ impl<M: Model> Instance<M> {
             None => Status::Ok,
         }
     }
+}
+
+/// Whether a master may set `var`, before or during initialization, or after it (`after_init`:
+/// in the step mode of either standard, where only inputs and tunable parameters change).
+pub fn settable(var: &Variable, after_init: bool) -> Result<(), &'static str> {
+    if !var.is_settable() {
+        return Err(match var.causality {
+            Causality::Output => "it is an output",
+            Causality::CalculatedParameter => "it is a calculated parameter",
+            Causality::Independent => "it is the independent variable",
+            _ => "it is not a parameter or an input",
+        });
+    }
+    if after_init
+        && var.causality == Causality::Parameter
+        && var.variability != model_description::Variability::Tunable
+    {
+        return Err("a fixed parameter cannot change after initialization");
+    }
+    Ok(())
 }
 
 /// The value rules of a variable: finite, within declared bounds, an enumeration item.

@@ -20,26 +20,18 @@ pub struct StepOutcome {
 }
 
 impl<M: Model> Instance<M> {
+    /// A new instance, every variable at its start value, logging to `log`.
     pub fn new(log: Log) -> Self {
-        Instance {
-            log,
-            core: Core::new(),
-        }
+        let core = Core::new();
+        Instance { log, core }
     }
 
+    /// The call-order state (the shared core's; FMI 3.0 names in [`crate::state_name`]).
     pub fn state(&self) -> SlaveState {
         self.core.state
     }
 
-    pub fn time(&self) -> f64 {
-        self.core.time
-    }
-
-    pub fn model(&self) -> &M {
-        &self.core.model
-    }
-
-    pub fn log_mut(&mut self) -> &mut Log {
+    pub(crate) fn log_mut(&mut self) -> &mut Log {
         &mut self.log
     }
 
@@ -253,41 +245,6 @@ impl<M: Model> Instance<M> {
             ))),
             _ => Ok(()),
         }
-    }
-
-    /// fmi3GetFMUState: a snapshot of everything but the logger.
-    pub(crate) fn save_state(&mut self) -> Result<Core<M>, Status> {
-        self.guard(Call::GetFMUState)?;
-        Ok(self.core.clone())
-    }
-
-    /// fmi3SetFMUState: back to a snapshot, including its call-order state.
-    pub(crate) fn restore_state(&mut self, core: &Core<M>) -> Status {
-        if let Err(s) = self.guard(Call::SetFMUState) {
-            return s;
-        }
-        self.core.clone_from(core);
-        Status::Ok
-    }
-
-    /// The serialized form of a snapshot: fmi2-slave's (versioned, checksummed, naming the
-    /// model and build), which the two interfaces share.
-    pub(crate) fn serialize_state(
-        &mut self,
-        call: Call,
-        core: &Core<M>,
-    ) -> Result<Vec<u8>, Status> {
-        self.guard(call)?;
-        Ok(fmi2_slave::snapshot::serialize(core))
-    }
-
-    /// fmi3DeserializeFMUState: a snapshot from bytes, refused with the reason if they are not
-    /// a state of this model and build.
-    pub(crate) fn deserialize_state(&mut self, bytes: &[u8]) -> Result<Core<M>, Status> {
-        const CALL: Call = Call::DeserializeFMUState;
-        self.guard(CALL)?;
-        fmi2_slave::snapshot::deserialize::<M>(bytes)
-            .map_err(|e| self.fail(format_args!("{}: refused: {e}", CALL.c_name())))
     }
 
     pub(crate) fn refuse(&mut self, call: Call, why: &str) -> Status {

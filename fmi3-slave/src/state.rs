@@ -149,32 +149,34 @@ mod tests {
     use super::*;
     use SlaveState::*;
 
-    #[test]
-    fn the_standard_co_simulation_sequence_is_allowed() {
-        assert!(Call::SetFloat64.allowed_in(Instantiated));
-        assert!(Call::EnterInitializationMode.allowed_in(Instantiated));
-        assert!(Call::GetFloat64.allowed_in(InitializationMode));
-        assert!(Call::ExitInitializationMode.allowed_in(InitializationMode));
-        assert!(Call::DoStep.allowed_in(StepComplete));
-        assert!(Call::SetInt64.allowed_in(StepComplete));
-        assert!(Call::Terminate.allowed_in(StepComplete));
-        assert!(Call::GetFloat64.allowed_in(Terminated));
-        assert!(Call::Reset.allowed_in(Terminated));
-        assert!(Call::SetFMUState.allowed_in(StepFailed));
-    }
+    /// (call, state, allowed): the co-simulation sequence of FMI 3.0 section 4.2, and the calls
+    /// it rules out.
+    const CASES: &[(Call, SlaveState, bool)] = &[
+        (Call::SetFloat64, Instantiated, true),
+        (Call::EnterInitializationMode, Instantiated, true),
+        (Call::GetFloat64, InitializationMode, true),
+        (Call::ExitInitializationMode, InitializationMode, true),
+        (Call::DoStep, StepComplete, true),
+        (Call::SetInt64, StepComplete, true),
+        (Call::Terminate, StepComplete, true),
+        (Call::GetFloat64, Terminated, true),
+        (Call::Reset, Terminated, true),
+        (Call::SetFMUState, StepFailed, true),
+        (Call::DoStep, Instantiated, false),
+        (Call::DoStep, InitializationMode, false),
+        (Call::DoStep, StepFailed, false),
+        (Call::GetFloat64, Instantiated, false),
+        (Call::SetFloat64, Terminated, false),
+        (Call::EnterInitializationMode, StepComplete, false),
+        (Call::ExitInitializationMode, StepComplete, false),
+    ];
 
     #[test]
-    fn out_of_order_calls_are_not() {
-        assert!(!Call::DoStep.allowed_in(Instantiated));
-        assert!(!Call::DoStep.allowed_in(InitializationMode));
-        assert!(!Call::DoStep.allowed_in(StepFailed));
-        assert!(!Call::GetFloat64.allowed_in(Instantiated));
-        assert!(!Call::SetFloat64.allowed_in(Terminated));
-        assert!(!Call::EnterInitializationMode.allowed_in(StepComplete));
-        assert!(!Call::ExitInitializationMode.allowed_in(StepComplete));
-        for &call in Call::ALL {
-            assert!(!call.allowed_in(Fatal), "{call:?} after a panic");
+    fn the_table_allows_the_co_simulation_sequence_and_nothing_after_a_panic() {
+        for &(call, state, allowed) in CASES {
+            assert_eq!(call.allowed_in(state), allowed, "{call:?} in {state:?}");
         }
+        assert!(Call::ALL.iter().all(|c| !c.allowed_in(Fatal)));
     }
 
     #[test]

@@ -5,7 +5,7 @@ use crate::instance::Instance;
 use crate::{Call, state_name};
 use fmi2_slave::{Model, SlaveState, Status};
 use model_description::fmi3::{time_value_reference, type_name};
-use model_description::{Causality, Kind, Variability, Variable};
+use model_description::{Causality, Kind, Variable};
 
 /// The FMI 3.0 variable types, which name their get and set functions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -165,7 +165,10 @@ impl<M: Model> Instance<M> {
                 }
                 Err(s) => return s,
             };
-            if let Err(why) = self.settable(var) {
+            // Parameters and inputs before and during initialization; inputs and tunable
+            // parameters in Step Mode.
+            let in_step_mode = self.core.state == SlaveState::StepComplete;
+            if let Err(why) = fmi2_slave::settable(var, in_step_mode) {
                 return self.fail(format_args!(
                     "{}: cannot set '{}' (vr {vr}) in {}: {why}",
                     call.c_name(),
@@ -190,25 +193,6 @@ impl<M: Model> Instance<M> {
         self.core.needs_configure |= parameter_changed;
         self.core.outputs_stale |= !vrs.is_empty();
         Status::Ok
-    }
-
-    /// FMI 3.0 lets a master set parameters and inputs before and during initialization, and
-    /// inputs and tunable parameters in Step Mode.
-    fn settable(&self, var: &Variable) -> Result<(), &'static str> {
-        if !var.is_settable() {
-            return Err(match var.causality {
-                Causality::Output => "it is an output",
-                Causality::CalculatedParameter => "it is a calculated parameter",
-                _ => "it is not a parameter or an input",
-            });
-        }
-        if self.core.state == SlaveState::StepComplete
-            && var.causality == Causality::Parameter
-            && var.variability != Variability::Tunable
-        {
-            return Err("a fixed parameter cannot change after initialization");
-        }
-        Ok(())
     }
 
     /// fmi3Get/SetString and Binary: the project's FMUs declare no variable of these types, so

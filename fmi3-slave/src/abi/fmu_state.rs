@@ -1,5 +1,6 @@
-//! FMU states at the C ABI: get, set, free, and the serialized form (fmi2-slave's snapshots and
-//! their registry, which the two interfaces share).
+//! FMU states at the C ABI: get, set, free, and the serialized form. The snapshots (the core:
+//! everything but the logger), their registry and their serialized form (versioned,
+//! checksummed, naming the model and build) are fmi2-slave's, the same for both interfaces.
 
 use super::{Slot, with_slot};
 use crate::sys::*;
@@ -44,7 +45,10 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi3Instance, out: *mut fmi3FMUState) -
     let body = |slot: &mut Slot<M>| {
         // SAFETY: the caller's contract for `out`.
         match unsafe { slice_mut(out, 1) } {
-            Some(out) => store(slot, CALL, &mut out[0], |inst| inst.save_state()),
+            Some(out) => store(slot, CALL, &mut out[0], |inst| {
+                inst.guard(CALL)?;
+                Ok(inst.core.clone())
+            }),
             None => slot.instance.refuse(CALL, "FMUState is a NULL pointer"),
         }
     };
@@ -60,9 +64,16 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi3Instance, s: fmi3FMUState) -> fmi3S
         let Slot {
             instance, states, ..
         } = slot;
-        match states.get(s) {
-            Some(snap) => instance.restore_state(&snap.core),
-            None => instance.refuse(CALL, &format!("FMUState {NOT_OURS}")),
+        let Some(snap) = states.get(s) else {
+            return instance.refuse(CALL, &format!("FMUState {NOT_OURS}"));
+        };
+        // Back to the snapshot, its call-order state included.
+        match instance.guard(CALL) {
+            Ok(()) => {
+                instance.core.clone_from(&snap.core);
+                Status::Ok
+            }
+            Err(status) => status,
         }
     };
     // SAFETY: the caller's contract for `c`.
@@ -104,8 +115,8 @@ fn with_serialized<M: Model>(
     let Some(snap) = states.get(s) else {
         return instance.refuse(call, &format!("FMUState {NOT_OURS}"));
     };
-    match instance.serialize_state(call, &snap.core) {
-        Ok(bytes) => write(instance, &bytes),
+    match instance.guard(call) {
+        Ok(()) => write(instance, &fmi2_slave::snapshot::serialize(&snap.core)),
         Err(status) => status,
     }
 }
@@ -177,9 +188,11 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     let body = |slot: &mut Slot<M>| {
         // SAFETY: the caller's contract for `bytes` and `s`.
         match unsafe { (slice(bytes, size), slice_mut(s, 1)) } {
-            (Some(data), Some(out)) => {
-                store(slot, CALL, &mut out[0], |inst| inst.deserialize_state(data))
-            }
+            (Some(data), Some(out)) => store(slot, CALL, &mut out[0], |inst| {
+                inst.guard(CALL)?;
+                fmi2_slave::snapshot::deserialize::<M>(data)
+                    .map_err(|e| inst.refuse(CALL, &format!("refused: {e}")))
+            }),
             _ => slot
                 .instance
                 .refuse(CALL, "the buffer or FMUState is a NULL pointer"),
