@@ -8,7 +8,10 @@
 # 2. The same under valgrind (full co-simulation, 10,000 cycles; 20 load/unload cycles, each of
 #    which makes valgrind read the FMU binary's debug information again): any memcheck error or
 #    definitely lost block fails. RSS is valgrind's own there: printed, not judged.
-# 3. The hostile-input fuzz test (tests/fuzz_abi.rs) under valgrind for 24 cases per FMU: invalid
+# 3. The FMI 3.0 layer's test (tests/fmi3_abi.rs: refusals, FMU states, 50 instance cycles that
+#    leave their states to fmi3FreeInstance) under valgrind: any memcheck error or definitely
+#    lost block fails.
+# 4. The hostile-input fuzz test (tests/fuzz_abi.rs) under valgrind for 24 cases per FMU: invalid
 #    reads or writes behind the pointer guards of the C ABI would show here.
 #
 # No suppression file: the only non-definite report (the main thread's handle in Rust's std,
@@ -28,6 +31,10 @@ $soak --fmu-dir "$fmu_dir" --t-end 30 --cycles 10000 --load-cycles 1000
 echo "valgrind.sh: soak under valgrind memcheck"
 valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
   $soak --fmu-dir "$fmu_dir" --t-end 30 --cycles 10000 --load-cycles 20 --rss-limit-kib 0
+
+echo "valgrind.sh: fmi3_abi (the FMI 3.0 layer) under valgrind memcheck"
+CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q" \
+  cargo test --locked --test fmi3_abi
 
 echo "valgrind.sh: fuzz_abi under valgrind memcheck"
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=no -q" \

@@ -520,3 +520,40 @@ fn step_get_and_set_do_not_allocate_across_a_load_step() {
     assert_eq!(allocations, 0);
     assert!(y.iter().all(|v| v.is_finite()) && y[0] != 0.0, "{y:?}");
 }
+
+#[test]
+fn instances_and_the_states_they_keep_are_freed() {
+    // The description is built at the first use and kept until the binary is unloaded.
+    drop(Fmu::<LuGreMover>::started(|_| {}));
+    let before = test_support::alloc::net_bytes();
+    for _ in 0..50 {
+        let f = Fmu::<LuGreMover>::started(|_| {});
+        run(&f, 0.0, 10);
+        let (mut a, mut b, mut size): (fmi3FMUState, fmi3FMUState, usize) =
+            (null_mut(), null_mut(), 0);
+        // SAFETY: a live instance and output cells; the buffer has `size` bytes.
+        unsafe {
+            assert_eq!(abi::get_fmu_state::<LuGreMover>(f.c, &mut a), OK);
+            assert_eq!(
+                abi::serialized_fmu_state_size::<LuGreMover>(f.c, a, &mut size),
+                OK
+            );
+            let mut bytes = vec![0u8; size];
+            assert_eq!(
+                abi::serialize_fmu_state::<LuGreMover>(f.c, a, bytes.as_mut_ptr(), size),
+                OK
+            );
+            assert_eq!(
+                abi::deserialize_fmu_state::<LuGreMover>(f.c, bytes.as_ptr(), size, &mut b),
+                OK
+            );
+        }
+        // Neither state is freed by the master: fmi3FreeInstance frees them.
+        drop(f);
+    }
+    assert_eq!(
+        test_support::alloc::net_bytes(),
+        before,
+        "bytes left allocated"
+    );
+}
