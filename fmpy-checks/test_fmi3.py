@@ -79,3 +79,32 @@ def test_fmi3_pair_gives_the_fmi2_trace_and_the_paper_summary(fmu_dir, fmi3_dir,
     print(f"case {case}: FMI 3.0 summary {ours}\ncase {case}: summary.csv       {paper}")
     for name, value in paper.items():
         assert ours[name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
+
+
+def test_the_packaged_binary_logs_through_the_fmi3_callback(fmi3_dir):
+    """The archive's binary (linked by zig, with the layer's C logger bridge) reports its
+    refusals to the master's fmi3LogMessageCallback: a foreign token at instantiation, then a
+    call out of order, each with fmi3Error (3) and category logStatusError."""
+    from fmpy import extract
+    from fmpy.fmi3 import FMU3Slave
+    path = fmi3_dir / "LuGreMover.fmu"
+    md = read_model_description(str(path))
+    unzipdir = extract(str(path))
+    seen = []
+
+    def log(env, status, category, message):
+        seen.append((status, category.decode(), message.decode()))
+
+    wrong = FMU3Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=unzipdir,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="wrong")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        wrong.instantiate(logMessage=log)
+    assert seen[-1][:2] == (3, "logStatusError")
+    assert "instantiationToken mismatch" in seen[-1][2], seen
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzipdir,
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="early")
+    fmu.instantiate(logMessage=log)
+    with pytest.raises(Exception):
+        fmu.doStep(0.0, 1e-3)
+    assert seen[-1] == (3, "logStatusError", "fmi3DoStep is not allowed in state Instantiated")
+    fmu.freeInstance()
