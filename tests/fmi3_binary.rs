@@ -161,11 +161,11 @@ fn the_fmi3_binary_steps_as_the_fmi2_layer_and_shares_its_fmu_state_format() {
     let mut restored = null_mut();
     assert_eq!(fmi2.deserialize(&bytes, &mut restored), common::raw::OK);
     assert_eq!(fmi2.set_state(restored), common::raw::OK);
-    for k in 6_001..7_000 {
+    for (k, &x) in x2.iter().enumerate().take(7_000).skip(6_001) {
         let t = k as f64 * 1e-3;
         assert_eq!(fmi2.set(&u, &force_at(t)), common::raw::OK);
         assert_eq!(fmi2.step(t, 1e-3), common::raw::OK);
         assert_eq!(fmi2.get(&outs[..1], &mut y2[..1]), common::raw::OK);
-        assert_eq!(y2[0].to_bits(), x2[k].to_bits(), "t = {t}");
+        assert_eq!(y2[0].to_bits(), x.to_bits(), "t = {t}");
     }
 }
