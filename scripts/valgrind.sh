@@ -10,7 +10,7 @@
 #    definitely lost block fails. RSS is valgrind's own there: printed, not judged.
 # 3. The FMI 3.0 layer's test (tests/fmi3_abi.rs: refusals, FMU states, 50 instance cycles that
 #    leave their states to fmi3FreeInstance) under valgrind: any memcheck error or definitely
-#    lost block fails.
+#    lost block fails; and its hostile-input fuzz test (tests/fuzz_fmi3.rs), 24 cases per FMU.
 # 4. The hostile-input fuzz test (tests/fuzz_abi.rs) under valgrind for 24 cases per FMU: invalid
 #    reads or writes behind the pointer guards of the C ABI would show here.
 #
@@ -35,6 +35,8 @@ valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
 echo "valgrind.sh: fmi3_abi (the FMI 3.0 layer) under valgrind memcheck"
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q" \
   cargo test --locked --test fmi3_abi
+CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=no -q" \
+  PROPTEST_CASES=${VALGRIND_FUZZ_CASES:-24} cargo test --locked --test fuzz_fmi3
 
 echo "valgrind.sh: fuzz_abi under valgrind memcheck"
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=no -q" \
