@@ -13,7 +13,10 @@
 use crate::load::LoadSchedule;
 use crate::lugre::LugreParams;
 use nalgebra::{Matrix3, SVector, Vector3};
-use ode::{Limits, OdeError, OdeSystem, Rosenbrock, Stats, Tolerance};
+use ode::{
+    EventError, OdeError, OdeSystem, Rosenbrock, Stats, TimeEventSystem, Tolerance,
+    integrate_across_events,
+};
 use std::fmt;
 
 /// Default relative tolerance of the integrator (see [`PlantParams::tolerance`]).
@@ -152,6 +155,42 @@ impl OdeSystem<3> for MoverDynamics {
     /// Inputs are held over a stretch: f does not depend on t.
     fn time_derivative(&self, _t: f64, _y: &SVector<f64, 3>) -> SVector<f64, 3> {
         Vector3::zeros()
+    }
+}
+
+/// The plant with its inputs held, as a continuous-time system with time events (the load
+/// steps): the one model the co-simulation step integrates and model exchange exposes.
+#[derive(Clone, Copy, Debug)]
+pub struct HeldPlant<'a> {
+    pub params: &'a PlantParams,
+    /// Thrust u [N].
+    pub u: f64,
+    /// Load input m_load [kg].
+    pub m_ext: f64,
+}
+
+impl TimeEventSystem<3> for HeldPlant<'_> {
+    type Stretch = MoverDynamics;
+    type Error = PlantError;
+
+    /// The mover's ODE with the mass of the stretch after `t`; refused where that mass is not
+    /// positive.
+    fn stretch(&self, t: f64) -> Result<MoverDynamics, PlantError> {
+        let mass = self.params.load.mass(self.params.m0, t, self.m_ext);
+        if mass <= 0.0 || !mass.is_finite() {
+            return Err(PlantError::NonPositiveMass { t, mass });
+        }
+        Ok(MoverDynamics {
+            lugre: self.params.lugre,
+            mass,
+            theta: self.params.m0 / mass,
+            u: self.u,
+        })
+    }
+
+    /// The next load step after `t`.
+    fn next_time_event(&self, t: f64, t_end: f64) -> Option<f64> {
+        self.params.load.next_event(t, t_end)
     }
 }
 
@@ -348,57 +387,62 @@ impl Plant {
             return Ok(report);
         }
         let t_end = t + h;
-        let load = &self.params.load;
-        report.load_events = load.events_in(t, t_end) as u32;
+        report.load_events = self.params.load.events_in(t, t_end) as u32;
 
-        let (y_saved, solver_saved) = (self.y, self.solver.clone());
         // Integrate the displacement over this step, x - x(t), rather than x: the physics is
         // translation invariant, and the error test on x then means the same whether the mover
         // is at 0 or 100 m (the relative tolerance would loosen with |x| otherwise).
         let x_start = self.y[0];
         self.y[0] = 0.0;
-        let mut budget = self.params.max_substeps;
-        let mut s = t;
-        loop {
-            let e = load.next_event(s, t_end).unwrap_or(t_end);
-            let sys = self.dynamics(s, u, m_ext);
-            if sys.mass <= 0.0 || !sys.mass.is_finite() {
-                self.y = y_saved;
-                self.solver = solver_saved;
-                return Err(PlantError::NonPositiveMass {
-                    t: s,
-                    mass: sys.mass,
-                });
-            }
-            let limits = Limits {
-                max_steps: budget,
-                h_min: 0.0,
-            };
-            match self
-                .solver
-                .integrate(&sys, s, e, &mut self.y, &self.tol, &limits)
-            {
-                Ok(stats) => {
-                    budget = budget.saturating_sub(stats.steps());
-                    report.stats.accumulate(&stats);
-                    report.segments += 1;
-                }
-                Err(error) => {
-                    self.y = y_saved;
-                    self.solver = solver_saved;
-                    return Err(PlantError::Solver {
-                        t_start: s,
-                        t_end: e,
-                        error,
-                    });
-                }
-            }
-            if e == t_end {
-                self.y[0] += x_start;
-                return Ok(report);
-            }
-            s = e;
+        let held = HeldPlant {
+            params: &self.params,
+            u,
+            m_ext,
+        };
+        let result = integrate_across_events(
+            &mut self.solver,
+            &held,
+            (t, t_end),
+            &mut self.y,
+            &self.tol,
+            self.params.max_substeps,
+        );
+        self.y[0] += x_start;
+        let done = result.map_err(|e| match e {
+            EventError::Model { error, .. } => error,
+            EventError::Solver {
+                t_start,
+                t_end,
+                error,
+            } => PlantError::Solver {
+                t_start,
+                t_end,
+                error,
+            },
+        })?;
+        report.segments = done.segments;
+        report.stats = done.stats;
+        Ok(report)
+    }
+
+    /// The plant as a continuous-time system with its inputs held: what every interface
+    /// integrates or exposes.
+    pub fn held(&self, u: f64, m_ext: f64) -> HeldPlant<'_> {
+        HeldPlant {
+            params: &self.params,
+            u,
+            m_ext,
         }
+    }
+
+    /// Replaces the state [x, v, z] (model exchange: the importer's solver owns it); refuses a
+    /// non-finite one. The integrator's step-size memory is kept: it is the co-simulation's.
+    pub fn set_state(&mut self, y: [f64; 3]) -> Result<(), String> {
+        if !y.iter().all(|x| x.is_finite()) {
+            return Err(format!("plant state [x, v, z] = {y:?} is not finite"));
+        }
+        self.y = Vector3::from(y);
+        Ok(())
     }
 
     /// Outputs at t for the input u (a = (u - F)/M depends on it directly).

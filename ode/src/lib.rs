@@ -12,9 +12,12 @@ use nalgebra::{SMatrix, SVector};
 use std::fmt;
 
 pub mod dopri5;
+mod hybrid;
 mod linalg;
 mod rodas4;
 mod rosenbrock;
+
+pub use hybrid::{EventError, EventStats, TimeEventSystem, integrate_across_events};
 
 /// A system dy/dt = f(t, y) of fixed dimension N with an analytic Jacobian.
 pub trait OdeSystem<const N: usize> {
