@@ -1267,11 +1267,20 @@ impl<M: Model, F: Model> Harness<M, F> {
         let c = abi::instantiate::<M>(name_ptr, ty, guid_ptr, cb_ptr, *logging_on as i32);
         let lines = take_lines();
         TOTALS.with(|t| t.borrow_mut().calls += 1);
-        let good = matches!(name, NameArg::Good)
-            && matches!(guid, GuidArg::Good)
-            && *co_simulation
-            && !null_callbacks;
-        if good {
+        let good_but_type =
+            matches!(name, NameArg::Good) && matches!(guid, GuidArg::Good) && !null_callbacks;
+        let good = good_but_type && *co_simulation;
+        let model_exchange = M::info().description.model_exchange.is_some();
+        if good_but_type && !*co_simulation && model_exchange {
+            // A model-exchange instance of an FMU that has the interface (the plant): made,
+            // and freed at once, since this reference models the co-simulation state machine
+            // only (tests/plant_me.rs covers model exchange).
+            prop_assert!(
+                !c.is_null(),
+                "a good model-exchange fmi2Instantiate failed: {lines:?}"
+            );
+            abi::free_instance::<M>(c);
+        } else if good {
             prop_assert!(!c.is_null(), "a good fmi2Instantiate failed: {lines:?}");
             self.live.push(Inst {
                 c,

@@ -156,3 +156,101 @@ fn the_counter_sees_the_allocations_of_logging() {
     let (_, n) = counted(|| drop(std::hint::black_box(vec![1u8; 16])));
     assert!(n >= 1);
 }
+
+/// The model-exchange integrator path of the plant (fmi2SetTime, fmi2SetContinuousStates,
+/// fmi2GetDerivatives, fmi2CompletedIntegratorStep, fmi2SetReal of u, fmi2GetReal of the
+/// outputs) does not allocate, over 12 s of explicit-Euler steps across the 10 s load step
+/// (its event iteration included: with logEvents off nothing is formatted).
+#[test]
+fn plant_model_exchange_path_does_not_allocate() {
+    use fmi2_slave::sys::{fmi2EventInfo, fmi2Type_fmi2ModelExchange};
+    let plant = Raw::<LuGreMover>::of_type(&unique_name("noalloc-me"), fmi2Type_fmi2ModelExchange);
+    quiet(&plant);
+    let c = plant.c;
+    // SAFETY: `c` is a live instance.
+    unsafe {
+        assert_eq!(
+            abi::setup_experiment::<LuGreMover>(c, 0, 0.0, 0.0, 0, 0.0),
+            OK
+        );
+        assert_eq!(abi::enter_initialization_mode::<LuGreMover>(c), OK);
+        assert_eq!(abi::exit_initialization_mode_me::<LuGreMover>(c), OK);
+    }
+    let mut info = fmi2EventInfo {
+        newDiscreteStatesNeeded: 0,
+        terminateSimulation: 0,
+        nominalsOfContinuousStatesChanged: 0,
+        valuesOfContinuousStatesChanged: 0,
+        nextEventTimeDefined: 0,
+        nextEventTime: 0.0,
+    };
+    let mut tally = Tally::default();
+    // SAFETY: `c` is a live instance and `info` a writable event info.
+    let event = |tally: &mut Tally, info: &mut fmi2EventInfo| unsafe {
+        assert_eq!(
+            tally.call(|| abi::new_discrete_states::<LuGreMover>(c, info)),
+            OK
+        );
+        assert_eq!(
+            tally.call(|| abi::enter_continuous_time_mode::<LuGreMover>(c)),
+            OK
+        );
+    };
+    event(&mut tally, &mut info);
+    let (vu, outs) = ([P::U.vr()], plant_outputs());
+    let (mut x, mut dx, mut y) = ([0.0; 3], [0.0; 3], [0.0; 7]);
+    let h = 1e-5;
+    let (mut enter, mut terminate) = (0, 0);
+    for k in 0..1_200_000u32 {
+        let t = k as f64 * h;
+        if info.nextEventTimeDefined != 0 && t >= info.nextEventTime {
+            // SAFETY: a live instance.
+            assert_eq!(
+                tally.call(|| unsafe { abi::enter_event_mode::<LuGreMover>(c) }),
+                OK
+            );
+            event(&mut tally, &mut info);
+        }
+        let u = [3.0 * (1.3 * t).sin()];
+        assert_eq!(tally.call(|| plant.set(&vu, &u)), OK);
+        // SAFETY: a live instance; x and dx have 3 elements, the flags are writable.
+        unsafe {
+            assert_eq!(tally.call(|| abi::set_time::<LuGreMover>(c, t)), OK);
+            assert_eq!(
+                tally.call(|| abi::set_continuous_states::<LuGreMover>(c, x.as_ptr(), 3)),
+                OK
+            );
+            assert_eq!(
+                tally.call(|| abi::get_derivatives::<LuGreMover>(c, dx.as_mut_ptr(), 3)),
+                OK
+            );
+            assert_eq!(
+                tally.call(|| abi::completed_integrator_step::<LuGreMover>(
+                    c,
+                    1,
+                    &mut enter,
+                    &mut terminate
+                )),
+                OK
+            );
+        }
+        if k % 1000 == 0 {
+            assert_eq!(tally.call(|| plant.get(&outs, &mut y)), OK);
+        }
+        // Explicit Euler: at h = 10 us the bristle rate (theta sigma0 |v|/g, below 1e5 1/s at
+        // the speeds of this run) keeps h r < 2, inside its stability limit.
+        for (xi, di) in x.iter_mut().zip(dx) {
+            *xi += h * di;
+        }
+    }
+    assert_eq!(plant.get(&outs, &mut y), OK);
+    assert_eq!(y[5], 2.0, "the load step happened (M = 2 kg)");
+    println!(
+        "plant, model exchange: {} calls, {} allocations",
+        tally.calls, tally.allocations
+    );
+    assert_eq!(
+        tally.allocations, 0,
+        "allocations in the model-exchange path"
+    );
+}

@@ -1,5 +1,5 @@
 //! The raw C ABI of LuGreMover.so, loaded with fmi-sys's bindings: the cases an importer
-//! library never sends (NULL pointers, wrong GUID, model exchange, NULL arrays).
+//! library never sends (NULL pointers, wrong GUID, an unknown fmuType, NULL arrays).
 
 mod common;
 
@@ -44,7 +44,7 @@ fn instantiate(b: &Fmi2Binding, name: &str, ty: fmi2Type, guid: &str) -> fmi2Com
 }
 
 #[test]
-fn instantiate_refuses_wrong_guid_model_exchange_and_null_name() {
+fn instantiate_refuses_wrong_guid_unknown_type_and_null_name() {
     let b = binding();
     let guid = &fmu_plant::fmu_info().guid;
     let name = unique_name("guid");
@@ -58,9 +58,19 @@ fn instantiate_refuses_wrong_guid_model_exchange_and_null_name() {
         .is_null()
     );
     assert_logged(&name, "GUID mismatch");
+    // The plant has both interfaces: a model-exchange instance is made (tests/plant_me.rs); an
+    // fmuType that is neither is refused.
     let name = unique_name("me");
-    assert!(instantiate(b, &name, fmi2Type_fmi2ModelExchange, guid).is_null());
-    assert_logged(&name, "model exchange");
+    let me = instantiate(b, &name, fmi2Type_fmi2ModelExchange, guid);
+    assert!(!me.is_null());
+    // SAFETY: a live instance, freed once.
+    unsafe { b.fmi2FreeInstance(me) };
+    let name = unique_name("type");
+    assert!(instantiate(b, &name, 7, guid).is_null());
+    assert_logged(
+        &name,
+        "fmuType = 7 is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)",
+    );
     let cb = callbacks();
     let g = CString::new(guid.as_str()).unwrap();
     // SAFETY: a NULL instance name is what is being tested; everything else is valid.
@@ -187,7 +197,7 @@ unsafe fn status_queries_and_unsupported_calls(b: &Fmi2Binding, c: fmi2Component
         );
         assert_logged(
             name,
-            "fmi2GetDirectionalDerivative: not supported (providesDirectionalDerivative is false",
+            "fmi2GetDirectionalDerivative: not supported (providesDirectionalDerivative of <CoSimulation> is false",
         );
         assert_eq!(b.fmi2CancelStep(c), fmi2Status_fmi2Error);
         assert_logged(name, "canRunAsynchronuously");

@@ -47,7 +47,8 @@ const FMI2_CS: [&str; 34] = [
     "fmi2GetStringStatus",
 ];
 
-/// The rest of the FMI 2.0 set (model exchange): allowed, not expected.
+/// The rest of the FMI 2.0 set (model exchange): exported by an FMU that declares
+/// `<ModelExchange>`, and only by it.
 const FMI2_ME: [&str; 10] = [
     "fmi2EnterEventMode",
     "fmi2NewDiscreteStates",
@@ -103,7 +104,9 @@ fn dynamic_interface(data: &[u8]) -> (Vec<String>, Vec<(u32, u32)>) {
     (exports, glibc)
 }
 
-fn check(model_identifier: &str) {
+/// `model_exchange`: whether the archive's description declares `<ModelExchange>`, and so the
+/// binary must export exactly the model-exchange functions too.
+fn check(model_identifier: &str, model_exchange: bool) {
     let so = binary(model_identifier);
     assert!(
         so.len() <= MAX_BYTES,
@@ -122,7 +125,15 @@ fn check(model_identifier: &str) {
             "{model_identifier} lacks {f}"
         );
     }
-    assert_eq!(exports.len(), FMI2_CS.len());
+    for f in FMI2_ME {
+        assert_eq!(
+            exports.iter().any(|e| e == f),
+            model_exchange,
+            "{model_identifier} and {f}"
+        );
+    }
+    let me = if model_exchange { FMI2_ME.len() } else { 0 };
+    assert_eq!(exports.len(), FMI2_CS.len() + me);
     assert!(
         !glibc.is_empty(),
         "{model_identifier} names no GLIBC version"
@@ -145,10 +156,10 @@ fn check(model_identifier: &str) {
 
 #[test]
 fn plant_binary_is_portable() {
-    check("LuGreMover");
+    check("LuGreMover", true);
 }
 
 #[test]
 fn controller_binary_is_portable() {
-    check("AdaptiveController");
+    check("AdaptiveController", false);
 }

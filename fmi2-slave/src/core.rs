@@ -2,10 +2,12 @@
 //! the model. An FMU state saves and restores exactly this, so both the instance and the FMU
 //! states (`snapshot.rs`) build on it, and neither on the other.
 
-use crate::{Model, SlaveState};
+use crate::{Interface, Model, SlaveState};
 
 #[derive(Clone)]
 pub(crate) struct Core<M: Model> {
+    /// Fixed at fmi2Instantiate; a state of the other interface is refused.
+    pub(crate) interface: Interface,
     pub(crate) state: SlaveState,
     pub(crate) time: f64,
     pub(crate) start_time: f64,
@@ -19,8 +21,9 @@ pub(crate) struct Core<M: Model> {
 }
 
 impl<M: Model> Core<M> {
-    pub(crate) fn new() -> Self {
+    pub(crate) fn new(interface: Interface) -> Self {
         Core {
+            interface,
             state: SlaveState::Instantiated,
             time: 0.0,
             start_time: 0.0,

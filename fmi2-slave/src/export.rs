@@ -1,11 +1,87 @@
-//! `export_fmi2!`: the C symbols of an FMI 2.0 co-simulation FMU, each one line into `abi`,
-//! each checked at compile time against fmi-sys's `fmi2XxxTYPE` signature, each inside a panic
-//! boundary that the macro writes, so that no exported function can go without one.
+//! `export_fmi2!`: the C symbols of an FMI 2.0 FMU (co-simulation, and model exchange if the
+//! model has it), each one line into `abi`, each checked at compile time against fmi-sys's
+//! `fmi2XxxTYPE` signature, each inside a panic boundary that the macro writes, so that no
+//! exported function can go without one.
 
-/// Exports every FMI 2.0 common and co-simulation function for the model type `$model`.
-/// Expand it once, at the root of the FMU's cdylib crate.
+/// Exports every FMI 2.0 common and co-simulation function for the model type `$model`;
+/// `export_fmi2!(T, model_exchange)` also every model-exchange function, for a model that
+/// implements [`crate::ModelExchange`] and declares `<ModelExchange>`. Expand it once, at the
+/// root of the FMU's cdylib crate.
 #[macro_export]
 macro_rules! export_fmi2 {
+    ($model:ty) => {
+        $crate::__fmi2_common_exports!($model);
+        const _: () = {
+            use $crate::__abi as abi;
+            use $crate::sys::*;
+            // SAFETY (the body): as in `__fmi2_common_exports!`.
+            $crate::__fmi2_exports! {
+                unsafe fn fmi2GetDirectionalDerivative(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize,
+                    _z: *const fmi2ValueReference, _nz: usize, _dv: *const fmi2Real, _dz: *mut fmi2Real) -> fmi2Status {
+                    abi::unsupported::<$model>(c, $crate::Call::GetDirectionalDerivative, "providesDirectionalDerivative")
+                } as fmi2GetDirectionalDerivativeTYPE;
+                unsafe fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+                    abi::exit_initialization_mode::<$model>(c)
+                } as fmi2ExitInitializationModeTYPE;
+            }
+        };
+    };
+    ($model:ty, model_exchange) => {
+        $crate::__fmi2_common_exports!($model);
+        const _: () = {
+            use $crate::__abi as abi;
+            use $crate::sys::*;
+            // SAFETY (every body below): as in `__fmi2_common_exports!`.
+            $crate::__fmi2_exports! {
+                unsafe fn fmi2GetDirectionalDerivative(c: fmi2Component, unknowns: *const fmi2ValueReference, nz: usize,
+                    knowns: *const fmi2ValueReference, nv: usize, dv: *const fmi2Real, dz: *mut fmi2Real) -> fmi2Status {
+                    abi::get_directional_derivative::<$model>(c, (unknowns, nz), (knowns, nv), dv, dz)
+                } as fmi2GetDirectionalDerivativeTYPE;
+                unsafe fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+                    abi::exit_initialization_mode_me::<$model>(c)
+                } as fmi2ExitInitializationModeTYPE;
+                unsafe fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                    abi::enter_event_mode::<$model>(c)
+                } as fmi2EnterEventModeTYPE;
+                unsafe fn fmi2NewDiscreteStates(c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status {
+                    abi::new_discrete_states::<$model>(c, info)
+                } as fmi2NewDiscreteStatesTYPE;
+                unsafe fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                    abi::enter_continuous_time_mode::<$model>(c)
+                } as fmi2EnterContinuousTimeModeTYPE;
+                unsafe fn fmi2CompletedIntegratorStep(c: fmi2Component, no_prior: fmi2Boolean, enter: *mut fmi2Boolean,
+                    terminate: *mut fmi2Boolean) -> fmi2Status {
+                    abi::completed_integrator_step::<$model>(c, no_prior, enter, terminate)
+                } as fmi2CompletedIntegratorStepTYPE;
+                unsafe fn fmi2SetTime(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+                    abi::set_time::<$model>(c, t)
+                } as fmi2SetTimeTYPE;
+                unsafe fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
+                    abi::set_continuous_states::<$model>(c, x, nx)
+                } as fmi2SetContinuousStatesTYPE;
+                unsafe fn fmi2GetDerivatives(c: fmi2Component, dx: *mut fmi2Real, nx: usize) -> fmi2Status {
+                    abi::get_derivatives::<$model>(c, dx, nx)
+                } as fmi2GetDerivativesTYPE;
+                unsafe fn fmi2GetEventIndicators(c: fmi2Component, z: *mut fmi2Real, ni: usize) -> fmi2Status {
+                    abi::get_event_indicators::<$model>(c, z, ni)
+                } as fmi2GetEventIndicatorsTYPE;
+                unsafe fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
+                    abi::get_continuous_states::<$model>(c, x, nx)
+                } as fmi2GetContinuousStatesTYPE;
+                unsafe fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
+                    abi::get_nominals_of_continuous_states::<$model>(c, x, nx)
+                } as fmi2GetNominalsOfContinuousStatesTYPE;
+            }
+        };
+    };
+}
+
+/// The functions of [`export_fmi2!`] that every FMU of the layer exports: the common and
+/// co-simulation ones but fmi2GetDirectionalDerivative and fmi2ExitInitializationMode, whose
+/// bodies depend on the interfaces.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_common_exports {
     ($model:ty) => {
         const _: () = {
             use $crate::__abi as abi;
@@ -37,9 +113,6 @@ macro_rules! export_fmi2 {
                 unsafe fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
                     abi::enter_initialization_mode::<$model>(c)
                 } as fmi2EnterInitializationModeTYPE;
-                unsafe fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-                    abi::exit_initialization_mode::<$model>(c)
-                } as fmi2ExitInitializationModeTYPE;
                 unsafe fn fmi2Terminate(c: fmi2Component) -> fmi2Status { abi::terminate::<$model>(c) } as fmi2TerminateTYPE;
                 unsafe fn fmi2Reset(c: fmi2Component) -> fmi2Status { abi::reset::<$model>(c) } as fmi2ResetTYPE;
                 unsafe fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
@@ -60,10 +133,6 @@ macro_rules! export_fmi2 {
                 unsafe fn fmi2DeSerializeFMUstate(c: fmi2Component, bytes: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status {
                     abi::deserialize_fmu_state::<$model>(c, bytes, size, s)
                 } as fmi2DeSerializeFMUstateTYPE;
-                unsafe fn fmi2GetDirectionalDerivative(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize,
-                    _z: *const fmi2ValueReference, _nz: usize, _dv: *const fmi2Real, _dz: *mut fmi2Real) -> fmi2Status {
-                    abi::unsupported::<$model>(c, $crate::Call::GetDirectionalDerivative, "providesDirectionalDerivative")
-                } as fmi2GetDirectionalDerivativeTYPE;
                 unsafe fn fmi2SetRealInputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize,
                     _order: *const fmi2Integer, _v: *const fmi2Real) -> fmi2Status {
                     abi::unsupported::<$model>(c, $crate::Call::SetRealInputDerivatives, "canInterpolateInputs")

@@ -3,7 +3,7 @@
 
 use crate::core::Core;
 use crate::logger::Category;
-use crate::{Call, Log, Model, SlaveState, Status};
+use crate::{Call, Interface, Log, Model, SlaveState, Status};
 use std::ffi::CStr;
 
 // A communication point matches the instance's time, and a step reaches stopTime, by the one
@@ -17,11 +17,15 @@ pub struct Instance<M: Model> {
 }
 
 impl<M: Model> Instance<M> {
-    pub fn new(log: Log) -> Self {
+    pub fn new(log: Log, interface: Interface) -> Self {
         Instance {
             log,
-            core: Core::new(),
+            core: Core::new(interface),
         }
+    }
+
+    pub fn interface(&self) -> Interface {
+        self.core.interface
     }
 
     pub fn state(&self) -> SlaveState {
@@ -42,6 +46,19 @@ impl<M: Model> Instance<M> {
 
     /// Refuses `call` (fmi2Error, with the reason in the log) unless the state allows it.
     pub(crate) fn guard(&mut self, call: Call) -> Result<(), Status> {
+        let interface = self.core.interface;
+        if !call.belongs_to(interface) {
+            self.log.error(format_args!(
+                "{} is not a {} function: this instance was instantiated for {}",
+                call.c_name(),
+                match interface {
+                    Interface::CoSimulation => Interface::ModelExchange.name(),
+                    Interface::ModelExchange => Interface::CoSimulation.name(),
+                },
+                interface.name()
+            ));
+            return Err(Status::Error);
+        }
         if call.allowed_in(self.core.state) {
             Ok(())
         } else {
@@ -191,8 +208,28 @@ impl<M: Model> Instance<M> {
                 var.name
             ));
         }
-        self.core.state = SlaveState::StepComplete;
+        self.core.state = match self.core.interface {
+            Interface::CoSimulation => SlaveState::StepComplete,
+            // Model exchange leaves initialization into event mode (FMI 2.0 section 3.2.3).
+            Interface::ModelExchange => SlaveState::EventMode,
+        };
         self.finish()
+    }
+
+    /// fmi2ExitInitializationMode of a model-exchange instance: as for co-simulation, then the
+    /// first stretch of the continuous-time system begins at the start time.
+    pub fn exit_initialization_mode_me(&mut self) -> Status
+    where
+        M: crate::ModelExchange,
+    {
+        let status = self.exit_initialization_mode();
+        if status <= Status::Warning && self.core.interface == Interface::ModelExchange {
+            let t = self.core.time;
+            // The first stretch: no solver has run yet, whether it differs does not matter.
+            let _ = self.core.model.enter_stretch(t);
+            self.core.outputs_stale = true;
+        }
+        status
     }
 
     pub fn terminate(&mut self) -> Status {
@@ -208,7 +245,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         let log = std::mem::replace(&mut self.log, Log::silent());
-        *self = Instance::new(log);
+        *self = Instance::new(log, self.core.interface);
         Status::Ok
     }
 
@@ -293,6 +330,14 @@ impl<M: Model> Instance<M> {
     pub(crate) fn restore_state(&mut self, core: &Core<M>) -> Status {
         if let Err(s) = self.guard(Call::SetFMUstate) {
             return s;
+        }
+        if core.interface != self.core.interface {
+            return self.fail(format_args!(
+                "{}: refused: the state is of a {} instance, this one is {}",
+                Call::SetFMUstate.c_name(),
+                core.interface.name(),
+                self.core.interface.name()
+            ));
         }
         self.core.clone_from(core);
         Status::Ok

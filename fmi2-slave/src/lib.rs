@@ -1,5 +1,5 @@
-//! How an FMI 2.0 co-simulation slave behaves at the C ABI, written once for every FMU of the
-//! project: the exported functions, the call-order state machine, argument guards, logging
+//! How an FMI 2.0 FMU behaves at the C ABI, co-simulation and model exchange, written once for
+//! every FMU of the project: the exported functions, the call-order state machine, argument guards, logging
 //! through the master's callback, and the panic boundary.
 //!
 //! It knows nothing of any physics: an FMU implements [`Model`] (plain Rust, no `unsafe`) and
@@ -12,6 +12,7 @@ mod export;
 mod fnv;
 mod instance;
 mod logger;
+mod me;
 mod model;
 mod snapshot;
 mod state;
@@ -22,10 +23,11 @@ pub use abi as __abi;
 pub use fmi_sys::fmi2 as sys;
 pub use instance::Instance;
 pub use logger::{Category, Log};
-pub use model::{FmuInfo, InfoCell, Model, describe};
+pub use me::EventInfo;
+pub use model::{FmuInfo, InfoCell, Model, ModelExchange, describe};
 #[doc(hidden)]
 pub use model_description as __model_description;
-pub use state::{Call, SlaveState};
+pub use state::{Call, Interface, SlaveState};
 
 /// The status a safe-Rust FMI operation ends with; mapped 1:1 onto `fmi2Status`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]

@@ -12,6 +12,8 @@ pub struct FmuInfo {
     /// The tag that marks this model's instances at the C ABI, computed once here: every C call
     /// checks it, and hashing the identifier each time was a measurable part of a doStep.
     pub(crate) instance_tag: u64,
+    /// The model-exchange state vector (empty without model exchange).
+    pub(crate) layout: crate::me::StateLayout,
 }
 
 impl FmuInfo {
@@ -24,6 +26,7 @@ impl FmuInfo {
         let guid = description.guid().expect("rendered above");
         FmuInfo {
             instance_tag: crate::abi::model_tag(description.model_identifier),
+            layout: crate::me::StateLayout::new(&description),
             description,
             guid,
             xml,
@@ -141,9 +144,53 @@ pub trait Model: Sized + Send + Clone + 'static {
     fn restore_internal(&mut self, data: &[f64]) -> Result<(), String>;
 }
 
+/// The continuous-time view of a [`Model`] that model exchange serves: its states are the
+/// variables the description declares with a derivative (`<Derivatives>` order), and the
+/// importer's solver integrates them. Time events only: no event indicators.
+///
+/// Slices have the length of the description's state vector; the layer checks it, and that
+/// every value handed in is finite, before the model sees them.
+pub trait ModelExchange: Model {
+    /// The continuous states at the current point. Called once configured.
+    fn continuous_states(&self, x: &mut [f64]);
+
+    /// Replaces the continuous states (the importer's solver owns them).
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String>;
+
+    /// dx/dt at time `t` with the current states and inputs; the error says why there is none
+    /// (a total mass that is not positive, say).
+    fn derivatives(&self, t: f64, dx: &mut [f64]) -> Result<(), String>;
+
+    /// The earliest time event after `t` (one not reached at `t`), if any.
+    fn next_time_event(&self, t: f64) -> Option<f64>;
+
+    /// Puts the time events reached at `t` into effect: until the next event iteration the
+    /// derivatives and outputs are those of the stretch that begins at `t`, whatever time the
+    /// importer's solver evaluates them at (it may step up to the next event time, and its
+    /// error control must see a smooth right-hand side up to it). Called when initialization
+    /// ends and at every fmi2NewDiscreteStates. Returns whether the right-hand side differs
+    /// from the previous stretch's (a time event, or an input changed at the event): the
+    /// importer's solver must then restart, which fmi2NewDiscreteStates reports as
+    /// valuesOfContinuousStatesChanged (a solver that integrated ahead with the old right-hand
+    /// side, as CVode does, would otherwise interpolate across the jump).
+    fn enter_stretch(&mut self, t: f64) -> bool;
+
+    /// The directional derivative sum_j d unknown_i / d known_j seed_j at time `t`, from the
+    /// model's own partial derivatives. The layer has checked that every unknown is an output
+    /// or a state derivative and every known an input or a state.
+    fn directional_derivative(
+        &self,
+        t: f64,
+        refs: (&[u32], &[u32]),
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), String>;
+}
+
 /// The description of an FMU served by this layer: the co-simulation capabilities the layer
 /// implements (variable communication steps, FMU state and its serialization), its log
-/// categories and the project's authorship, with what is the model's own.
+/// categories and the project's authorship, with what is the model's own (model exchange, if
+/// the model implements [`ModelExchange`] and its cdylib exports it).
 pub fn describe(
     model_identifier: &'static str,
     description: &'static str,
@@ -151,6 +198,7 @@ pub fn describe(
     enumerations: Vec<model_description::EnumerationType>,
     default_experiment: model_description::DefaultExperiment,
     variables: Vec<model_description::Variable>,
+    model_exchange: Option<model_description::ModelExchangeCapabilities>,
 ) -> ModelDescription {
     ModelDescription {
         model_name: model_identifier,
@@ -164,6 +212,7 @@ pub fn describe(
             can_get_and_set_fmu_state: true,
             can_serialize_fmu_state: true,
         },
+        model_exchange,
         enumerations,
         log_categories: crate::Category::declarations(),
         default_experiment,
@@ -177,7 +226,8 @@ pub fn describe(
 /// `Model::release_info` frees when the binary is unloaded, see [`InfoCell`]).
 ///
 /// `experiment: (start, stop, step)` is the default experiment; the version is the calling
-/// crate's.
+/// crate's; `model_exchange: ModelExchangeCapabilities { .. }` (optional, last) declares the
+/// `<ModelExchange>` interface of the same binary.
 #[macro_export]
 macro_rules! fmu_description {
     (
@@ -185,7 +235,8 @@ macro_rules! fmu_description {
         description: $description:expr,
         enumerations: [$($enumeration:expr),* $(,)?],
         experiment: ($start:expr, $stop:expr, $step:expr),
-        variables: $variables:expr $(,)?
+        variables: $variables:expr
+        $(, model_exchange: $me:expr)? $(,)?
     ) => {
         /// The FMU's description, built from its variable declaration alone.
         pub fn description() -> $crate::__model_description::ModelDescription {
@@ -201,6 +252,7 @@ macro_rules! fmu_description {
                     step_size: $step,
                 },
                 $variables,
+                None $(.or(Some($me)))?,
             )
         }
 

@@ -13,13 +13,15 @@
 
 use crate::core::Core;
 use crate::fnv::fnv1a64;
-use crate::{Model, SlaveState};
+use crate::{Interface, Model, SlaveState};
 
 const MAGIC: &[u8; 8] = b"LGSFMUST";
 const VERSION: u32 = 1;
 const STOP_DEFINED: u8 = 1;
 const NEEDS_CONFIGURE: u8 = 2;
 const OUTPUTS_STALE: u8 = 4;
+/// A state of a model-exchange instance.
+const MODEL_EXCHANGE: u8 = 8;
 
 /// A saved instance state, what an fmi2FMUstate points to (owned by the instance that made it).
 pub(crate) struct Snapshot<M: Model> {
@@ -34,6 +36,8 @@ fn state_code(s: SlaveState) -> u8 {
         SlaveState::StepFailed => 3,
         SlaveState::Terminated => 4,
         SlaveState::Fatal => 5,
+        SlaveState::EventMode => 6,
+        SlaveState::ContinuousTimeMode => 7,
     }
 }
 
@@ -44,6 +48,8 @@ fn state_of(code: u8) -> Option<SlaveState> {
         2 => SlaveState::StepComplete,
         3 => SlaveState::StepFailed,
         4 => SlaveState::Terminated,
+        6 => SlaveState::EventMode,
+        7 => SlaveState::ContinuousTimeMode,
         _ => return None,
     })
 }
@@ -78,6 +84,9 @@ pub(crate) fn serialize<M: Model>(core: &Core<M>) -> Vec<u8> {
     }
     if core.outputs_stale {
         flags |= OUTPUTS_STALE;
+    }
+    if core.interface == Interface::ModelExchange {
+        flags |= MODEL_EXCHANGE;
     }
     out.push(flags);
     for x in [
@@ -174,9 +183,12 @@ struct Saved {
 /// Rebuilds an instance core from serialized bytes; the error says exactly what is wrong.
 pub(crate) fn deserialize<M: Model>(bytes: &[u8]) -> Result<Core<M>, String> {
     let mut r = checked_body::<M>(bytes)?;
-    let mut core = Core::<M>::new();
+    let mut core = Core::<M>::new(Interface::CoSimulation);
     let saved = read_fields(&mut r, core.model.values().len())?;
     check_fields::<M>(&saved)?;
+    if saved.flags & MODEL_EXCHANGE != 0 {
+        core.interface = Interface::ModelExchange;
+    }
     core.state = saved.state;
     core.time = saved.time;
     core.start_time = saved.start_time;
@@ -282,6 +294,29 @@ fn check_fields<M: Model>(saved: &Saved) -> Result<(), String> {
         .all(|x| x.is_finite())
     {
         return Err("a time in the state is not finite".into());
+    }
+    let me = saved.flags & MODEL_EXCHANGE != 0;
+    if me && M::info().description.model_exchange.is_none() {
+        return Err("a model-exchange state, but this FMU has no model exchange".into());
+    }
+    let me_state = matches!(
+        saved.state,
+        SlaveState::EventMode | SlaveState::ContinuousTimeMode
+    );
+    let cs_state = matches!(
+        saved.state,
+        SlaveState::StepComplete | SlaveState::StepFailed
+    );
+    if (me && cs_state) || (!me && me_state) {
+        return Err(format!(
+            "state {} is not one of a {} instance",
+            saved.state.name(),
+            if me {
+                "model-exchange"
+            } else {
+                "co-simulation"
+            }
+        ));
     }
     // As fmi2SetupExperiment takes it: any stopTime not before startTime, +inf included.
     if saved.flags & STOP_DEFINED != 0 && (stop.is_nan() || stop < start_time) {

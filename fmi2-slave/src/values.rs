@@ -150,7 +150,10 @@ impl<M: Model> Instance<M> {
                 _ => "it is not a parameter or an input",
             });
         }
-        let after_init = self.core.state == SlaveState::StepComplete;
+        let after_init = matches!(
+            self.core.state,
+            SlaveState::StepComplete | SlaveState::EventMode | SlaveState::ContinuousTimeMode
+        );
         if after_init
             && var.causality == Causality::Parameter
             && var.variability != model_description::Variability::Tunable

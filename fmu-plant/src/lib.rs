@@ -9,6 +9,7 @@ pub mod fmu;
 pub mod load;
 pub mod lugre;
 pub mod model;
+pub mod partials;
 pub mod variables;
 
 pub use fmu::{LuGreMover, description, fmu_info};

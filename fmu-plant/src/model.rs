@@ -263,6 +263,8 @@ pub struct PlantOutputs {
     pub a: f64,
     pub friction: f64,
     pub z: f64,
+    /// dz/dt (eq. 5): with v and a, the state derivatives.
+    pub z_dot: f64,
     pub mass: f64,
     pub theta: f64,
 }
@@ -449,13 +451,18 @@ impl Plant {
     pub fn outputs(&self, t: f64, u: f64, m_ext: f64) -> PlantOutputs {
         let sys = self.dynamics(t, u, m_ext);
         let (x, v, z) = (self.y[0], self.y[1], self.y[2]);
-        let friction = self.params.lugre.friction(sys.theta, v, z);
+        let p = &self.params.lugre;
+        // LugreParams::friction, written out to keep dz/dt: the same operations, so the same
+        // bits.
+        let z_dot = p.z_dot(sys.theta, v, z);
+        let friction = p.sigma0 * z + p.sigma1 * z_dot + p.sigma2 * v;
         PlantOutputs {
             x,
             v,
             a: (u - friction) / sys.mass,
             friction,
             z,
+            z_dot,
             mass: sys.mass,
             theta: sys.theta,
         }

@@ -21,6 +21,21 @@ const FRICTION_INITIAL: &[&str] = &[
     "v0",
     "z0",
 ];
+/// What dz/dt is computed from at the start: the bristle rate's parameters, theta = M0/M(t0),
+/// and the initial v and z.
+const Z_DOT_INITIAL: &[&str] = &[
+    "sigma0",
+    "Fc",
+    "Fs",
+    "vs",
+    "M0",
+    "load1_time",
+    "load1_mass",
+    "load2_time",
+    "load2_mass",
+    "v0",
+    "z0",
+];
 /// What M(t0) = M0 + the load steps reached at t0 + m_load is computed from (and theta = M0/M).
 const MASS_INITIAL: &[&str] = &["M0", "load1_time", "load1_mass", "load2_time", "load2_mass"];
 
@@ -40,20 +55,25 @@ variables! {
             "Extra load mass set by the master, added to M0 and the load schedule (may be negative for unloading)").nominal(1.0),
         // Outputs
         X => V::output_real("x", "m", "Mover position")
+            .state_depends(&["x"])
             .initial_depends(&["x0"])
             .nominal(1.0),
         Vel => V::output_real("v", "m/s", "Mover velocity")
+            .state_depends(&["v"])
             .initial_depends(&["v0"])
             .nominal(0.3),
         A => V::output_real("a", "m/s2", "Mover acceleration (u - F)/M, as an accelerometer measures it")
             .depends(&["u", "m_load"])
+            .state_depends(&["v", "z"])
             .initial_depends(FRICTION_INITIAL)
             .nominal(1.0),
         F => V::output_real("F", "N", "LuGre friction force sigma0 z + sigma1 dz/dt + sigma2 v")
             .depends(&["m_load"])
+            .state_depends(&["v", "z"])
             .initial_depends(FRICTION_INITIAL)
             .nominal(1.0),
         Z => V::output_real("z", "m", "Average bristle deflection")
+            .state_depends(&["z"])
             .initial_depends(&["z0"])
             .nominal(1e-5),
         M => V::output_real("M", "kg", "Current mover mass M(t)")
@@ -93,5 +113,20 @@ variables! {
         MaxSubsteps => V::parameter_integer("max_substeps", D.max_substeps as i32,
             "Most integrator substeps in one doStep; beyond it doStep returns fmi2Discard")
             .bounds(Some(1.0), Some(1.0e7)),
+        // State derivatives (model exchange): the state vector is [x, v, z], in this order.
+        DerX => V::derivative("der(x)", "x", "m/s", "dx/dt = v")
+            .state_depends(&["v"])
+            .initial_depends(&["v0"])
+            .nominal(0.3),
+        DerV => V::derivative("der(v)", "v", "m/s2", "dv/dt = (u - F)/M (equal to a)")
+            .depends(&["u", "m_load"])
+            .state_depends(&["v", "z"])
+            .initial_depends(FRICTION_INITIAL)
+            .nominal(1.0),
+        DerZ => V::derivative("der(z)", "z", "m/s", "dz/dt = v - theta sigma0 |v|/g(v) z (eq. 5)")
+            .depends(&["m_load"])
+            .state_depends(&["v", "z"])
+            .initial_depends(Z_DOT_INITIAL)
+            .nominal(0.3),
     }
 }

@@ -48,6 +48,14 @@ pub struct CoSimulationCapabilities {
     pub can_serialize_fmu_state: bool,
 }
 
+/// Model-exchange capability flags written into `<ModelExchange>` (the FMU-state flags are the
+/// co-simulation ones: one instance layer serves both).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ModelExchangeCapabilities {
+    pub provides_directional_derivative: bool,
+    pub completed_integrator_step_not_needed: bool,
+}
+
 /// The complete description of one FMU.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelDescription {
@@ -58,6 +66,9 @@ pub struct ModelDescription {
     pub version: &'static str,
     pub generation_tool: &'static str,
     pub capabilities: CoSimulationCapabilities,
+    /// `Some`: the same binary also implements FMI 2.0 model exchange (`<ModelExchange>` with
+    /// the same modelIdentifier, `<Derivatives>` from the variables' `derivative`).
+    pub model_exchange: Option<ModelExchangeCapabilities>,
     pub enumerations: Vec<EnumerationType>,
     pub log_categories: Vec<LogCategory>,
     pub default_experiment: DefaultExperiment,
@@ -99,6 +110,21 @@ impl ModelDescription {
             .enumerate()
             .filter(|(_, v)| v.causality == Causality::Output)
             .map(|(i, v)| (i as u32, v))
+    }
+
+    /// The state derivatives in `<Derivatives>` order (value-reference order): (vr of the
+    /// derivative, its variable, vr of its state). The state vector of model exchange is the
+    /// states in this order.
+    pub fn derivatives(&self) -> impl Iterator<Item = (u32, &Variable, u32)> {
+        self.variables.iter().enumerate().filter_map(|(i, v)| {
+            let (vr, _) = self.find(v.derivative_of?)?;
+            Some((i as u32, v, vr))
+        })
+    }
+
+    /// Whether the variable named `name` is a continuous-time state.
+    pub fn is_state(&self, name: &str) -> bool {
+        self.variables.iter().any(|v| v.derivative_of == Some(name))
     }
 
     /// Checks the description for internal consistency: unique names, known units and
@@ -156,6 +182,7 @@ impl ModelDescription {
                 }
             }
             self.check_structure(v)?;
+            self.check_states(v)?;
         }
         Ok(())
     }
@@ -179,17 +206,46 @@ impl ModelDescription {
         Ok(())
     }
 
-    /// The `<Outputs>` dependencies of `v`: (one-based index, kind), ordered by index.
+    /// A derivative names a continuous Real state, and state dependencies name states, of a
+    /// description that has model exchange.
+    fn check_states(&self, v: &Variable) -> Result<(), DescriptionError> {
+        let err = |m: String| Err(DescriptionError(format!("variable '{}': {m}", v.name)));
+        if let Some(state) = v.derivative_of {
+            match self.find(state) {
+                Some((_, s))
+                    if matches!(s.kind, Kind::Real { .. })
+                        && s.variability == Variability::Continuous => {}
+                _ => return err(format!("derivative of '{state}', not a continuous Real")),
+            }
+            if self.model_exchange.is_none() {
+                return err("a state derivative in a description without model exchange".into());
+            }
+        }
+        for dep in v.state_depends_on {
+            if !self.is_state(dep) {
+                return err(format!(
+                    "state dependency '{dep}' is not a continuous-time state"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The `<Outputs>` and `<Derivatives>` dependencies of `v`: (one-based index, kind),
+    /// ordered by index: its inputs, and with model exchange its states too.
     pub fn output_dependencies(&self, v: &Variable) -> Vec<(u32, DependencyKind)> {
-        let mut deps: Vec<(u32, DependencyKind)> = v
-            .depends_on
+        let inputs = v.depends_on.iter().enumerate().map(|(i, n)| {
+            let kind = v.depends_kinds.get(i).copied();
+            (n, kind.unwrap_or(DependencyKind::Dependent))
+        });
+        let states = v
+            .state_depends_on
             .iter()
-            .enumerate()
-            .filter_map(|(i, n)| {
-                let kind = v.depends_kinds.get(i).copied();
-                self.find(n)
-                    .map(|(vr, _)| (vr + 1, kind.unwrap_or(DependencyKind::Dependent)))
-            })
+            .filter(|_| self.model_exchange.is_some())
+            .map(|n| (n, DependencyKind::Dependent));
+        let mut deps: Vec<(u32, DependencyKind)> = inputs
+            .chain(states)
+            .filter_map(|(n, kind)| self.find(n).map(|(vr, _)| (vr + 1, kind)))
             .collect();
         deps.sort_by_key(|d| d.0);
         deps

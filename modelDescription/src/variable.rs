@@ -72,6 +72,13 @@ pub struct Variable {
     /// For calculated outputs: the parameters its initial value depends on, besides the inputs
     /// of [`Variable::depends_on`] (the `<InitialUnknowns>` dependencies).
     pub initial_depends_on: &'static [&'static str],
+    /// For a state derivative: the name of the continuous-time state it is the derivative of
+    /// (FMI 2.0 `derivative`; the state vector is the states in the order of their
+    /// derivatives' value references).
+    pub derivative_of: Option<&'static str>,
+    /// For outputs and state derivatives: the continuous-time states it depends on, the knowns
+    /// a model-exchange importer has besides the inputs (co-simulation has only the inputs).
+    pub state_depends_on: &'static [&'static str],
 }
 
 /// FMI 2.0 `dependenciesKind`: how a known enters an unknown.
@@ -95,6 +102,11 @@ const PARAMETER: Role = (
 const INPUT: Role = (Causality::Input, Variability::Continuous, None);
 const OUTPUT: Role = (
     Causality::Output,
+    Variability::Continuous,
+    Some(Initial::Calculated),
+);
+const LOCAL: Role = (
+    Causality::Local,
     Variability::Continuous,
     Some(Initial::Calculated),
 );
@@ -133,6 +145,8 @@ impl Variable {
             depends_on: &[],
             depends_kinds: &[],
             initial_depends_on: &[],
+            derivative_of: None,
+            state_depends_on: &[],
         }
     }
 
@@ -215,6 +229,26 @@ impl Variable {
     /// A Boolean computed from the parameters at initialization (see [`Variable::calculated_real`]).
     pub const fn calculated_boolean(name: &'static str, description: &'static str) -> Self {
         Self::new(name, CALCULATED, Kind::Boolean, None, description)
+    }
+
+    /// The derivative of the continuous-time state `state`: a local, calculated Real (FMI 2.0
+    /// `derivative`), listed in `<Derivatives>`.
+    pub const fn derivative(
+        name: &'static str,
+        state: &'static str,
+        unit: &'static str,
+        description: &'static str,
+    ) -> Self {
+        let mut v = Self::new(name, LOCAL, real(unit), None, description);
+        v.derivative_of = Some(state);
+        v
+    }
+
+    /// The continuous-time states an output or a state derivative depends on (model exchange;
+    /// the inputs are [`Variable::depends`]).
+    pub const fn state_depends(mut self, states: &'static [&'static str]) -> Self {
+        self.state_depends_on = states;
+        self
     }
 
     /// The `nominal` attribute (Reals only): the size of the value in normal operation.

@@ -73,6 +73,24 @@ fn write_all(md: &ModelDescription, guid: Option<&str>, w: &mut Writer<Vec<u8>>)
         .with_attribute(("numberOfEventIndicators", "0"))
         .write_inner_content(|w| {
             let caps = &md.capabilities;
+            if let Some(me) = &md.model_exchange {
+                w.create_element("ModelExchange")
+                    .with_attribute(("modelIdentifier", md.model_identifier))
+                    .with_attribute(("needsExecutionTool", "false"))
+                    .with_attribute((
+                        "completedIntegratorStepNotNeeded",
+                        flag(me.completed_integrator_step_not_needed),
+                    ))
+                    .with_attribute(("canBeInstantiatedOnlyOncePerProcess", "false"))
+                    .with_attribute(("canNotUseMemoryManagementFunctions", "true"))
+                    .with_attribute(("canGetAndSetFMUstate", flag(caps.can_get_and_set_fmu_state)))
+                    .with_attribute(("canSerializeFMUstate", flag(caps.can_serialize_fmu_state)))
+                    .with_attribute((
+                        "providesDirectionalDerivative",
+                        flag(me.provides_directional_derivative),
+                    ))
+                    .write_empty()?;
+            }
             w.create_element("CoSimulation")
                 .with_attribute(("modelIdentifier", md.model_identifier))
                 .with_attribute(("needsExecutionTool", "false"))
@@ -214,6 +232,11 @@ fn write_variables(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
                     if let Some(s) = &start {
                         el = el.with_attribute(("start", s.as_str()));
                     }
+                    let state = v.derivative_of.and_then(|s| md.find(s));
+                    let state_index = state.map(|(vr, _)| (vr + 1).to_string());
+                    if let Some(i) = &state_index {
+                        el = el.with_attribute(("derivative", i.as_str()));
+                    }
                     el.write_empty()?;
                     Ok(())
                 })?;
@@ -229,23 +252,19 @@ fn write_structure(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
         .write_inner_content(|w| {
             w.create_element("Outputs").write_inner_content(|w| {
                 for (vr, v) in md.outputs() {
-                    let deps = md.output_dependencies(v);
-                    let mut el = w
-                        .create_element("Unknown")
-                        .with_attribute(("index", (vr + 1).to_string().as_str()))
-                        .with_attribute((
-                            "dependencies",
-                            list(&mut deps.iter().map(|d| d.0.to_string())).as_str(),
-                        ));
-                    // Written only where some known enters other than `dependent`.
-                    let kinds = list(&mut deps.iter().map(|d| dependency_kind(d.1).to_string()));
-                    if deps.iter().any(|d| d.1 != DependencyKind::Dependent) {
-                        el = el.with_attribute(("dependenciesKind", kinds.as_str()));
-                    }
-                    el.write_empty()?;
+                    write_unknown(md, vr, v, w)?;
                 }
                 Ok(())
             })?;
+            // The state derivatives, in value-reference order: the order of the state vector.
+            if md.model_exchange.is_some() {
+                w.create_element("Derivatives").write_inner_content(|w| {
+                    for (vr, v, _) in md.derivatives() {
+                        write_unknown(md, vr, v, w)?;
+                    }
+                    Ok(())
+                })?;
+            }
             // Initial values of calculated outputs and of calculated parameters, in value-reference
             // order as FMI 2.0 lists them. An output's come from the inputs it feeds through and
             // the parameters its declaration lists (the knowns of initialization mode); a
@@ -259,7 +278,11 @@ fn write_structure(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
                             .create_element("Unknown")
                             .with_attribute(("index", index.as_str()));
                         match v.causality {
-                            Causality::Output if v.initial == Some(Initial::Calculated) => {
+                            Causality::Output | Causality::Local
+                                if v.initial == Some(Initial::Calculated)
+                                    && (v.causality == Causality::Output
+                                        || v.derivative_of.is_some()) =>
+                            {
                                 let deps = md.initial_dependencies(v);
                                 let deps = list(&mut deps.iter().map(u32::to_string));
                                 el.with_attribute(("dependencies", deps.as_str()))
@@ -275,6 +298,31 @@ fn write_structure(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
                 })?;
             Ok(())
         })?;
+    Ok(())
+}
+
+/// One `<Unknown>` of `<Outputs>` or `<Derivatives>` with its dependencies.
+fn write_unknown(
+    md: &ModelDescription,
+    vr: u32,
+    v: &crate::Variable,
+    w: &mut Writer<Vec<u8>>,
+) -> io::Result<()> {
+    let list = |xs: &mut dyn Iterator<Item = String>| xs.collect::<Vec<_>>().join(" ");
+    let deps = md.output_dependencies(v);
+    let mut el = w
+        .create_element("Unknown")
+        .with_attribute(("index", (vr + 1).to_string().as_str()))
+        .with_attribute((
+            "dependencies",
+            list(&mut deps.iter().map(|d| d.0.to_string())).as_str(),
+        ));
+    // Written only where some known enters other than `dependent`.
+    let kinds = list(&mut deps.iter().map(|d| dependency_kind(d.1).to_string()));
+    if deps.iter().any(|d| d.1 != DependencyKind::Dependent) {
+        el = el.with_attribute(("dependenciesKind", kinds.as_str()));
+    }
+    el.write_empty()?;
     Ok(())
 }
 

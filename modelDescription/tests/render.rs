@@ -28,6 +28,7 @@ fn demo() -> ModelDescription {
             can_get_and_set_fmu_state: false,
             can_serialize_fmu_state: false,
         },
+        model_exchange: None,
         enumerations: vec![EnumerationType {
             name: "Case",
             description: "cases",

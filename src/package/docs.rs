@@ -36,7 +36,7 @@ pub fn index_html(md: &ModelDescription, guid: &str, body_html: &str) -> String 
 <body>
 <h1>{name}</h1>
 <p>{description}</p>
-<p>FMI 2.0 co-simulation, modelIdentifier <code>{id}</code>, GUID <code>{guid}</code>, version {version}.
+<p>{interfaces}, modelIdentifier <code>{id}</code>, GUID <code>{guid}</code>, version {version}.
 Default experiment: {start:?} s to {stop:?} s, communication step {step:?} s.</p>
 {body_html}
 <h2>Variables</h2>
@@ -49,6 +49,7 @@ Default experiment: {start:?} s to {stop:?} s, communication step {step:?} s.</p
 "#,
         name = escape(md.model_name),
         description = escape(md.description),
+        interfaces = interfaces(md),
         id = escape(md.model_identifier),
         guid = escape(guid),
         version = escape(md.version),
@@ -116,4 +117,27 @@ fn enumeration_sections(md: &ModelDescription) -> String {
         enums.push_str("</ol>\n");
     }
     enums
+}
+
+/// The interfaces the binary implements, as the description declares them.
+fn interfaces(md: &ModelDescription) -> String {
+    match &md.model_exchange {
+        None => "FMI 2.0 co-simulation".into(),
+        Some(me) => {
+            let states: Vec<&str> = md
+                .derivatives()
+                .map(|(_, _, s)| md.variables[s as usize].name)
+                .collect();
+            format!(
+                "FMI 2.0 co-simulation and model exchange (one binary; continuous states {}, \
+                 time events only, no event indicators{})",
+                escape(&states.join(", ")),
+                if me.provides_directional_derivative {
+                    ", directional derivatives"
+                } else {
+                    ""
+                }
+            )
+        }
+    }
 }

@@ -55,13 +55,16 @@ pub struct Raw<M: Model> {
 
 impl<M: Model> Raw<M> {
     pub fn new(name: &str) -> Self {
+        Self::of_type(name, fmi2Type_fmi2CoSimulation)
+    }
+
+    /// An instance for `fmu_type` (co-simulation or model exchange).
+    pub fn of_type(name: &str, fmu_type: fmi2Type) -> Self {
         let cb = callbacks();
         let n = CString::new(name).unwrap();
         let g = CString::new(M::info().guid.as_str()).unwrap();
         // SAFETY: NUL-terminated strings and a callback struct that live across the call.
-        let c = unsafe {
-            abi::instantiate::<M>(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), &cb, 1)
-        };
+        let c = unsafe { abi::instantiate::<M>(n.as_ptr(), fmu_type, g.as_ptr(), &cb, 1) };
         assert!(!c.is_null(), "instantiate {name}");
         Raw {
             c,

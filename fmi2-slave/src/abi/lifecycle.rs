@@ -3,7 +3,7 @@
 
 use super::guard::{FREED, Slot, States, c_str, instance, null_array, slice, tag_of, with};
 use crate::sys::*;
-use crate::{Call, Instance, Log, Model, Status};
+use crate::{Call, Instance, Interface, Log, Model, Status};
 use std::ffi::CStr;
 
 pub fn get_types_platform() -> fmi2String {
@@ -14,8 +14,8 @@ pub fn get_version() -> fmi2String {
     c"2.0".as_ptr()
 }
 
-/// fmi2Instantiate: NULL, after logging why, for a NULL name, a model-exchange request or a
-/// GUID that is not this build's.
+/// fmi2Instantiate: NULL, after logging why, for a NULL name, an interface the description
+/// does not declare or a GUID that is not this build's.
 ///
 /// # Safety
 /// As the [module](super) says: the strings NULL or NUL-terminated, `functions` NULL, misaligned
@@ -41,54 +41,66 @@ pub unsafe fn instantiate<M: Model>(
         name.unwrap_or(c"").into(),
         logging_on != 0,
     );
-    if !accepted::<M>(&mut log, name, fmu_type, guid) {
+    let Some(interface) = accepted::<M>(&mut log, name, fmu_type, guid) else {
         return std::ptr::null_mut();
-    }
+    };
     let slot = Box::new(Slot {
         tag: tag_of::<M>(),
-        instance: Instance::<M>::new(log),
+        instance: Instance::<M>::new(log, interface),
         states: States { live: Vec::new() },
     });
     Box::into_raw(slot).cast::<std::ffi::c_void>()
 }
 
-/// Whether fmi2Instantiate's arguments ask for an instance this binary can make; if not, the
-/// reason is logged.
+/// The interface fmi2Instantiate's arguments ask for, if this binary can make such an
+/// instance; if not, the reason is logged.
 fn accepted<M: Model>(
     log: &mut Log,
     name: Option<&CStr>,
     fmu_type: fmi2Type,
     guid: Option<&CStr>,
-) -> bool {
+) -> Option<Interface> {
     let Some(name) = name else {
         log.error(format_args!("fmi2Instantiate: instanceName is NULL"));
-        return false;
+        return None;
     };
     if name.is_empty() {
         log.error(format_args!("fmi2Instantiate: instanceName is empty"));
-        return false;
+        return None;
     }
     let info = M::info();
-    if fmu_type != fmi2Type_fmi2CoSimulation {
-        log.error(format_args!(
-            "fmi2Instantiate: {} is a co-simulation FMU only; fmuType = {fmu_type} (model exchange) is not supported",
-            info.description.model_identifier
-        ));
-        return false;
-    }
+    let interface = match fmu_type {
+        fmi2Type_fmi2CoSimulation => Interface::CoSimulation,
+        fmi2Type_fmi2ModelExchange if info.description.model_exchange.is_some() => {
+            Interface::ModelExchange
+        }
+        fmi2Type_fmi2ModelExchange => {
+            log.error(format_args!(
+                "fmi2Instantiate: {} is a co-simulation FMU only; fmuType = {fmu_type} (model exchange) is not supported",
+                info.description.model_identifier
+            ));
+            return None;
+        }
+        _ => {
+            log.error(format_args!(
+                "fmi2Instantiate: fmuType = {fmu_type} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+            ));
+            return None;
+        }
+    };
     match guid {
-        Some(g) if g.to_bytes() == info.guid.as_bytes() => true,
+        Some(g) if g.to_bytes() == info.guid.as_bytes() => Some(interface),
         Some(g) => {
             log.error(format_args!(
                 "fmi2Instantiate: GUID mismatch: this binary is {} but the master passed {}",
                 info.guid,
                 g.to_string_lossy()
             ));
-            false
+            None
         }
         None => {
             log.error(format_args!("fmi2Instantiate: fmuGUID is NULL"));
-            false
+            None
         }
     }
 }

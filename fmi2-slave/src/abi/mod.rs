@@ -22,6 +22,7 @@
 mod fmu_state;
 mod guard;
 mod lifecycle;
+mod me;
 mod status;
 mod values;
 
@@ -29,5 +30,6 @@ pub use fmu_state::*;
 pub(crate) use guard::model_tag;
 pub use guard::{PanicDefault, panic_boundary};
 pub use lifecycle::*;
+pub use me::*;
 pub use status::*;
 pub use values::*;
