@@ -2,6 +2,9 @@
 
 interop.py inputs CASE_CSV OUT_DIR   -> OUT_DIR/plant_inputs.csv, OUT_DIR/controller_inputs.csv
 interop.py compare CASE_CSV OUT_DIR  -> exit status 1 if a replay differs from the recording
+interop.py me-inputs OPEN_LOOP_CSV OUT_CSV     -> the open loop's u(t_k), held, as fmusim input
+interop.py me-compare OPEN_LOOP_CSV FMUSIM_CSV -> exit status 1 if the model-exchange run
+                                                  differs from the co-simulation
 """
 
 import sys
@@ -87,9 +90,44 @@ def compare(case_csv, out, fmu_dir=Path("target/fmu")):
     return ok
 
 
+def me_inputs(open_loop_csv, out_csv):
+    """u(t_k) held over [t_k, t_k+1) as the co-simulation applies it: a row pair with the same
+    time at every t_k, which fmusim reads as an input event (it stops its solver there)."""
+    rec = read(open_loop_csv)
+    t, u = rec["t"], rec["u"]
+    write(out_csv, np.repeat(t, 2)[1:], {"u": np.repeat(u, 2)[:-1]})
+
+
+def me_compare(open_loop_csv, sim_csv):
+    """The plant in model exchange (fmusim, CVode) against the project's co-simulation of the
+    same profile: x within TOL at every t_k, and the mass switching exactly at the load steps
+    (fmusim records the time event's instant before and after the event iteration)."""
+    rec, sim = read(open_loop_csv), read(sim_csv)
+    last = np.r_[sim["time"][1:] != sim["time"][:-1], True]
+    s = sim[last]
+    idx = np.searchsorted(s["time"], rec["t"] - 1e-12)
+    ok = len(s) >= len(rec) and bool(np.allclose(s["time"][idx], rec["t"], rtol=0, atol=1e-9))
+    for name in ["x", "v", "z"]:
+        d = float(np.max(np.abs(s[name][idx] - rec[name])))
+        print(f"{sim_csv.name}: max |{name}(ME) - {name}(CS)| = {d:.3e}")
+        ok &= name != "x" or d <= TOL
+    for t_load, before, after in [(10.0, 1.0, 2.0), (20.0, 2.0, 3.0)]:
+        if t_load < rec["t"][-1]:
+            at = sim["M"][sim["time"] == t_load]
+            hit = len(at) == 2 and at[0] == before and at[-1] == after
+            print(f"{sim_csv.name}: M at t = {t_load}: {[float(m) for m in at]} "
+                  f"({'exact' if hit else 'MISSED'})")
+            ok &= hit
+    return ok
+
+
 if __name__ == "__main__":
-    cmd, case_csv, out = sys.argv[1], Path(sys.argv[2]), Path(sys.argv[3])
+    cmd, a, b = sys.argv[1], Path(sys.argv[2]), Path(sys.argv[3])
     if cmd == "inputs":
-        inputs(case_csv, out)
+        inputs(a, b)
+    elif cmd == "me-inputs":
+        me_inputs(a, b)
+    elif cmd == "me-compare":
+        sys.exit(0 if me_compare(a, b) else 1)
     else:
-        sys.exit(0 if compare(case_csv, out) else 1)
+        sys.exit(0 if compare(a, b) else 1)

@@ -26,8 +26,10 @@ def test_description_as_fmpy_reads_it(plant_fmu):
     assert by_name["sigma1"].start == "316.22776601683796"
     assert by_name["u"].causality == "input"
     outputs = {o.variable.name: o for o in md.outputs}
-    assert [d.name for d in outputs["a"].dependencies] == ["u", "m_load"]
-    assert outputs["x"].dependencies == []
+    # Inputs and (model exchange) the states they are computed from.
+    assert [d.name for d in outputs["a"].dependencies] == ["u", "m_load", "v", "z"]
+    assert [d.name for d in outputs["x"].dependencies] == ["x"]
+    assert [d.name for d in outputs["M"].dependencies] == ["m_load"]
     assert all(v.description for v in md.modelVariables)
 
 

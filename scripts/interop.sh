@@ -8,7 +8,11 @@
 #    match the recorded run: the plant's x, v, z to 1e-6, the controller's states (z_hat,
 #    theta1_hat, theta2_hat, M_hat) to 1e-6, and the outputs that feed through from the inputs
 #    (the plant's a, the controller's u, e, F_hat, z_m) one sample later (fmusim records them
-#    before it sets the inputs of the point, an open-loop replay lags them one sample).
+#    before it sets the inputs of the point, an open-loop replay lags them one sample);
+# 3. the plant as model exchange (--interface-type me --solver cvode) under the open-loop force
+#    profiles, u(t_k) held as the co-simulation holds it: x within 1e-6 m of the project's
+#    co-simulation of the same profile (`open-loop`), the load steps at exactly 10 s and 20 s
+#    (time events).
 #
 # Every fmusim run must exit with status 0. fmusim is not on any package registry: its path is
 # $FMUSIM (point it at your build; CI sets it); its runtime libraries come from apt.
@@ -34,10 +38,13 @@ py=fmpy-checks/.venv/bin/python
 $py fmpy-checks/interop.py inputs target/paper/case5.csv "$out"
 
 sim() { # name, fmu, extra args...
-  local name=$1 fmu=$2; shift 2
+  sim_as cs "$@"
+}
+sim_as() { # interface type, name, fmu, extra args...
+  local type=$1 name=$2 fmu=$3; shift 3
   echo "interop.sh: fmusim $name"
   local rc=0
-  "$fmusim" --interface-type cs --output-file "$out/$name.csv" "$@" "target/fmu/$fmu.fmu" \
+  "$fmusim" --interface-type "$type" --output-file "$out/$name.csv" "$@" "target/fmu/$fmu.fmu" \
     >"$out/$name.log" 2>&1 || rc=$?
   echo "interop.sh: $name exit status $rc"
   tail -3 "$out/$name.log"
@@ -51,4 +58,15 @@ sim plant_case5 LuGreMover --stop-time 30 --output-interval 1e-3 \
 sim controller_case5 AdaptiveController --stop-time 30 --output-interval 1e-3 \
   --input-file "$out/controller_inputs.csv" || status=1
 $py fmpy-checks/interop.py compare target/paper/case5.csv "$out" || status=1
+# CVode's tolerance: every input step restarts it (see fmpy-checks/test_plant_me.py).
+for run in "sine 1e-2 6" "ramp 1e-2 16" "loaded 1e-2 30" "loaded 1e-3 23"; do
+  read -r profile h t_end <<<"$run"
+  name="plant_me_${profile}_$h"
+  cargo run --release --locked --quiet -- open-loop --profile "$profile" --h "$h" --t-end "$t_end" \
+    --out "$out/${name}_cs.csv"
+  $py fmpy-checks/interop.py me-inputs "$out/${name}_cs.csv" "$out/${name}_inputs.csv"
+  sim_as me "$name" LuGreMover --solver cvode --tolerance 1e-11 --stop-time "$t_end" \
+    --output-interval "$h" --input-file "$out/${name}_inputs.csv" || status=1
+  $py fmpy-checks/interop.py me-compare "$out/${name}_cs.csv" "$out/$name.csv" || status=1
+done
 exit $status

@@ -1,0 +1,65 @@
+"""LuGreMover.fmu as a model-exchange FMU in fmpy: the description of both interfaces, and the
+plant integrated by fmpy's CVode against the Rust master's co-simulation of the same open-loop
+force profiles, with the load steps hit exactly through the time events."""
+
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu
+
+from test_plant import rust_run
+
+# CVode's relative tolerance. With a zero-order-hold input every output step restarts CVode,
+# and each restart's first steps err by about its absolute tolerance: at 1e-10 the 23 000
+# restarts of the loaded profile at 1 ms added up to 1.4e-6 m; at 1e-11, 1.4e-7 m.
+CVODE_RTOL = 1e-11
+
+
+def test_one_description_declares_both_interfaces(plant_fmu):
+    md = read_model_description(str(plant_fmu))
+    assert md.modelExchange.modelIdentifier == md.coSimulation.modelIdentifier == "LuGreMover"
+    assert md.modelExchange.providesDirectionalDerivative
+    assert not md.coSimulation.providesDirectionalDerivative
+    assert md.numberOfEventIndicators == 0
+    states = [d.variable.derivative.name for d in md.derivatives]
+    assert states == ["x", "v", "z"]
+    deps = {d.variable.name: [k.name for k in d.dependencies] for d in md.derivatives}
+    assert deps == {"der(x)": ["v"], "der(v)": ["u", "m_load", "v", "z"], "der(z)": ["m_load", "v", "z"]}
+
+
+def zero_order_hold(rust):
+    """u(t_k) held over [t_k, t_k+1), as the co-simulation applies it: a step at every t_k
+    (fmpy reads a repeated time stamp as a discontinuity and stops CVode there)."""
+    t, u = rust["t"], rust["u"]
+    tt = np.repeat(t, 2)[1:]
+    uu = np.repeat(u, 2)[:-1]
+    return np.array(list(zip(tt, uu, np.zeros(len(tt)))),
+                    dtype=[("time", np.float64), ("u", np.float64), ("m_load", np.float64)])
+
+
+def last_sample_at(res, times):
+    """The row fmpy recorded last at each of `times` (after an event, where it records twice)."""
+    keep = np.r_[res["time"][1:] != res["time"][:-1], True]
+    r = res[keep]
+    idx = np.searchsorted(r["time"], times - 1e-12)
+    np.testing.assert_allclose(r["time"][idx], times, rtol=0, atol=1e-9)
+    return r[idx]
+
+
+@pytest.mark.parametrize("profile,h,t_end", [("sine", 1e-2, 6.0), ("ramp", 1e-2, 16.0), ("loaded", 1e-2, 30.0), ("loaded", 1e-3, 23.0)])
+def test_cvode_matches_the_co_simulation(plant_fmu, tmp_path, profile, h, t_end):
+    rust = rust_run(tmp_path, profile, h, t_end)
+    res = simulate_fmu(str(plant_fmu), fmi_type="ModelExchange", solver="CVode", start_time=0.0,
+                       stop_time=t_end, output_interval=h, relative_tolerance=CVODE_RTOL,
+                       input=zero_order_hold(rust), output=["x", "v", "z", "M"])
+    me = last_sample_at(res, rust["t"])
+    worst = {n: float(np.max(np.abs(me[n] - rust[n]))) for n in ["x", "v", "z"]}
+    print(f"ME (fmpy CVode, rtol {CVODE_RTOL}) vs CS, {profile} h={h}: max |d| {worst}")
+    assert worst["x"] <= 1e-6, worst
+    np.testing.assert_array_equal(me["M"], rust["M"])
+    # The load steps as time events: fmpy records at 10 s and 20 s before and after the event
+    # iteration, and the mass changes exactly there.
+    for t_load, before, after in [(10.0, 1.0, 2.0), (20.0, 2.0, 3.0)]:
+        if t_load < t_end:
+            at = res["M"][res["time"] == t_load]
+            assert at[0] == before and at[-1] == after, (t_load, at)
+            assert np.all(res["M"][res["time"] < t_load] <= before)
