@@ -10,6 +10,10 @@
 #    definitely lost block fails. RSS is valgrind's own there: printed, not judged.
 # 3. The hostile-input fuzz test (tests/fuzz_abi.rs) under valgrind for 24 cases per FMU: invalid
 #    reads or writes behind the pointer guards of the C ABI would show here.
+# 4. The plant's model-exchange test (tests/plant_me.rs) under valgrind: a model-exchange
+#    master over 23 s through the C functions, the directional derivative, the call-order and
+#    argument errors and the FMU states of model exchange; any memcheck error or definitely
+#    lost block fails.
 #
 # No suppression file: the only non-definite report (the main thread's handle in Rust's std,
 # "possibly lost") does not fail the run. Usage: scripts/valgrind.sh [FMU_DIR] (default
@@ -33,3 +37,7 @@ echo "valgrind.sh: fuzz_abi under valgrind memcheck"
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=no -q" \
   PROPTEST_CASES=${VALGRIND_FUZZ_CASES:-24} FUZZ_CALL_BUDGET=120 \
   cargo test --locked --test fuzz_abi -- --nocapture hostile
+
+echo "valgrind.sh: plant_me (model exchange) under valgrind memcheck"
+CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q" \
+  cargo test --locked --test plant_me
