@@ -541,3 +541,56 @@ fn fmu_state_round_trips_in_model_exchange() {
         "the state is of a model exchange instance, this one is co-simulation",
     );
 }
+
+/// `<Derivatives>` and `<Outputs>` list exactly what moves them in model exchange: each state
+/// and each input changed alone, in continuous-time mode, at points where no dependency hides
+/// behind a zero (sliding, presliding, after a load step with an extra load); exactly the
+/// derivatives and outputs whose dependencies name it change.
+#[test]
+fn derivative_and_output_dependencies_are_exact_in_model_exchange() {
+    let md = fmu_plant::description();
+    let knowns = [P::X, P::Vel, P::Z, P::U, P::MLoad].map(|v| v.vr());
+    let unknowns: Vec<u32> = md
+        .outputs()
+        .map(|(vr, _)| vr)
+        .chain(md.derivatives().map(|(vr, _, _)| vr))
+        .collect();
+    let me = Me::initialized(&unique_name("me-deps"), &[]);
+    me.event_iteration();
+    let points: [(f64, [f64; 5]); 3] = [
+        (1.0, [0.3, 2e-3, 9e-6, 1.2, 0.0]),
+        (4.0, [-0.1, -4e-4, -3e-6, -0.7, 0.5]),
+        (12.0, [1.0, 0.2, 1.1e-5, 2.1, 0.25]),
+    ];
+    let read = |k: &[f64; 5]| -> Vec<f64> {
+        assert_eq!(me.set_states(&k[..3]), OK);
+        assert_eq!(me.0.set(&[P::U.vr(), P::MLoad.vr()], &k[3..]), OK);
+        let mut out = vec![0.0; unknowns.len()];
+        assert_eq!(me.0.get(&unknowns, &mut out), OK);
+        out
+    };
+    for (t, k) in points {
+        if t > 10.0 {
+            assert_eq!(me.set_time(10.0), OK);
+            assert_eq!(me.enter_event_mode(), OK);
+            me.event_iteration();
+        }
+        assert_eq!(me.set_time(t), OK);
+        let base = read(&k);
+        for (j, &known) in knowns.iter().enumerate() {
+            let mut moved = k;
+            moved[j] += 1e-3 * k[j].abs().max(1e-4);
+            let after = read(&moved);
+            for (i, &vr) in unknowns.iter().enumerate() {
+                let var = &md.variables[vr as usize];
+                let declared = md.output_dependencies(var).iter().any(|d| d.0 == known + 1);
+                let changed = after[i] != base[i];
+                assert_eq!(
+                    changed, declared,
+                    "{} against {} at t = {t}: changed {changed}, declared {declared}",
+                    var.name, md.variables[known as usize].name
+                );
+            }
+        }
+    }
+}
