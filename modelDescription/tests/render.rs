@@ -256,3 +256,102 @@ fn calculated_parameters_and_nominals_are_written() {
     bad.variables[4] = bad.variables[4].nominal(1.0);
     assert!(bad.to_xml().unwrap_err().0.contains("only a Real"));
 }
+
+variables! {
+    enum MeVar {
+        U => Variable::input_real("u", 0.0, "N", "Thrust force"),
+        X => Variable::output_real("x", "m", "Position").state_depends(&["x"]),
+        V => Variable::output_real("v", "m/s", "Velocity").state_depends(&["v"]),
+        DerX => Variable::derivative("der(x)", "x", "m/s", "dx/dt").state_depends(&["v"]),
+        DerV => Variable::derivative("der(v)", "v", "m/s2", "dv/dt").depends(&["u"]).state_depends(&["v"]),
+    }
+}
+
+fn me_demo() -> ModelDescription {
+    ModelDescription {
+        model_exchange: Some(ModelExchangeCapabilities {
+            provides_directional_derivative: true,
+            completed_integrator_step_not_needed: true,
+        }),
+        variables: MeVar::table(),
+        enumerations: vec![],
+        ..demo()
+    }
+}
+
+#[test]
+fn model_exchange_has_its_element_derivatives_and_state_dependencies() {
+    let xml = me_demo().to_xml().unwrap();
+    let els = elements(&xml);
+    let names: Vec<&str> = els.iter().map(|e| e.0.as_str()).collect();
+    let me = names.iter().position(|&n| n == "ModelExchange").unwrap();
+    let cs = names.iter().position(|&n| n == "CoSimulation").unwrap();
+    assert!(me < cs, "ModelExchange comes first in the schema");
+    assert_eq!(attr(&els[me], "modelIdentifier"), Some("Demo"));
+    assert_eq!(
+        attr(&els[me], "providesDirectionalDerivative"),
+        Some("true")
+    );
+    assert_eq!(
+        attr(&els[cs], "providesDirectionalDerivative"),
+        Some("false")
+    );
+    // der(x) (index 4) is the derivative of x (index 2), der(v) of v (index 3).
+    let reals: Vec<_> = els.iter().filter(|e| e.0 == "Real").collect();
+    assert_eq!(attr(reals[3], "derivative"), Some("2"));
+    assert_eq!(attr(reals[4], "derivative"), Some("3"));
+    assert_eq!(attr(reals[1], "derivative"), None);
+    // Outputs x <- x, v <- v; Derivatives der(x) <- v, der(v) <- u, v; both derivatives in the
+    // initial unknowns, after the outputs.
+    let section = |name: &str| {
+        let start = names.iter().position(|&n| n == name).unwrap();
+        els[start + 1..]
+            .iter()
+            .take_while(|e| e.0 == "Unknown")
+            .map(|e| {
+                (
+                    attr(e, "index").unwrap(),
+                    attr(e, "dependencies").unwrap_or("-"),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(section("Outputs"), [("2", "2"), ("3", "3")]);
+    assert_eq!(section("Derivatives"), [("4", "3"), ("5", "1 3")]);
+    assert_eq!(
+        section("InitialUnknowns"),
+        [("2", ""), ("3", ""), ("4", ""), ("5", "1")]
+    );
+}
+
+#[test]
+fn model_exchange_declarations_are_checked() {
+    let mut md = me_demo();
+    md.model_exchange = None;
+    let e = md.to_xml().unwrap_err().0;
+    assert!(e.contains("without model exchange"), "{e}");
+    let mut md = me_demo();
+    md.variables[1].state_depends_on = &[];
+    md.variables[3].derivative_of = Some("nope");
+    let e = md.to_xml().unwrap_err().0;
+    assert!(e.contains("derivative of 'nope'"), "{e}");
+    let mut md = me_demo();
+    md.variables[1].state_depends_on = &["u"];
+    let e = md.to_xml().unwrap_err().0;
+    assert!(
+        e.contains("state dependency 'u' is not a continuous-time state"),
+        "{e}"
+    );
+    // Without model exchange the state dependencies are not written (co-simulation's knowns
+    // are the inputs).
+    let mut md = me_demo();
+    md.model_exchange = None;
+    md.variables.truncate(3);
+    md.variables[1].state_depends_on = &[];
+    md.variables[2].state_depends_on = &[];
+    let els = elements(&md.to_xml().unwrap());
+    assert!(
+        els.iter()
+            .all(|e| e.0 != "ModelExchange" && e.0 != "Derivatives")
+    );
+}
