@@ -22,6 +22,10 @@ pub trait TimeEventSystem<const N: usize> {
     /// `t_end` must stop: strictly before `t_end`, an event at `t_end` (to the model's time
     /// tolerance) happening at its end. `t_end = inf` gives the next event time.
     fn next_time_event(&self, t: f64, t_end: f64) -> Option<f64>;
+
+    /// The discrete part of a time event: what entering the stretch that begins at `t` does to
+    /// the state (a state set to a known value, say). Default: nothing.
+    fn on_entry(&self, _t: f64, _y: &mut SVector<f64, N>) {}
 }
 
 /// What [`integrate_across_events`] did.
@@ -67,6 +71,7 @@ pub fn integrate_across_events<S: TimeEventSystem<N>, const N: usize>(
     let mut s = t;
     loop {
         let e = sys.next_time_event(s, t_end).unwrap_or(t_end);
+        sys.on_entry(s, y);
         let stretch = match sys.stretch(s) {
             Ok(stretch) => stretch,
             Err(error) => {
@@ -146,6 +151,36 @@ mod tests {
         assert_eq!(r.segments, 2);
         // 0.5 at slope 1, then 1.0 at slope 3.
         assert!((y[0] - 3.5).abs() < 1e-12, "{}", y[0]);
+    }
+
+    /// Ramp with the state set to 10 when the stretch after t = 1 is entered.
+    struct Reset;
+
+    impl TimeEventSystem<1> for Reset {
+        type Stretch = Slope;
+        type Error = &'static str;
+        fn stretch(&self, t: f64) -> Result<Slope, &'static str> {
+            Ramp.stretch(t)
+        }
+        fn next_time_event(&self, t: f64, t_end: f64) -> Option<f64> {
+            Ramp.next_time_event(t, t_end)
+        }
+        fn on_entry(&self, t: f64, y: &mut SVector<f64, 1>) {
+            if t >= 1.0 {
+                y[0] = 10.0;
+            }
+        }
+    }
+
+    #[test]
+    fn entering_a_stretch_applies_its_discrete_part() {
+        let mut solver = Rosenbrock::new();
+        let mut y = Vector1::new(0.0);
+        let tol = Tolerance::uniform(1e-8, 1e-10);
+        integrate_across_events(&mut solver, &Reset, (0.5, 2.0), &mut y, &tol, 100)
+            .expect("integrates");
+        // Set to 10 at t = 1, then 1.0 s at slope 3.
+        assert!((y[0] - 13.0).abs() < 1e-12, "{}", y[0]);
     }
 
     #[test]

@@ -19,7 +19,7 @@ pub use crate::params::ViParams;
 use crate::reference::RefSample;
 pub use dynamics::{AF, FF, KF_HAT, M_HAT, NV, ViOde, W, YF, Z_HAT};
 use nalgebra::SVector;
-use ode::{Limits, Rosenbrock, Stats, Tolerance};
+use ode::{EventError, Limits, Rosenbrock, TimeEventSystem, Tolerance, integrate_across_events};
 
 /// Case VI's states, their integrator and the calibration input. `Clone` is a snapshot.
 #[derive(Clone, Debug, PartialEq)]
@@ -124,9 +124,9 @@ impl CaseVi {
         }
     }
 
-    /// Integrates over [t, t + h] with the inputs held (`held`), split at the end of the
-    /// calibration window when it falls inside the step. Allocation-free; on `Err` the state
-    /// is unchanged.
+    /// Integrates over [t, t + h] with the inputs held (`held`): the continuous-time system
+    /// [`ViSystem`] across its time event, the end of the calibration window, when it falls
+    /// inside the step. Allocation-free; on `Err` the state is unchanged.
     pub fn step(
         &mut self,
         p: &ControllerParams,
@@ -136,25 +136,30 @@ impl CaseVi {
         limits: &Limits,
     ) -> Result<StepReport, ControllerError> {
         let vi = &p.vi;
-        let t1 = t + h;
-        let split = (!self.mass_known && t < vi.cal_T && vi.cal_T < t1).then_some(vi.cal_T);
+        let sys = ViSystem {
+            p,
+            held,
+            mass_known: self.mass_known,
+        };
         let mut y = self.y;
         let mut solver = self.solver.clone();
-        let mut stats = Stats::default();
-        let mut a = t;
-        for b in [split, Some(t1)].into_iter().flatten() {
-            let calibrating = self.calibrating(vi, a);
-            if calibrating {
-                // Calibration means the mass is known to be M0.
-                y[M_HAT] = p.M0;
-            }
-            let sys = dynamics::ViOde::new(p, vi, held, calibrating);
-            let s = solver
-                .integrate(&sys, a, b, &mut y, &self.tol, limits)
-                .map_err(|source| ControllerError::Integration { t, h, source })?;
-            stats.accumulate(&s);
-            a = b;
-        }
+        let stats = integrate_across_events(
+            &mut solver,
+            &sys,
+            (t, t + h),
+            &mut y,
+            &self.tol,
+            limits.max_steps,
+        )
+        .map_err(|e| match e {
+            EventError::Solver { error, .. } => ControllerError::Integration {
+                t,
+                h,
+                source: error,
+            },
+            EventError::Model { error, .. } => match error {},
+        })?
+        .stats;
         y[M_HAT] = y[M_HAT].clamp(vi.M_min, vi.M_max);
         let z_max = crate::protection::z_hat_bound(p);
         y[Z_HAT] = y[Z_HAT].clamp(-z_max, z_max);
@@ -168,6 +173,42 @@ impl CaseVi {
             // The caller knows which inputs it clamped.
             clamped: Default::default(),
         })
+    }
+}
+
+/// Case VI as a continuous-time system with one time event, the end of the calibration window
+/// (unless `mass_known` holds it open): while calibrating the mass is known, M_hat = M0.
+struct ViSystem<'a> {
+    p: &'a ControllerParams,
+    held: Held,
+    mass_known: bool,
+}
+
+impl ViSystem<'_> {
+    fn calibrating(&self, t: f64) -> bool {
+        self.mass_known || t < self.p.vi.cal_T
+    }
+}
+
+impl<'a> TimeEventSystem<NV> for ViSystem<'a> {
+    type Stretch = ViOde<'a>;
+    type Error = std::convert::Infallible;
+
+    fn stretch(&self, t: f64) -> Result<ViOde<'a>, Self::Error> {
+        let p = self.p;
+        Ok(ViOde::new(p, &p.vi, self.held, self.calibrating(t)))
+    }
+
+    fn next_time_event(&self, t: f64, t_end: f64) -> Option<f64> {
+        let cal_t = self.p.vi.cal_T;
+        (!self.mass_known && t < cal_t && cal_t < t_end).then_some(cal_t)
+    }
+
+    /// Calibration means the mass is known to be M0.
+    fn on_entry(&self, t: f64, y: &mut SVector<f64, NV>) {
+        if self.calibrating(t) {
+            y[M_HAT] = self.p.M0;
+        }
     }
 }
 
