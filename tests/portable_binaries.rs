@@ -48,7 +48,8 @@ const FMI2_CS: [&str; 34] = [
     "fmi2GetStringStatus",
 ];
 
-/// The rest of the FMI 2.0 set (model exchange): allowed, not expected.
+/// The rest of the FMI 2.0 set (model exchange): exported by an FMU that declares
+/// `<ModelExchange>`, and only by it.
 const FMI2_ME: [&str; 10] = [
     "fmi2EnterEventMode",
     "fmi2NewDiscreteStates",
@@ -201,12 +202,22 @@ fn dynamic_interface(data: &[u8]) -> (Vec<String>, Vec<(u32, u32)>) {
     (exports, glibc)
 }
 
-fn check(model_identifier: &str, fmi3: bool) {
-    let so = binary(model_identifier, fmi3);
-    let (expected, allowed): (&[&str], &[&str]) = if fmi3 {
-        (&FMI3, &[])
-    } else {
-        (&FMI2_CS, &FMI2_ME)
+/// Which binary of an FMU: FMI 2.0 (exporting the model-exchange functions exactly when its
+/// description declares `<ModelExchange>`) or FMI 3.0.
+#[derive(Clone, Copy)]
+enum Api {
+    Fmi2 { model_exchange: bool },
+    Fmi3,
+}
+
+fn check(model_identifier: &str, api: Api) {
+    let so = binary(model_identifier, matches!(api, Api::Fmi3));
+    let expected: Vec<&str> = match api {
+        Api::Fmi3 => FMI3.to_vec(),
+        Api::Fmi2 { model_exchange } => {
+            let me: &[&str] = if model_exchange { &FMI2_ME } else { &[] };
+            FMI2_CS.iter().chain(me).copied().collect()
+        }
     };
     assert!(
         so.len() <= MAX_BYTES,
@@ -216,10 +227,10 @@ fn check(model_identifier: &str, fmi3: bool) {
     let (exports, glibc) = dynamic_interface(&so);
     let foreign: Vec<_> = exports
         .iter()
-        .filter(|s| !expected.contains(&s.as_str()) && !allowed.contains(&s.as_str()))
+        .filter(|s| !expected.contains(&s.as_str()))
         .collect();
     assert!(foreign.is_empty(), "{model_identifier} exports {foreign:?}");
-    for f in expected {
+    for f in &expected {
         assert!(
             exports.iter().any(|e| e == f),
             "{model_identifier} lacks {f}"
@@ -248,20 +259,20 @@ fn check(model_identifier: &str, fmi3: bool) {
 
 #[test]
 fn plant_binary_is_portable() {
-    check("LuGreMover", false);
+    check("LuGreMover", Api::Fmi2 { model_exchange: true });
 }
 
 #[test]
 fn controller_binary_is_portable() {
-    check("AdaptiveController", false);
+    check("AdaptiveController", Api::Fmi2 { model_exchange: false });
 }
 
 #[test]
 fn fmi3_plant_binary_is_portable_and_exports_the_fmi3_api() {
-    check("LuGreMover", true);
+    check("LuGreMover", Api::Fmi3);
 }
 
 #[test]
 fn fmi3_controller_binary_is_portable_and_exports_the_fmi3_api() {
-    check("AdaptiveController", true);
+    check("AdaptiveController", Api::Fmi3);
 }

@@ -2,10 +2,12 @@
 //! the model. An FMU state saves and restores exactly this, so both the instance and the FMU
 //! states (`snapshot.rs`) build on it, and neither on the other.
 
-use crate::{Model, SlaveState};
+use crate::{Interface, Model, SlaveState};
 
 #[derive(Clone)]
 pub struct Core<M: Model> {
+    /// Fixed at fmi2Instantiate; a state of the other interface is refused.
+    pub interface: Interface,
     pub state: SlaveState,
     pub time: f64,
     pub start_time: f64,
@@ -19,8 +21,9 @@ pub struct Core<M: Model> {
 }
 
 impl<M: Model> Core<M> {
-    pub fn new() -> Self {
+    pub fn new(interface: Interface) -> Self {
         Core {
+            interface,
             state: SlaveState::Instantiated,
             time: 0.0,
             start_time: 0.0,
@@ -30,11 +33,5 @@ impl<M: Model> Core<M> {
             needs_configure: true,
             outputs_stale: true,
         }
-    }
-}
-
-impl<M: Model> Default for Core<M> {
-    fn default() -> Self {
-        Self::new()
     }
 }

@@ -142,7 +142,11 @@ impl<M: Model> Instance<M> {
     }
 
     fn settable(&self, var: &Variable) -> Result<(), &'static str> {
-        settable(var, self.core.state == SlaveState::StepComplete)
+        let after_init = matches!(
+            self.core.state,
+            SlaveState::StepComplete | SlaveState::EventMode | SlaveState::ContinuousTimeMode
+        );
+        settable(var, after_init)
     }
 
     pub fn get_string(&mut self, vrs: &[u32]) -> Status {

@@ -22,7 +22,7 @@ pub struct StepOutcome {
 impl<M: Model> Instance<M> {
     /// A new instance, every variable at its start value, logging to `log`.
     pub fn new(log: Log) -> Self {
-        let core = Core::new();
+        let core = Core::new(fmi2_slave::Interface::CoSimulation);
         Instance { log, core }
     }
 
@@ -185,7 +185,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.guard(Call::Reset) {
             return s;
         }
-        self.core = Core::new();
+        self.core = Core::new(fmi2_slave::Interface::CoSimulation);
         Status::Ok
     }
 

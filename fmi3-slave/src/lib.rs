@@ -45,8 +45,8 @@ pub fn to_fmi3(status: Status) -> sys::fmi3Status {
     }
 }
 
-/// The FMI 3.0 state name of a slave state of the shared core: a co-simulation instance without
-/// event mode has exactly these (its Step Mode is the core's StepComplete; after a doStep that
+/// The FMI 3.0 state name of a slave state of the shared core (a co-simulation instance without
+/// event mode reaches all but the two model-exchange modes; its Step Mode is the core's StepComplete; after a doStep that
 /// returned fmi3Discard it stays in Step Mode but may not step again until it is restored).
 pub fn state_name(state: fmi2_slave::SlaveState) -> &'static str {
     use fmi2_slave::SlaveState as S;
@@ -57,5 +57,7 @@ pub fn state_name(state: fmi2_slave::SlaveState) -> &'static str {
         S::StepFailed => "Step Mode after a discarded step",
         S::Terminated => "Terminated",
         S::Fatal => "Fatal",
+        S::EventMode => "Event Mode",
+        S::ContinuousTimeMode => "Continuous-Time Mode",
     }
 }

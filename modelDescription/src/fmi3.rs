@@ -287,6 +287,7 @@ mod tests {
                 can_get_and_set_fmu_state: true,
                 can_serialize_fmu_state: true,
             },
+            model_exchange: None,
             enumerations: vec![EnumerationType {
                 name: "Mode",
                 description: "mode",
