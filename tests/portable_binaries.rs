@@ -259,12 +259,22 @@ fn check(model_identifier: &str, api: Api) {
 
 #[test]
 fn plant_binary_is_portable() {
-    check("LuGreMover", Api::Fmi2 { model_exchange: true });
+    check(
+        "LuGreMover",
+        Api::Fmi2 {
+            model_exchange: true,
+        },
+    );
 }
 
 #[test]
 fn controller_binary_is_portable() {
-    check("AdaptiveController", Api::Fmi2 { model_exchange: false });
+    check(
+        "AdaptiveController",
+        Api::Fmi2 {
+            model_exchange: false,
+        },
+    );
 }
 
 #[test]

@@ -1,8 +1,10 @@
-//! Rendering the same [`ModelDescription`] as an FMI 3.0 co-simulation `modelDescription.xml`.
+//! Rendering the same [`ModelDescription`] as an FMI 3.0 co-simulation `modelDescription.xml`,
+//! with the continuous states and their derivatives where the description declares them.
 //!
 //! What differs from FMI 2.0 is the form, not the content: typed variable elements (`Float64`,
-//! `Int32`, `Boolean`, `Enumeration`), `EnumerationType`, `<ModelStructure>` by value reference,
-//! an `instantiationToken` instead of a GUID, the FMI 3 co-simulation capability flags, and the
+//! `Int32`, `Boolean`, `Enumeration`), `EnumerationType`, `<ModelStructure>` by value reference
+//! (`<Output>`, `<ContinuousStateDerivative>`, `<InitialUnknown>`), `derivative=` by value
+//! reference, an `instantiationToken` instead of a GUID, the FMI 3 capability flags, and the
 //! independent variable `time`, which FMI 3.0 requires and the FMI 2.0 description leaves out.
 //! It gets the value reference after the last declared variable ([`time_value_reference`]).
 
@@ -89,7 +91,7 @@ fn write_co_simulation(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Re
         .with_attribute(("canBeInstantiatedOnlyOncePerProcess", "false"))
         .with_attribute(("canGetAndSetFMUState", flag(caps.can_get_and_set_fmu_state)))
         .with_attribute(("canSerializeFMUState", flag(caps.can_serialize_fmu_state)))
-        .with_attribute(("providesDirectionalDerivative", "false"))
+        .with_attribute(("providesDirectionalDerivatives", "false"))
         .with_attribute(("providesAdjointDerivatives", "false"))
         .with_attribute(("providesPerElementDependencies", "false"))
         .with_attribute((
@@ -181,14 +183,19 @@ fn write_variables(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
                 .with_attribute(("unit", "s"))
                 .write_empty()?;
             for (vr, v) in md.variables.iter().enumerate() {
-                write_variable(w, vr, v)?;
+                write_variable(md, w, vr, v)?;
             }
             Ok(())
         })?;
     Ok(())
 }
 
-fn write_variable(w: &mut Writer<Vec<u8>>, vr: usize, v: &Variable) -> io::Result<()> {
+fn write_variable(
+    md: &ModelDescription,
+    w: &mut Writer<Vec<u8>>,
+    vr: usize,
+    v: &Variable,
+) -> io::Result<()> {
     let vr = vr.to_string();
     let mut el = w
         .create_element(type_name(v.kind))
@@ -207,11 +214,17 @@ fn write_variable(w: &mut Writer<Vec<u8>>, vr: usize, v: &Variable) -> io::Resul
     }
     let text = |x: Option<f64>| x.map(|x| value_text(v, x));
     let (lo, hi, nominal, start) = (text(v.min), text(v.max), v.nominal.map(real), text(v.start));
+    // A state derivative names its state by value reference (FMI 3.0; FMI 2.0 by index).
+    let state = v
+        .derivative_of
+        .and_then(|s| md.find(s))
+        .map(|(s, _)| s.to_string());
     for (name, value) in [
         ("min", lo),
         ("max", hi),
         ("nominal", nominal),
         ("start", start),
+        ("derivative", state),
     ] {
         if let Some(value) = &value {
             el = el.with_attribute((name, value.as_str()));
@@ -221,35 +234,57 @@ fn write_variable(w: &mut Writer<Vec<u8>>, vr: usize, v: &Variable) -> io::Resul
     Ok(())
 }
 
-/// `<ModelStructure>` by value reference: each output with the inputs it feeds through from
-/// (and how, where not `dependent`), then the initial unknowns, as in the FMI 2.0 description.
+/// One `<Output>` or `<ContinuousStateDerivative>` with its dependencies by value reference (and
+/// how, where not `dependent`): the inputs, and with model exchange the states.
+fn write_unknown(
+    md: &ModelDescription,
+    element: &str,
+    vr: u32,
+    v: &Variable,
+    w: &mut Writer<Vec<u8>>,
+) -> io::Result<()> {
+    let join = |xs: Vec<String>| xs.join(" ");
+    // The shared helpers number variables from 1, as FMI 2.0 indices; here they are value
+    // references.
+    let deps = md.output_dependencies(v);
+    let vrs = join(deps.iter().map(|d| (d.0 - 1).to_string()).collect());
+    let kinds = join(
+        deps.iter()
+            .map(|d| dependency_kind(d.1).to_string())
+            .collect(),
+    );
+    let vr = vr.to_string();
+    let mut el = w
+        .create_element(element)
+        .with_attribute(("valueReference", vr.as_str()))
+        .with_attribute(("dependencies", vrs.as_str()));
+    if deps.iter().any(|d| d.1 != DependencyKind::Dependent) {
+        el = el.with_attribute(("dependenciesKind", kinds.as_str()));
+    }
+    el.write_empty()?;
+    Ok(())
+}
+
+/// `<ModelStructure>` by value reference, as in the FMI 2.0 description: each output, then with
+/// model exchange each state derivative (the order of the state vector), with what it depends
+/// on; then the initial unknowns.
 fn write_structure(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result<()> {
     let join = |xs: Vec<String>| xs.join(" ");
     w.create_element("ModelStructure")
         .write_inner_content(|w| {
             for (vr, v) in md.outputs() {
-                // The shared helpers number variables from 1, as FMI 2.0 indices; here they are
-                // value references.
-                let deps = md.output_dependencies(v);
-                let vrs = join(deps.iter().map(|d| (d.0 - 1).to_string()).collect());
-                let kinds = join(
-                    deps.iter()
-                        .map(|d| dependency_kind(d.1).to_string())
-                        .collect(),
-                );
-                let vr = vr.to_string();
-                let mut el = w
-                    .create_element("Output")
-                    .with_attribute(("valueReference", vr.as_str()))
-                    .with_attribute(("dependencies", vrs.as_str()));
-                if deps.iter().any(|d| d.1 != DependencyKind::Dependent) {
-                    el = el.with_attribute(("dependenciesKind", kinds.as_str()));
+                write_unknown(md, "Output", vr, v, w)?;
+            }
+            if md.model_exchange.is_some() {
+                for (vr, v, _) in md.derivatives() {
+                    write_unknown(md, "ContinuousStateDerivative", vr, v, w)?;
                 }
-                el.write_empty()?;
             }
             for (vr, v) in md.variables.iter().enumerate() {
-                let calculated_output = v.causality == crate::Causality::Output
-                    && v.initial == Some(Initial::Calculated);
+                // Calculated outputs and state derivatives: their initial values come from
+                // the inputs they feed through from and the parameters their declaration lists.
+                let calculated_output = v.initial == Some(Initial::Calculated)
+                    && (v.causality == crate::Causality::Output || v.derivative_of.is_some());
                 let vr_text = vr.to_string();
                 let el = w
                     .create_element("InitialUnknown")
@@ -366,5 +401,58 @@ mod tests {
         assert_ne!(md.instantiation_token(), other.instantiation_token());
         assert_ne!(md.instantiation_token().unwrap(), md.guid().unwrap());
         assert_eq!(md.instantiation_token(), demo().instantiation_token());
+    }
+
+    /// The demo with one state `s` (output, from `u`'s derivative der_s) and model exchange.
+    fn demo_me() -> ModelDescription {
+        let mut md = demo();
+        md.model_exchange = Some(crate::ModelExchangeCapabilities {
+            provides_directional_derivative: true,
+            completed_integrator_step_not_needed: true,
+        });
+        md.variables.push(
+            Variable::output_real("s", "m", "state")
+                .state_depends(&["s"])
+                .initial_depends(&["k"]),
+        );
+        md.variables.push(
+            Variable::derivative("der_s", "s", "m", "its derivative")
+                .depends(&["u"])
+                .state_depends(&["s"])
+                .initial_depends(&["k"]),
+        );
+        md
+    }
+
+    #[test]
+    fn the_states_of_model_exchange_are_declared_with_their_derivatives_and_structure() {
+        let xml = demo_me().to_fmi3_xml().unwrap();
+        // der_s (vr 6) names its state s by value reference 5.
+        assert!(xml.contains(r#"<Float64 name="der_s" valueReference="6" description="its derivative" causality="local" variability="continuous" initial="calculated" unit="m" derivative="5"/>"#), "{xml}");
+        // The state output depends on the state; the derivative on the input and the state.
+        assert!(
+            xml.contains(r#"<Output valueReference="5" dependencies="5"/>"#),
+            "{xml}"
+        );
+        assert!(
+            xml.contains(r#"<ContinuousStateDerivative valueReference="6" dependencies="0 5"/>"#),
+            "{xml}"
+        );
+        assert!(
+            xml.contains(r#"<InitialUnknown valueReference="6" dependencies="0 3"/>"#),
+            "{xml}"
+        );
+        let order = [
+            "<Output ",
+            "<ContinuousStateDerivative ",
+            "<InitialUnknown ",
+        ];
+        let at: Vec<usize> = order.iter().map(|e| xml.find(e).unwrap()).collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "{xml}");
+        // Without model exchange: none of it.
+        let cs = demo().to_fmi3_xml().unwrap();
+        assert!(!cs.contains("ContinuousStateDerivative") && !cs.contains("derivative="));
+        assert!(cs.contains(r#"providesDirectionalDerivatives="false""#));
+        assert!(!cs.contains("providesDirectionalDerivative=")); // the FMI 2.0 spelling
     }
 }
