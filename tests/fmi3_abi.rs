@@ -170,8 +170,9 @@ fn instantiation_refuses_a_foreign_token_event_mode_and_the_other_interfaces_wit
     assert!(instantiate::<LuGreMover>("p", &guid, false, env).is_null());
     let name = CString::new("me").unwrap();
     // SAFETY: a NUL-terminated name; the callback is ours.
+    // The controller has no model exchange (the plant's is tests/fmi3_me.rs).
     let me = unsafe {
-        abi::instantiate_other::<LuGreMover>(
+        abi::instantiate_other::<AdaptiveController>(
             "fmi3InstantiateModelExchange",
             name.as_ptr(),
             env as *mut c_void,
@@ -258,21 +259,43 @@ fn calls_out_of_order_are_refused_naming_the_call_and_the_state() {
 #[test]
 fn what_is_not_offered_answers_error_with_its_reason() {
     let f = Fmu::<LuGreMover>::started(|_| {});
+    // Not at all: "not supported" and why.
     for (call, why) in [
-        (
-            Call::GetDirectionalDerivative,
-            "providesDirectionalDerivative is false",
-        ),
-        (Call::EnterEventMode, "hasEventMode is false"),
-        (Call::GetContinuousStates, "no <ModelExchange> interface"),
         (Call::GetClock, "no clocks"),
         (Call::EnterConfigurationMode, "no structural parameters"),
+        (
+            Call::GetAdjointDerivative,
+            "providesAdjointDerivatives is false",
+        ),
     ] {
         // SAFETY: a live instance.
         assert_eq!(unsafe { abi::unsupported::<LuGreMover>(f.c, call) }, ERROR);
         let m = f.last_message();
         assert!(
             m.starts_with(&format!("{}: not supported: ", call.c_name())),
+            "{m}"
+        );
+        assert!(m.contains(why), "{m}");
+    }
+    // Not in co-simulation (the plant's model-exchange instances have them): which interface,
+    // and what <CoSimulation> declares instead.
+    for (call, why) in [
+        (
+            Call::GetDirectionalDerivative,
+            "providesDirectionalDerivatives is false in <CoSimulation>",
+        ),
+        (Call::EnterEventMode, "hasEventMode is false"),
+        (Call::UpdateDiscreteStates, "hasEventMode is false"),
+        (Call::GetContinuousStates, ""),
+    ] {
+        // SAFETY: a live instance.
+        assert_eq!(unsafe { abi::unsupported::<LuGreMover>(f.c, call) }, ERROR);
+        let m = f.last_message();
+        assert!(
+            m.starts_with(&format!(
+                "{} is not available in a co-simulation instance",
+                call.c_name()
+            )),
             "{m}"
         );
         assert!(m.contains(why), "{m}");

@@ -4,10 +4,145 @@
 
 /// Exports every FMI 3.0 function for the model type `$model`: the co-simulation ones working,
 /// the others (model exchange, scheduled execution, event mode, clocks, derivatives,
-/// configuration mode) answering fmi3Error, or NULL, with the reason in the log. Expand it
-/// once, at the root of the FMU's FMI 3.0 cdylib crate.
+/// configuration mode) answering fmi3Error, or NULL, with the reason in the log;
+/// `export_fmi3!(T, model_exchange)` also the model-exchange ones working and
+/// fmi3GetDirectionalDerivative in model exchange, for a model that implements
+/// [`fmi2_slave::ModelExchange`] and declares `<ModelExchange>` (the same switch as
+/// `export_fmi2!`'s). Expand it once, at the root of the FMU's FMI 3.0 cdylib crate.
 #[macro_export]
 macro_rules! export_fmi3 {
+    ($model:ty) => {
+        $crate::__fmi3_common_exports!($model);
+        const _: () = {
+            use $crate::__abi as abi;
+            use $crate::sys::*;
+            use $crate::Call;
+            // SAFETY (every body below): as in `__fmi3_common_exports!`.
+            $crate::__fmi2_slave::__fmi2_exports! {
+                unsafe fn fmi3InstantiateModelExchange(name: fmi3String, _token: fmi3String, _resources: fmi3String,
+                    _visible: fmi3Boolean, _logging_on: fmi3Boolean, env: fmi3InstanceEnvironment,
+                    log: fmi3LogMessageCallback) -> fmi3Instance {
+                    abi::instantiate_other::<$model>("fmi3InstantiateModelExchange", name, env, log)
+                } as fmi3InstantiateModelExchangeTYPE;
+                unsafe fn fmi3ExitInitializationMode(c: fmi3Instance) -> fmi3Status {
+                    abi::exit_initialization_mode::<$model>(c)
+                } as fmi3ExitInitializationModeTYPE;
+                unsafe fn fmi3EnterEventMode(c: fmi3Instance) -> fmi3Status {
+                    abi::unsupported::<$model>(c, Call::EnterEventMode)
+                } as fmi3EnterEventModeTYPE;
+                unsafe fn fmi3UpdateDiscreteStates(c: fmi3Instance, _a: *mut fmi3Boolean, _b: *mut fmi3Boolean,
+                    _d: *mut fmi3Boolean, _e: *mut fmi3Boolean, _f: *mut fmi3Boolean, _t: *mut fmi3Float64) -> fmi3Status {
+                    abi::unsupported::<$model>(c, Call::UpdateDiscreteStates)
+                } as fmi3UpdateDiscreteStatesTYPE;
+                unsafe fn fmi3GetDirectionalDerivative(c: fmi3Instance, _u: *const fmi3ValueReference, _nu: usize,
+                    _k: *const fmi3ValueReference, _nk: usize, _seed: *const fmi3Float64, _ns: usize,
+                    _sens: *mut fmi3Float64, _nsens: usize) -> fmi3Status {
+                    abi::unsupported::<$model>(c, Call::GetDirectionalDerivative)
+                } as fmi3GetDirectionalDerivativeTYPE;
+                unsafe fn fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status {
+                    abi::unsupported::<$model>(c, Call::EnterContinuousTimeMode)
+                } as fmi3EnterContinuousTimeModeTYPE;
+                unsafe fn fmi3CompletedIntegratorStep(c: fmi3Instance, _no_prior: fmi3Boolean, _event: *mut fmi3Boolean,
+                    _term: *mut fmi3Boolean) -> fmi3Status {
+                    abi::unsupported::<$model>(c, Call::CompletedIntegratorStep)
+                } as fmi3CompletedIntegratorStepTYPE;
+                unsafe fn fmi3SetTime(c: fmi3Instance, _t: fmi3Float64) -> fmi3Status {
+                    abi::unsupported::<$model>(c, Call::SetTime)
+                } as fmi3SetTimeTYPE;
+                unsafe fn fmi3SetContinuousStates(c: fmi3Instance, _x: *const fmi3Float64, _n: usize) -> fmi3Status {
+                    abi::unsupported::<$model>(c, Call::SetContinuousStates)
+                } as fmi3SetContinuousStatesTYPE;
+                unsafe fn fmi3GetContinuousStateDerivatives(c: fmi3Instance, _dx: *mut fmi3Float64, _n: usize) -> fmi3Status {
+                    abi::unsupported::<$model>(c, Call::GetContinuousStateDerivatives)
+                } as fmi3GetContinuousStateDerivativesTYPE;
+                unsafe fn fmi3GetEventIndicators(c: fmi3Instance, _z: *mut fmi3Float64, _n: usize) -> fmi3Status {
+                    abi::unsupported::<$model>(c, Call::GetEventIndicators)
+                } as fmi3GetEventIndicatorsTYPE;
+                unsafe fn fmi3GetContinuousStates(c: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status {
+                    abi::unsupported::<$model>(c, Call::GetContinuousStates)
+                } as fmi3GetContinuousStatesTYPE;
+                unsafe fn fmi3GetNominalsOfContinuousStates(c: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status {
+                    abi::unsupported::<$model>(c, Call::GetNominalsOfContinuousStates)
+                } as fmi3GetNominalsOfContinuousStatesTYPE;
+                unsafe fn fmi3GetNumberOfEventIndicators(c: fmi3Instance, _n: *mut usize) -> fmi3Status {
+                    abi::unsupported::<$model>(c, Call::GetNumberOfEventIndicators)
+                } as fmi3GetNumberOfEventIndicatorsTYPE;
+                unsafe fn fmi3GetNumberOfContinuousStates(c: fmi3Instance, _n: *mut usize) -> fmi3Status {
+                    abi::unsupported::<$model>(c, Call::GetNumberOfContinuousStates)
+                } as fmi3GetNumberOfContinuousStatesTYPE;
+            }
+        };
+    };
+    ($model:ty, model_exchange) => {
+        $crate::__fmi3_common_exports!($model);
+        const _: () = {
+            use $crate::__abi as abi;
+            use $crate::sys::*;
+            use $crate::Call;
+            // SAFETY (every body below): as in `__fmi3_common_exports!`.
+            $crate::__fmi2_slave::__fmi2_exports! {
+                unsafe fn fmi3InstantiateModelExchange(name: fmi3String, token: fmi3String, _resources: fmi3String,
+                    _visible: fmi3Boolean, logging_on: fmi3Boolean, env: fmi3InstanceEnvironment,
+                    log: fmi3LogMessageCallback) -> fmi3Instance {
+                    abi::instantiate_model_exchange::<$model>(name, token, logging_on, env, log)
+                } as fmi3InstantiateModelExchangeTYPE;
+                unsafe fn fmi3ExitInitializationMode(c: fmi3Instance) -> fmi3Status {
+                    abi::exit_initialization_mode_me::<$model>(c)
+                } as fmi3ExitInitializationModeTYPE;
+                unsafe fn fmi3EnterEventMode(c: fmi3Instance) -> fmi3Status {
+                    abi::enter_event_mode::<$model>(c)
+                } as fmi3EnterEventModeTYPE;
+                unsafe fn fmi3UpdateDiscreteStates(c: fmi3Instance, update: *mut fmi3Boolean, terminate: *mut fmi3Boolean,
+                    nominals: *mut fmi3Boolean, values: *mut fmi3Boolean, defined: *mut fmi3Boolean,
+                    next: *mut fmi3Float64) -> fmi3Status {
+                    abi::update_discrete_states::<$model>(c, [update, terminate, nominals, values, defined], next)
+                } as fmi3UpdateDiscreteStatesTYPE;
+                unsafe fn fmi3GetDirectionalDerivative(c: fmi3Instance, unknowns: *const fmi3ValueReference, nu: usize,
+                    knowns: *const fmi3ValueReference, nk: usize, seed: *const fmi3Float64, ns: usize,
+                    sensitivity: *mut fmi3Float64, nsens: usize) -> fmi3Status {
+                    abi::get_directional_derivative::<$model>(c, (unknowns, nu), (knowns, nk), (seed, ns), (sensitivity, nsens))
+                } as fmi3GetDirectionalDerivativeTYPE;
+                unsafe fn fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status {
+                    abi::enter_continuous_time_mode::<$model>(c)
+                } as fmi3EnterContinuousTimeModeTYPE;
+                unsafe fn fmi3CompletedIntegratorStep(c: fmi3Instance, _no_prior: fmi3Boolean, event: *mut fmi3Boolean,
+                    term: *mut fmi3Boolean) -> fmi3Status {
+                    abi::completed_integrator_step::<$model>(c, event, term)
+                } as fmi3CompletedIntegratorStepTYPE;
+                unsafe fn fmi3SetTime(c: fmi3Instance, t: fmi3Float64) -> fmi3Status {
+                    abi::set_time::<$model>(c, t)
+                } as fmi3SetTimeTYPE;
+                unsafe fn fmi3SetContinuousStates(c: fmi3Instance, x: *const fmi3Float64, n: usize) -> fmi3Status {
+                    abi::set_continuous_states::<$model>(c, x, n)
+                } as fmi3SetContinuousStatesTYPE;
+                unsafe fn fmi3GetContinuousStateDerivatives(c: fmi3Instance, dx: *mut fmi3Float64, n: usize) -> fmi3Status {
+                    abi::fill::<$model>(c, Call::GetContinuousStateDerivatives, (dx, n))
+                } as fmi3GetContinuousStateDerivativesTYPE;
+                unsafe fn fmi3GetEventIndicators(c: fmi3Instance, z: *mut fmi3Float64, n: usize) -> fmi3Status {
+                    abi::fill::<$model>(c, Call::GetEventIndicators, (z, n))
+                } as fmi3GetEventIndicatorsTYPE;
+                unsafe fn fmi3GetContinuousStates(c: fmi3Instance, x: *mut fmi3Float64, n: usize) -> fmi3Status {
+                    abi::fill::<$model>(c, Call::GetContinuousStates, (x, n))
+                } as fmi3GetContinuousStatesTYPE;
+                unsafe fn fmi3GetNominalsOfContinuousStates(c: fmi3Instance, x: *mut fmi3Float64, n: usize) -> fmi3Status {
+                    abi::fill::<$model>(c, Call::GetNominalsOfContinuousStates, (x, n))
+                } as fmi3GetNominalsOfContinuousStatesTYPE;
+                unsafe fn fmi3GetNumberOfEventIndicators(c: fmi3Instance, n: *mut usize) -> fmi3Status {
+                    abi::number_of::<$model>(c, Call::GetNumberOfEventIndicators, n)
+                } as fmi3GetNumberOfEventIndicatorsTYPE;
+                unsafe fn fmi3GetNumberOfContinuousStates(c: fmi3Instance, n: *mut usize) -> fmi3Status {
+                    abi::number_of::<$model>(c, Call::GetNumberOfContinuousStates, n)
+                } as fmi3GetNumberOfContinuousStatesTYPE;
+            }
+        };
+    };
+}
+
+/// The functions of [`export_fmi3!`] that every FMU of the layer exports, whether or not it
+/// has model exchange.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_common_exports {
     ($model:ty) => {
         const _: () = {
             use $crate::__abi as abi;
@@ -28,11 +163,6 @@ macro_rules! export_fmi3 {
                     log: fmi3LogMessageCallback, _intermediate: fmi3IntermediateUpdateCallback) -> fmi3Instance {
                     abi::instantiate_co_simulation::<$model>(name, token, logging_on, event_mode_used, env, log)
                 } as fmi3InstantiateCoSimulationTYPE;
-                unsafe fn fmi3InstantiateModelExchange(name: fmi3String, _token: fmi3String, _resources: fmi3String,
-                    _visible: fmi3Boolean, _logging_on: fmi3Boolean, env: fmi3InstanceEnvironment,
-                    log: fmi3LogMessageCallback) -> fmi3Instance {
-                    abi::instantiate_other::<$model>("fmi3InstantiateModelExchange", name, env, log)
-                } as fmi3InstantiateModelExchangeTYPE;
                 unsafe fn fmi3InstantiateScheduledExecution(name: fmi3String, _token: fmi3String, _resources: fmi3String,
                     _visible: fmi3Boolean, _logging_on: fmi3Boolean, env: fmi3InstanceEnvironment,
                     log: fmi3LogMessageCallback, _clock: fmi3ClockUpdateCallback, _lock: fmi3LockPreemptionCallback,
@@ -47,9 +177,6 @@ macro_rules! export_fmi3 {
                     start: fmi3Float64, stop_defined: fmi3Boolean, stop: fmi3Float64) -> fmi3Status {
                     abi::enter_initialization_mode::<$model>(c, start, stop_defined, stop)
                 } as fmi3EnterInitializationModeTYPE;
-                unsafe fn fmi3ExitInitializationMode(c: fmi3Instance) -> fmi3Status {
-                    abi::exit_initialization_mode::<$model>(c)
-                } as fmi3ExitInitializationModeTYPE;
                 unsafe fn fmi3Terminate(c: fmi3Instance) -> fmi3Status { abi::terminate::<$model>(c) } as fmi3TerminateTYPE;
                 unsafe fn fmi3Reset(c: fmi3Instance) -> fmi3Status { abi::reset::<$model>(c) } as fmi3ResetTYPE;
                 unsafe fn fmi3DoStep(c: fmi3Instance, t: fmi3Float64, h: fmi3Float64, _no_prior: fmi3Boolean,
@@ -108,19 +235,12 @@ macro_rules! export_fmi3 {
 
             // Not offered: each answers fmi3Error and logs why (the `Call` table's reason).
             $crate::__fmi2_slave::__fmi2_exports! {
-                unsafe fn fmi3EnterEventMode(c: fmi3Instance) -> fmi3Status {
-                    abi::unsupported::<$model>(c, Call::EnterEventMode)
-                } as fmi3EnterEventModeTYPE;
                 unsafe fn fmi3EnterStepMode(c: fmi3Instance) -> fmi3Status {
                     abi::unsupported::<$model>(c, Call::EnterStepMode)
                 } as fmi3EnterStepModeTYPE;
                 unsafe fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status {
                     abi::unsupported::<$model>(c, Call::EvaluateDiscreteStates)
                 } as fmi3EvaluateDiscreteStatesTYPE;
-                unsafe fn fmi3UpdateDiscreteStates(c: fmi3Instance, _a: *mut fmi3Boolean, _b: *mut fmi3Boolean,
-                    _d: *mut fmi3Boolean, _e: *mut fmi3Boolean, _f: *mut fmi3Boolean, _t: *mut fmi3Float64) -> fmi3Status {
-                    abi::unsupported::<$model>(c, Call::UpdateDiscreteStates)
-                } as fmi3UpdateDiscreteStatesTYPE;
                 unsafe fn fmi3EnterConfigurationMode(c: fmi3Instance) -> fmi3Status {
                     abi::unsupported::<$model>(c, Call::EnterConfigurationMode)
                 } as fmi3EnterConfigurationModeTYPE;
@@ -134,11 +254,6 @@ macro_rules! export_fmi3 {
                     _ind: *mut fmi3ValueReference, _eii: *mut usize, _k: *mut fmi3DependencyKind, _n: usize) -> fmi3Status {
                     abi::unsupported::<$model>(c, Call::GetVariableDependencies)
                 } as fmi3GetVariableDependenciesTYPE;
-                unsafe fn fmi3GetDirectionalDerivative(c: fmi3Instance, _u: *const fmi3ValueReference, _nu: usize,
-                    _k: *const fmi3ValueReference, _nk: usize, _seed: *const fmi3Float64, _ns: usize,
-                    _sens: *mut fmi3Float64, _nsens: usize) -> fmi3Status {
-                    abi::unsupported::<$model>(c, Call::GetDirectionalDerivative)
-                } as fmi3GetDirectionalDerivativeTYPE;
                 unsafe fn fmi3GetAdjointDerivative(c: fmi3Instance, _u: *const fmi3ValueReference, _nu: usize,
                     _k: *const fmi3ValueReference, _nk: usize, _seed: *const fmi3Float64, _ns: usize,
                     _sens: *mut fmi3Float64, _nsens: usize) -> fmi3Status {
@@ -186,37 +301,6 @@ macro_rules! export_fmi3 {
                     _counters: *const fmi3UInt64, _r: *const fmi3UInt64) -> fmi3Status {
                     abi::unsupported::<$model>(c, Call::SetShiftFraction)
                 } as fmi3SetShiftFractionTYPE;
-                unsafe fn fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status {
-                    abi::unsupported::<$model>(c, Call::EnterContinuousTimeMode)
-                } as fmi3EnterContinuousTimeModeTYPE;
-                unsafe fn fmi3CompletedIntegratorStep(c: fmi3Instance, _no_prior: fmi3Boolean, _event: *mut fmi3Boolean,
-                    _term: *mut fmi3Boolean) -> fmi3Status {
-                    abi::unsupported::<$model>(c, Call::CompletedIntegratorStep)
-                } as fmi3CompletedIntegratorStepTYPE;
-                unsafe fn fmi3SetTime(c: fmi3Instance, _t: fmi3Float64) -> fmi3Status {
-                    abi::unsupported::<$model>(c, Call::SetTime)
-                } as fmi3SetTimeTYPE;
-                unsafe fn fmi3SetContinuousStates(c: fmi3Instance, _x: *const fmi3Float64, _n: usize) -> fmi3Status {
-                    abi::unsupported::<$model>(c, Call::SetContinuousStates)
-                } as fmi3SetContinuousStatesTYPE;
-                unsafe fn fmi3GetContinuousStateDerivatives(c: fmi3Instance, _dx: *mut fmi3Float64, _n: usize) -> fmi3Status {
-                    abi::unsupported::<$model>(c, Call::GetContinuousStateDerivatives)
-                } as fmi3GetContinuousStateDerivativesTYPE;
-                unsafe fn fmi3GetEventIndicators(c: fmi3Instance, _z: *mut fmi3Float64, _n: usize) -> fmi3Status {
-                    abi::unsupported::<$model>(c, Call::GetEventIndicators)
-                } as fmi3GetEventIndicatorsTYPE;
-                unsafe fn fmi3GetContinuousStates(c: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status {
-                    abi::unsupported::<$model>(c, Call::GetContinuousStates)
-                } as fmi3GetContinuousStatesTYPE;
-                unsafe fn fmi3GetNominalsOfContinuousStates(c: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status {
-                    abi::unsupported::<$model>(c, Call::GetNominalsOfContinuousStates)
-                } as fmi3GetNominalsOfContinuousStatesTYPE;
-                unsafe fn fmi3GetNumberOfEventIndicators(c: fmi3Instance, _n: *mut usize) -> fmi3Status {
-                    abi::unsupported::<$model>(c, Call::GetNumberOfEventIndicators)
-                } as fmi3GetNumberOfEventIndicatorsTYPE;
-                unsafe fn fmi3GetNumberOfContinuousStates(c: fmi3Instance, _n: *mut usize) -> fmi3Status {
-                    abi::unsupported::<$model>(c, Call::GetNumberOfContinuousStates)
-                } as fmi3GetNumberOfContinuousStatesTYPE;
             }
 
             // When the binary is unloaded, free the model description built in it (as the FMI

@@ -1,15 +1,20 @@
-//! One FMI 3.0 co-simulation instance and the safe-Rust body of its calls: the shared core
-//! (call-order state, times, model) driven by the FMI 3.0 rules and named by FMI 3.0 names.
+//! One FMI 3.0 instance (co-simulation or model exchange) and the safe-Rust body of its common
+//! and co-simulation calls: the shared core (call-order state, times, model) driven by the FMI
+//! 3.0 rules and named by FMI 3.0 names. The model-exchange calls are in `me.rs`.
 
 use crate::{Call, state_name};
 use fmi2_slave::core::Core;
-use fmi2_slave::{Category, Log, Model, SlaveState, Status};
+use fmi2_slave::{Category, Interface, Log, Model, SlaveState, Status};
 use model_description::{same_time, time_reached};
 use std::ffi::CStr;
 
 pub struct Instance<M: Model> {
     pub(crate) log: Log,
     pub(crate) core: Core<M>,
+    /// The continuous-state vector of model exchange, read from the description once per
+    /// instance (empty for a model without states), so that no call on the integrator's path
+    /// has to search the description.
+    pub(crate) layout: crate::me::StateLayout,
 }
 
 /// What fmi3DoStep reports besides its status.
@@ -20,15 +25,21 @@ pub struct StepOutcome {
 }
 
 impl<M: Model> Instance<M> {
-    /// A new instance, every variable at its start value, logging to `log`.
-    pub fn new(log: Log) -> Self {
-        let core = Core::new(fmi2_slave::Interface::CoSimulation);
-        Instance { log, core }
+    /// A new instance of `interface`, every variable at its start value, logging to `log`.
+    pub fn new(log: Log, interface: Interface) -> Self {
+        let core = Core::new(interface);
+        let layout = crate::me::StateLayout::new(&M::info().description);
+        Instance { log, core, layout }
     }
 
     /// The call-order state (the shared core's; FMI 3.0 names in [`crate::state_name`]).
     pub fn state(&self) -> SlaveState {
         self.core.state
+    }
+
+    /// The interface the instance was instantiated for.
+    pub fn interface(&self) -> Interface {
+        self.core.interface
     }
 
     pub(crate) fn log_mut(&mut self) -> &mut Log {
@@ -37,17 +48,28 @@ impl<M: Model> Instance<M> {
 
     /// Refuses `call` (fmi3Error, with the reason in the log) unless the state allows it.
     pub(crate) fn guard(&mut self, call: Call) -> Result<(), Status> {
-        if call.allowed_in(self.core.state) {
+        let (interface, state) = (self.core.interface, self.core.state);
+        let belongs = call.belongs_to(interface);
+        if belongs && call.allowed_in(state) {
             return Ok(());
         }
-        let state = state_name(self.core.state);
-        Err(match call.not_offered() {
-            Some(why) if self.core.state != SlaveState::Fatal => {
+        let why = call.not_offered().filter(|_| state != SlaveState::Fatal);
+        Err(match why {
+            Some(why) if call.never_offered() => {
                 self.fail(format_args!("{}: not supported: {why}", call.c_name()))
             }
+            _ if !belongs && state != SlaveState::Fatal => {
+                let why = why.map(|w| format!(" ({w})")).unwrap_or_default();
+                self.fail(format_args!(
+                    "{} is not available in a {} instance{why}",
+                    call.c_name(),
+                    interface.name()
+                ))
+            }
             _ => self.fail(format_args!(
-                "{} is not allowed in state {state}",
-                call.c_name()
+                "{} is not allowed in state {}",
+                call.c_name(),
+                state_name(state)
             )),
         })
     }
@@ -147,7 +169,8 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi3ExitInitializationMode: the parameters validated again (the model may warn here),
-    /// no output left non-finite by them, then Step Mode (there is no event mode).
+    /// no output left non-finite by them, then Step Mode (co-simulation: there is no event
+    /// mode) or Event Mode (model exchange, FMI 3.0 section 3.2.1).
     pub fn exit_initialization_mode(&mut self) -> Status {
         const CALL: Call = Call::ExitInitializationMode;
         if let Err(s) = self.guard(CALL) {
@@ -167,7 +190,10 @@ impl<M: Model> Instance<M> {
                 CALL.c_name()
             ));
         }
-        self.core.state = SlaveState::StepComplete;
+        self.core.state = match self.core.interface {
+            Interface::CoSimulation => SlaveState::StepComplete,
+            Interface::ModelExchange => SlaveState::EventMode,
+        };
         self.finish()
     }
 
@@ -185,7 +211,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.guard(Call::Reset) {
             return s;
         }
-        self.core = Core::new(fmi2_slave::Interface::CoSimulation);
+        self.core = Core::new(self.core.interface);
         Status::Ok
     }
 

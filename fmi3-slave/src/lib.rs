@@ -1,7 +1,7 @@
-//! How an FMI 3.0 co-simulation FMU behaves at the C ABI, for the same models as the FMI 2.0
-//! layer: every function of the FMI 3.0 API exported, the FMI 3 call-order rules in one table
-//! (`state.rs`), argument guards, logging through the master's fmi3LogMessageCallback, the panic
-//! boundary, and get/set/serialize FMU state.
+//! How an FMI 3.0 FMU behaves at the C ABI, co-simulation and model exchange, for the same
+//! models as the FMI 2.0 layer: every function of the FMI 3.0 API exported, the FMI 3 call-order
+//! rules of both interfaces in one table (`state.rs`), argument guards, logging through the
+//! master's fmi3LogMessageCallback, the panic boundary, and get/set/serialize FMU state.
 //!
 //! A model is an [`fmi2_slave::Model`] (plain Rust, no `unsafe`): the contract of the
 //! co-simulation models does not depend on the interface. What is interface-neutral comes from
@@ -9,17 +9,21 @@
 //! serialized form, the value rules ([`fmi2_slave::check_value`]), the logger and its categories,
 //! the FMU-state registry, the array guards and the panic boundary. What is FMI 3.0 lives here:
 //! the call names and masks, the types (Float64, Int32, Int64 for enumerations, Boolean), the
-//! independent variable `time`, the instantiation token, and the functions not offered (model
-//! exchange, event mode, clocks, early return, directional derivatives: the co-simulation
-//! `Model` has no Jacobian), each refused with fmi3Error and its reason in the log.
+//! independent variable `time`, the instantiation token, and the functions not offered (event
+//! mode in co-simulation, clocks, early return, directional derivatives of co-simulation: the
+//! co-simulation `Model` has no Jacobian), each refused with fmi3Error and its reason in the log.
+//! Model exchange (`me.rs`) serves the model's continuous-time view,
+//! [`fmi2_slave::ModelExchange`], the one the FMI 2.0 layer serves: no model logic here.
 //!
-//! An FMU expands [`export_fmi3!`] once in its FMI 3.0 cdylib.
+//! An FMU expands [`export_fmi3!`] once in its FMI 3.0 cdylib (`export_fmi3!(T,
+//! model_exchange)` for a model with model exchange).
 
 #[doc(hidden)]
 pub mod abi;
 mod export;
 mod instance;
 mod logger;
+mod me;
 mod state;
 mod values;
 
@@ -29,6 +33,7 @@ pub use fmi_sys::fmi3 as sys;
 #[doc(hidden)]
 pub use fmi2_slave as __fmi2_slave;
 pub use instance::Instance;
+pub use me::DiscreteStatesUpdate;
 pub use state::Call;
 pub use values::Type;
 
@@ -46,8 +51,10 @@ pub fn to_fmi3(status: Status) -> sys::fmi3Status {
 }
 
 /// The FMI 3.0 state name of a slave state of the shared core (a co-simulation instance without
-/// event mode reaches all but the two model-exchange modes; its Step Mode is the core's StepComplete; after a doStep that
-/// returned fmi3Discard it stays in Step Mode but may not step again until it is restored).
+/// event mode reaches all but the two model-exchange modes; its Step Mode is the core's
+/// StepComplete; after a doStep that returned fmi3Discard it stays in Step Mode but may not step
+/// again until it is restored; a model-exchange instance is in Event or Continuous-Time Mode
+/// instead).
 pub fn state_name(state: fmi2_slave::SlaveState) -> &'static str {
     use fmi2_slave::SlaveState as S;
     match state {

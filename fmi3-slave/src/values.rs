@@ -166,9 +166,12 @@ impl<M: Model> Instance<M> {
                 Err(s) => return s,
             };
             // Parameters and inputs before and during initialization; inputs and tunable
-            // parameters in Step Mode.
-            let in_step_mode = self.core.state == SlaveState::StepComplete;
-            if let Err(why) = fmi2_slave::settable(var, in_step_mode) {
+            // parameters after it (Step Mode, Event Mode, Continuous-Time Mode).
+            let after_init = matches!(
+                self.core.state,
+                SlaveState::StepComplete | SlaveState::EventMode | SlaveState::ContinuousTimeMode
+            );
+            if let Err(why) = fmi2_slave::settable(var, after_init) {
                 return self.fail(format_args!(
                     "{}: cannot set '{}' (vr {vr}) in {}: {why}",
                     call.c_name(),

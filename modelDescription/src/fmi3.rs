@@ -1,5 +1,5 @@
-//! Rendering the same [`ModelDescription`] as an FMI 3.0 co-simulation `modelDescription.xml`,
-//! with the continuous states and their derivatives where the description declares them.
+//! Rendering the same [`ModelDescription`] as an FMI 3.0 `modelDescription.xml`: co-simulation,
+//! and model exchange in the same file where the description declares it.
 //!
 //! What differs from FMI 2.0 is the form, not the content: typed variable elements (`Float64`,
 //! `Int32`, `Boolean`, `Enumeration`), `EnumerationType`, `<ModelStructure>` by value reference
@@ -70,6 +70,7 @@ fn write_all(
         .with_attribute(("generationTool", md.generation_tool))
         .with_attribute(("variableNamingConvention", "flat"))
         .write_inner_content(|w| {
+            write_model_exchange(md, w)?;
             write_co_simulation(md, w)?;
             write_units(md, w)?;
             write_types(md, w)?;
@@ -77,6 +78,34 @@ fn write_all(
             write_variables(md, w)?;
             write_structure(md, w)
         })?;
+    Ok(())
+}
+
+/// `<ModelExchange>`, if the description declares model exchange: FMU state as in
+/// co-simulation (one instance layer serves both), directional derivatives where the model has
+/// its Jacobian, time events only (no event indicators), no discrete states to evaluate.
+fn write_model_exchange(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result<()> {
+    let (Some(me), caps) = (&md.model_exchange, &md.capabilities) else {
+        return Ok(());
+    };
+    w.create_element("ModelExchange")
+        .with_attribute(("modelIdentifier", md.model_identifier))
+        .with_attribute(("needsExecutionTool", "false"))
+        .with_attribute(("canBeInstantiatedOnlyOncePerProcess", "false"))
+        .with_attribute(("canGetAndSetFMUState", flag(caps.can_get_and_set_fmu_state)))
+        .with_attribute(("canSerializeFMUState", flag(caps.can_serialize_fmu_state)))
+        .with_attribute((
+            "providesDirectionalDerivatives",
+            flag(me.provides_directional_derivative),
+        ))
+        .with_attribute(("providesAdjointDerivatives", "false"))
+        .with_attribute(("providesPerElementDependencies", "false"))
+        .with_attribute((
+            "needsCompletedIntegratorStep",
+            flag(!me.completed_integrator_step_not_needed),
+        ))
+        .with_attribute(("providesEvaluateDiscreteStates", "false"))
+        .write_empty()?;
     Ok(())
 }
 
@@ -425,8 +454,11 @@ mod tests {
     }
 
     #[test]
-    fn the_states_of_model_exchange_are_declared_with_their_derivatives_and_structure() {
+    fn model_exchange_adds_its_element_the_derivative_and_its_structure() {
         let xml = demo_me().to_fmi3_xml().unwrap();
+        assert!(xml.contains(r#"<ModelExchange modelIdentifier="Demo" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>"#), "{xml}");
+        // <ModelExchange> comes before <CoSimulation>, as the schema orders them.
+        assert!(xml.find("<ModelExchange").unwrap() < xml.find("<CoSimulation").unwrap());
         // der_s (vr 6) names its state s by value reference 5.
         assert!(xml.contains(r#"<Float64 name="der_s" valueReference="6" description="its derivative" causality="local" variability="continuous" initial="calculated" unit="m" derivative="5"/>"#), "{xml}");
         // The state output depends on the state; the derivative on the input and the state.
@@ -451,7 +483,7 @@ mod tests {
         assert!(at.windows(2).all(|w| w[0] < w[1]), "{xml}");
         // Without model exchange: none of it.
         let cs = demo().to_fmi3_xml().unwrap();
-        assert!(!cs.contains("ContinuousStateDerivative") && !cs.contains("derivative="));
+        assert!(!cs.contains("<ModelExchange") && !cs.contains("ContinuousStateDerivative"));
         assert!(cs.contains(r#"providesDirectionalDerivatives="false""#));
         assert!(!cs.contains("providesDirectionalDerivative=")); // the FMI 2.0 spelling
     }

@@ -127,21 +127,18 @@ fn enumeration_sections(md: &ModelDescription) -> String {
     enums
 }
 
-/// The interfaces the binary implements, as the description declares them.
+/// The interfaces the binary implements, as the description declares them (`standard` is
+/// "FMI 2.0" or "FMI 3.0": both archives of an FMU declare the same interfaces).
 fn interfaces(md: &ModelDescription, standard: &str) -> String {
-    if standard != "FMI 2.0" {
-        // The FMI 3.0 archives offer co-simulation only.
-        return format!("{standard} co-simulation");
-    }
     match &md.model_exchange {
-        None => "FMI 2.0 co-simulation".into(),
+        None => format!("{standard} co-simulation"),
         Some(me) => {
             let states: Vec<&str> = md
                 .derivatives()
                 .map(|(_, _, s)| md.variables[s as usize].name)
                 .collect();
             format!(
-                "FMI 2.0 co-simulation and model exchange (one binary; continuous states {}, \
+                "{standard} co-simulation and model exchange (one binary; continuous states {}, \
                  time events only, no event indicators{})",
                 escape(&states.join(", ")),
                 if me.provides_directional_derivative {
@@ -150,6 +147,29 @@ fn interfaces(md: &ModelDescription, standard: &str) -> String {
                     ""
                 }
             )
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::interfaces;
+
+    #[test]
+    fn both_archives_of_the_plant_name_both_interfaces_and_the_controller_one() {
+        let plant = fmu_plant::fmu_info();
+        let controller = fmu_controller::fmu_info();
+        for standard in ["FMI 2.0", "FMI 3.0"] {
+            let p = interfaces(&plant.description, standard);
+            assert!(
+                p.starts_with(&format!("{standard} co-simulation and model exchange")),
+                "{p}"
+            );
+            assert!(p.contains("continuous states x, v, z") && p.contains("directional"));
+            assert_eq!(
+                interfaces(&controller.description, standard),
+                format!("{standard} co-simulation")
+            );
         }
     }
 }

@@ -69,6 +69,14 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi3Instance, s: fmi3FMUState) -> fmi3S
         };
         // Back to the snapshot, its call-order state included.
         match instance.guard(CALL) {
+            Ok(()) if snap.core.interface != instance.core.interface => {
+                let why = format!(
+                    "refused: the state is of a {} instance, this one is {}",
+                    snap.core.interface.name(),
+                    instance.core.interface.name()
+                );
+                instance.refuse(CALL, &why)
+            }
             Ok(()) => {
                 instance.core.clone_from(&snap.core);
                 Status::Ok

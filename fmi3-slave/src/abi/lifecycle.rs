@@ -6,7 +6,7 @@ use crate::logger::Bridge;
 use crate::sys::*;
 use crate::{Call, Instance};
 use fmi2_slave::abi::{c_str, slice, slice_mut};
-use fmi2_slave::{Log, Model};
+use fmi2_slave::{Interface, Log, Model};
 use std::ffi::CStr;
 
 pub fn get_version() -> fmi3String {
@@ -30,6 +30,38 @@ unsafe fn instantiation_log(
     (bridge, name, log)
 }
 
+/// The checks both instantiation functions make: NULL, after logging why, for a NULL or empty
+/// name or a token that is not this build's; otherwise the new instance's bridge and logger.
+///
+/// # Safety
+/// The strings NULL or NUL-terminated.
+pub(super) unsafe fn checked_instantiation<M: Model>(
+    call: &str,
+    (instance_name, token): (fmi3String, fmi3String),
+    logging_on: fmi3Boolean,
+    environment: fmi3InstanceEnvironment,
+    callback: fmi3LogMessageCallback,
+) -> Option<(Box<Bridge>, Log)> {
+    // SAFETY: the caller's contract for the strings.
+    let (bridge, name, mut log) =
+        unsafe { instantiation_log(instance_name, environment, callback, logging_on) };
+    // SAFETY: the caller's contract for the strings.
+    let token = unsafe { c_str(token) };
+    let refusal = match (name, token) {
+        (None, _) => Some("instanceName is NULL".to_string()),
+        (Some(n), _) if n.is_empty() => Some("instanceName is empty".into()),
+        (_, None) => Some("instantiationToken is NULL".into()),
+        (_, Some(t)) => token_mismatch::<M>(t),
+    };
+    match refusal {
+        Some(why) => {
+            log.error(format_args!("{call}: {why}"));
+            None
+        }
+        None => Some((bridge, log)),
+    }
+}
+
 /// fmi3InstantiateCoSimulation: NULL, after logging why, for a NULL or empty name, a token that
 /// is not this build's, or event mode asked for. Early return may be allowed: it is never used.
 ///
@@ -43,30 +75,28 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
     environment: fmi3InstanceEnvironment,
     callback: fmi3LogMessageCallback,
 ) -> fmi3Instance {
-    // SAFETY: the caller's contract for the strings.
-    let (bridge, name, mut log) =
-        unsafe { instantiation_log(instance_name, environment, callback, logging_on) };
-    // SAFETY: the caller's contract for the strings.
-    let token = unsafe { c_str(token) };
     const CALL: &str = "fmi3InstantiateCoSimulation";
-    let refusal = match (name, token) {
-        (None, _) => Some("instanceName is NULL".to_string()),
-        (Some(n), _) if n.is_empty() => Some("instanceName is empty".into()),
-        (_, None) => Some("instantiationToken is NULL".into()),
-        _ if event_mode_used => Some(
-            "eventModeUsed is true, but hasEventMode is false: the load steps happen inside \
-             fmi3DoStep"
-                .into(),
-        ),
-        (_, Some(t)) => token_mismatch::<M>(t),
+    // SAFETY: the caller's contract for the strings.
+    let checked = unsafe {
+        checked_instantiation::<M>(
+            CALL,
+            (instance_name, token),
+            logging_on,
+            environment,
+            callback,
+        )
     };
-    match refusal {
-        Some(why) => {
-            log.error(format_args!("{CALL}: {why}"));
-            std::ptr::null_mut()
-        }
-        None => new_slot::<M>(bridge, log),
+    let Some((bridge, mut log)) = checked else {
+        return std::ptr::null_mut();
+    };
+    if event_mode_used {
+        log.error(format_args!(
+            "{CALL}: eventModeUsed is true, but hasEventMode is false: the load steps happen \
+             inside fmi3DoStep"
+        ));
+        return std::ptr::null_mut();
     }
+    new_slot::<M>(bridge, log, Interface::CoSimulation)
 }
 
 /// Why `token` is not this binary's instantiation token, if it is not.
@@ -83,8 +113,8 @@ fn token_mismatch<M: Model>(token: &CStr) -> Option<String> {
     })
 }
 
-/// fmi3InstantiateModelExchange and fmi3InstantiateScheduledExecution: this archive offers
-/// neither interface; NULL, after logging so.
+/// fmi3InstantiateScheduledExecution, and fmi3InstantiateModelExchange of a model without
+/// model exchange: this archive does not offer the interface; NULL, after logging so.
 ///
 /// # Safety
 /// `instance_name` NULL or NUL-terminated.
@@ -97,10 +127,15 @@ pub unsafe fn instantiate_other<M: Model>(
     // SAFETY: the caller's contract for the name.
     let (_bridge, _, mut log) =
         unsafe { instantiation_log(instance_name, environment, callback, false) };
+    let md = &M::info().description;
+    let offered = if md.model_exchange.is_some() {
+        "co-simulation and model exchange (see <CoSimulation> and <ModelExchange>"
+    } else {
+        "the co-simulation interface only (see <CoSimulation>"
+    };
     log.error(format_args!(
-        "{call}: {} offers the co-simulation interface only (see <CoSimulation> in \
-         modelDescription.xml)",
-        M::info().description.model_identifier
+        "{call}: {} offers {offered} in modelDescription.xml)",
+        md.model_identifier
     ));
     std::ptr::null_mut()
 }

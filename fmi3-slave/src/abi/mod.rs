@@ -19,11 +19,13 @@
 
 mod fmu_state;
 mod lifecycle;
+mod me;
 mod values;
 
 pub use fmi2_slave::abi::{PanicDefault, panic_boundary};
 pub use fmu_state::*;
 pub use lifecycle::*;
+pub use me::*;
 pub use values::*;
 
 use crate::logger::Bridge;
@@ -56,12 +58,16 @@ fn tag_of<M: Model>() -> u64 {
     (M::info() as *const FmuInfo as u64) ^ FMI3_MARK
 }
 
-/// A new instance of `M` behind a raw pointer, its logger reaching `bridge`.
-fn new_slot<M: Model>(bridge: Box<Bridge>, log: fmi2_slave::Log) -> fmi3Instance {
+/// A new instance of `M` for `interface` behind a raw pointer, its logger reaching `bridge`.
+fn new_slot<M: Model>(
+    bridge: Box<Bridge>,
+    log: fmi2_slave::Log,
+    interface: fmi2_slave::Interface,
+) -> fmi3Instance {
     let slot = Box::new(Slot {
         tag: tag_of::<M>(),
         _bridge: bridge,
-        instance: Instance::<M>::new(log),
+        instance: Instance::<M>::new(log, interface),
         states: States { live: Vec::new() },
     });
     Box::into_raw(slot).cast()
@@ -78,7 +84,7 @@ unsafe fn slot<'a, M: Model>(c: fmi3Instance) -> Option<&'a mut Slot<M>> {
     // SAFETY: by the caller's contract `c` has 8 readable bytes; every slot of ours (FMI 2.0 or
     // 3.0) starts with its tag (repr(C)). No reference to a Slot<M> is made of anything else.
     let tag = unsafe { c.cast::<u64>().read() };
-    // SAFETY: the tag says this is a live Box<Slot<M>> from our fmi3InstantiateCoSimulation;
+    // SAFETY: the tag says this is a live Box<Slot<M>> from one of our fmi3Instantiate calls;
     // the master calls an instance from one thread at a time.
     (tag == tag_of::<M>()).then(|| unsafe { &mut *c.cast::<Slot<M>>() })
 }

@@ -1,0 +1,312 @@
+//! The safe-Rust body of every FMI 3.0 model-exchange call: call order, argument checks, then
+//! the model's continuous-time view ([`ModelExchange`], the same one the FMI 2.0 layer serves).
+//! Nothing here allocates on the integrator's path (fmi3SetTime, fmi3SetContinuousStates,
+//! fmi3GetContinuousStateDerivatives, fmi3CompletedIntegratorStep) unless it logs an error.
+
+use crate::{Call, Instance};
+use fmi2_slave::{Category, Interface, ModelExchange, SlaveState, Status};
+use model_description::{Causality, ModelDescription};
+
+/// What fmi3UpdateDiscreteStates reports besides its status.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiscreteStatesUpdate {
+    pub discrete_states_need_update: bool,
+    pub terminate_simulation: bool,
+    pub nominals_changed: bool,
+    pub values_changed: bool,
+    pub next_event_time: Option<f64>,
+}
+
+/// The continuous-state vector as the description declares it: the states and their
+/// derivatives in `<ContinuousStateDerivative>` order, and the states' nominal values.
+pub(crate) struct StateLayout {
+    pub(crate) states: Vec<u32>,
+    pub(crate) derivatives: Vec<u32>,
+    pub(crate) nominals: Vec<f64>,
+}
+
+impl StateLayout {
+    pub(crate) fn new(md: &ModelDescription) -> Self {
+        let mut layout = StateLayout {
+            states: Vec::new(),
+            derivatives: Vec::new(),
+            nominals: Vec::new(),
+        };
+        if md.model_exchange.is_none() {
+            return layout;
+        }
+        for (der, _, state) in md.derivatives() {
+            layout.derivatives.push(der);
+            layout.states.push(state);
+            layout
+                .nominals
+                .push(md.variables[state as usize].nominal.unwrap_or(1.0));
+        }
+        layout
+    }
+}
+
+impl<M: ModelExchange> Instance<M> {
+    /// Refuses an array whose length is not the number of continuous states.
+    fn check_nx(&mut self, call: Call, n: usize) -> Result<(), Status> {
+        let nx = self.layout.states.len();
+        if n == nx {
+            return Ok(());
+        }
+        Err(self.fail(format_args!(
+            "{}: nContinuousStates = {n}, but this FMU has {nx} continuous states",
+            call.c_name()
+        )))
+    }
+
+    /// What every call that reads the continuous state checks: call order, length, and the
+    /// model built from its parameters in Initialization Mode.
+    fn ready(&mut self, call: Call, n: usize) -> Result<(), Status> {
+        self.guard(call)?;
+        self.check_nx(call, n)?;
+        if self.core.state == SlaveState::InitializationMode {
+            self.configure(call)?;
+        }
+        Ok(())
+    }
+
+    /// fmi3ExitInitializationMode of an FMU with model exchange: as for co-simulation, then in
+    /// a model-exchange instance the first stretch of the continuous-time system begins at the
+    /// start time (the instance is in Event Mode).
+    pub fn exit_initialization_mode_me(&mut self) -> Status {
+        let status = self.exit_initialization_mode();
+        if status <= Status::Warning && self.core.interface == Interface::ModelExchange {
+            let t = self.core.time;
+            // No solver has run yet: whether the right-hand side differs does not matter.
+            let _ = self.core.model.enter_stretch(t);
+            self.core.outputs_stale = true;
+        }
+        status
+    }
+
+    pub fn enter_event_mode(&mut self) -> Status {
+        if let Err(s) = self.guard(Call::EnterEventMode) {
+            return s;
+        }
+        self.core.state = SlaveState::EventMode;
+        Status::Ok
+    }
+
+    /// fmi3UpdateDiscreteStates: the model has no discrete states (its time events change
+    /// only which right-hand side is in force), so one iteration ends the event; it reports
+    /// the next time event, and whether the right-hand side jumped (see
+    /// [`ModelExchange::enter_stretch`]).
+    pub fn update_discrete_states(&mut self) -> Result<DiscreteStatesUpdate, Status> {
+        self.guard(Call::UpdateDiscreteStates)?;
+        let t = self.core.time;
+        let jumped = self.core.model.enter_stretch(t);
+        self.core.outputs_stale = true;
+        let next = self.core.model.next_time_event(t);
+        if self.log.enabled(Category::Events) {
+            self.log.event(format_args!(
+                "event iteration at t = {t:?}; next time event: {next:?}"
+            ));
+        }
+        Ok(DiscreteStatesUpdate {
+            discrete_states_need_update: false,
+            terminate_simulation: false,
+            nominals_changed: false,
+            values_changed: jumped,
+            next_event_time: next,
+        })
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> Status {
+        if let Err(s) = self.guard(Call::EnterContinuousTimeMode) {
+            return s;
+        }
+        self.core.state = SlaveState::ContinuousTimeMode;
+        Status::Ok
+    }
+
+    /// fmi3CompletedIntegratorStep: (enterEventMode, terminateSimulation), both false: no
+    /// step or state event ever asks for Event Mode.
+    pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Status> {
+        self.guard(Call::CompletedIntegratorStep)?;
+        self.core.last_successful_time = self.core.time;
+        Ok((false, false))
+    }
+
+    pub fn set_time(&mut self, t: f64) -> Status {
+        const CALL: Call = Call::SetTime;
+        if let Err(s) = self.guard(CALL) {
+            return s;
+        }
+        if !t.is_finite() {
+            return self.fail(format_args!(
+                "{}: time = {t:?} is not finite",
+                CALL.c_name()
+            ));
+        }
+        self.core.time = t;
+        self.core.outputs_stale = true;
+        Status::Ok
+    }
+
+    /// fmi3SetContinuousStates; all-or-nothing: a non-finite value leaves the states as they
+    /// were.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
+        const CALL: Call = Call::SetContinuousStates;
+        if let Err(s) = self.guard(CALL).and_then(|()| self.check_nx(CALL, x.len())) {
+            return s;
+        }
+        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+            let vr = self.layout.states[k];
+            let name = M::info().description.variables[vr as usize].name;
+            return self.fail(format_args!(
+                "{}: x[{k}] ('{name}') = {:?} is not finite",
+                CALL.c_name(),
+                x[k]
+            ));
+        }
+        if let Err(msg) = self.core.model.set_continuous_states(x) {
+            return self.fail(format_args!("{}: {msg}", CALL.c_name()));
+        }
+        self.core.outputs_stale = true;
+        Status::Ok
+    }
+
+    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Status {
+        if let Err(s) = self.ready(Call::GetContinuousStates, x.len()) {
+            return s;
+        }
+        self.core.model.continuous_states(x);
+        Status::Ok
+    }
+
+    /// fmi3GetContinuousStateDerivatives; a derivative that is not finite is an error naming
+    /// it.
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Status {
+        const CALL: Call = Call::GetContinuousStateDerivatives;
+        if let Err(s) = self.ready(CALL, dx.len()) {
+            return s;
+        }
+        let t = self.core.time;
+        if let Err(msg) = self.core.model.derivatives(t, dx) {
+            return self.fail(format_args!("{} at t = {t:?}: {msg}", CALL.c_name()));
+        }
+        if let Some(k) = dx.iter().position(|v| !v.is_finite()) {
+            let vr = self.layout.derivatives[k];
+            let name = M::info().description.variables[vr as usize].name;
+            return self.fail(format_args!(
+                "{}: '{name}' evaluates to {:?} with the current inputs and states",
+                CALL.c_name(),
+                dx[k]
+            ));
+        }
+        self.finish()
+    }
+
+    /// fmi3GetEventIndicators: this FMU declares none, so only nEventIndicators = 0 is
+    /// accepted.
+    pub fn get_event_indicators(&mut self, n: usize) -> Status {
+        const CALL: Call = Call::GetEventIndicators;
+        if let Err(s) = self.guard(CALL) {
+            return s;
+        }
+        if n != 0 {
+            return self.fail(format_args!(
+                "{}: nEventIndicators = {n}, but this FMU has no event indicators (no \
+                 <EventIndicator> in <ModelStructure>)",
+                CALL.c_name()
+            ));
+        }
+        Status::Ok
+    }
+
+    /// fmi3GetNominalsOfContinuousStates: the states' `nominal` attributes.
+    pub fn get_nominals(&mut self, out: &mut [f64]) -> Status {
+        const CALL: Call = Call::GetNominalsOfContinuousStates;
+        if let Err(s) = self.ready(CALL, out.len()) {
+            return s;
+        }
+        out.copy_from_slice(&self.layout.nominals);
+        Status::Ok
+    }
+
+    /// fmi3GetNumberOfContinuousStates.
+    pub fn number_of_continuous_states(&mut self) -> Result<usize, Status> {
+        self.guard(Call::GetNumberOfContinuousStates)?;
+        Ok(self.layout.states.len())
+    }
+
+    /// fmi3GetNumberOfEventIndicators: every event of the model is a time event.
+    pub fn number_of_event_indicators(&mut self) -> Result<usize, Status> {
+        self.guard(Call::GetNumberOfEventIndicators)?;
+        Ok(0)
+    }
+
+    /// fmi3GetDirectionalDerivative of a model-exchange instance: unknowns are outputs or state
+    /// derivatives, knowns inputs or states (FMI 3.0 section 3.2.4), the seed finite; the sizes
+    /// are checked at the C ABI (nSeed = nKnowns, nSensitivity = nUnknowns).
+    pub fn directional_derivative(
+        &mut self,
+        (unknowns, knowns): (&[u32], &[u32]),
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Status {
+        const CALL: Call = Call::GetDirectionalDerivative;
+        if let Err(s) = self.guard(CALL) {
+            return s;
+        }
+        let md = &M::info().description;
+        let name = |vr: u32| md.variable(vr).map(|v| v.name);
+        let is = |vr: u32, causality| md.variable(vr).is_some_and(|v| v.causality == causality);
+        if let Some(&vr) = unknowns
+            .iter()
+            .find(|&&vr| !(is(vr, Causality::Output) || self.layout.derivatives.contains(&vr)))
+        {
+            return self.fail(format_args!(
+                "{}: unknowns: value reference {vr} ({:?}) is neither an output nor a state \
+                 derivative",
+                CALL.c_name(),
+                name(vr)
+            ));
+        }
+        if let Some(&vr) = knowns
+            .iter()
+            .find(|&&vr| !(is(vr, Causality::Input) || self.layout.states.contains(&vr)))
+        {
+            return self.fail(format_args!(
+                "{}: knowns: value reference {vr} ({:?}) is neither an input nor a continuous \
+                 state",
+                CALL.c_name(),
+                name(vr)
+            ));
+        }
+        if let Some(k) = seed.iter().position(|v| !v.is_finite()) {
+            return self.fail(format_args!(
+                "{}: seed[{k}] = {:?} is not finite",
+                CALL.c_name(),
+                seed[k]
+            ));
+        }
+        if self.core.state == SlaveState::InitializationMode
+            && let Err(s) = self.configure(CALL)
+        {
+            return s;
+        }
+        let t = self.core.time;
+        let result = self
+            .core
+            .model
+            .directional_derivative(t, (unknowns, knowns), seed, out);
+        if let Err(msg) = result {
+            return self.fail(format_args!("{} at t = {t:?}: {msg}", CALL.c_name()));
+        }
+        if let Some(k) = out.iter().position(|v| !v.is_finite()) {
+            return self.fail(format_args!(
+                "{}: the derivative of {:?} evaluates to {:?}",
+                CALL.c_name(),
+                name(unknowns[k]),
+                out[k]
+            ));
+        }
+        self.finish()
+    }
+}
