@@ -1,6 +1,10 @@
-"""LuGreMover.fmu as a model-exchange FMU in fmpy: the description of both interfaces, and the
-plant integrated by fmpy's CVode against the Rust master's co-simulation of the same open-loop
-force profiles, with the load steps hit exactly through the time events."""
+"""LuGreMover.fmu as a model-exchange FMU in fmpy, both archives (FMI 2.0 and FMI 3.0): the
+description of both interfaces, and the plant integrated by fmpy's CVode against the Rust
+master's co-simulation of the same open-loop force profiles, with the load steps hit exactly
+through the time events; and the FMI 3.0 model exchange against the FMI 2.0 one."""
+
+import zipfile
+import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
@@ -14,11 +18,33 @@ from test_plant import rust_run
 CVODE_RTOL = 1e-11
 
 
-def test_one_description_declares_both_interfaces(plant_fmu):
-    md = read_model_description(str(plant_fmu))
+VERSIONS = ["2.0", "3.0"]
+
+
+@pytest.fixture(scope="session")
+def plant_fmus(fmu_dir):
+    """The plant's archive of each FMI version."""
+    return {"2.0": fmu_dir / "LuGreMover.fmu", "3.0": fmu_dir / "3.0" / "LuGreMover.fmu"}
+
+
+def interface_flag(path, interface, version):
+    """providesDirectionalDerivative(s) of an interface element, read from the XML (fmpy reads
+    FMI 3.0's plural spelling into no field)."""
+    with zipfile.ZipFile(path) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    name = {"2.0": "providesDirectionalDerivative", "3.0": "providesDirectionalDerivatives"}
+    return root.find(interface).get(name[version]) == "true"
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_one_description_declares_both_interfaces(plant_fmus, version):
+    path = plant_fmus[version]
+    md = read_model_description(str(path))
+    assert md.fmiVersion == version
     assert md.modelExchange.modelIdentifier == md.coSimulation.modelIdentifier == "LuGreMover"
-    assert md.modelExchange.providesDirectionalDerivative
-    assert not md.coSimulation.providesDirectionalDerivative
+    assert interface_flag(path, "ModelExchange", version)
+    assert not interface_flag(path, "CoSimulation", version)
+    assert md.modelExchange.needsCompletedIntegratorStep is False
     assert md.numberOfEventIndicators == 0
     states = [d.variable.derivative.name for d in md.derivatives]
     assert states == ["x", "v", "z"]
@@ -45,15 +71,22 @@ def last_sample_at(res, times):
     return r[idx]
 
 
+def cvode(path, rust, h, t_end):
+    """The plant's model exchange integrated by fmpy's CVode under the co-simulation's u(t_k)."""
+    return simulate_fmu(str(path), fmi_type="ModelExchange", solver="CVode", start_time=0.0,
+                        stop_time=t_end, output_interval=h, relative_tolerance=CVODE_RTOL,
+                        input=zero_order_hold(rust), output=["x", "v", "z", "M"])
+
+
+@pytest.mark.parametrize("version", VERSIONS)
 @pytest.mark.parametrize("profile,h,t_end", [("sine", 1e-2, 6.0), ("ramp", 1e-2, 16.0), ("loaded", 1e-2, 30.0), ("loaded", 1e-3, 23.0)])
-def test_cvode_matches_the_co_simulation(plant_fmu, tmp_path, profile, h, t_end):
+def test_cvode_matches_the_co_simulation(plant_fmus, tmp_path, version, profile, h, t_end):
     rust = rust_run(tmp_path, profile, h, t_end)
-    res = simulate_fmu(str(plant_fmu), fmi_type="ModelExchange", solver="CVode", start_time=0.0,
-                       stop_time=t_end, output_interval=h, relative_tolerance=CVODE_RTOL,
-                       input=zero_order_hold(rust), output=["x", "v", "z", "M"])
+    res = cvode(plant_fmus[version], rust, h, t_end)
     me = last_sample_at(res, rust["t"])
     worst = {n: float(np.max(np.abs(me[n] - rust[n]))) for n in ["x", "v", "z"]}
-    print(f"ME (fmpy CVode, rtol {CVODE_RTOL}) vs CS, {profile} h={h}: max |d| {worst}")
+    print(f"FMI {version} ME (fmpy CVode, rtol {CVODE_RTOL}) vs CS, {profile} h={h}: "
+          f"max |d| {worst}")
     assert worst["x"] <= 1e-6, worst
     np.testing.assert_array_equal(me["M"], rust["M"])
     # The load steps as time events: fmpy records at 10 s and 20 s before and after the event
@@ -63,3 +96,17 @@ def test_cvode_matches_the_co_simulation(plant_fmu, tmp_path, profile, h, t_end)
             at = res["M"][res["time"] == t_load]
             assert at[0] == before and at[-1] == after, (t_load, at)
             assert np.all(res["M"][res["time"] < t_load] <= before)
+
+
+@pytest.mark.parametrize("profile,h,t_end", [("sine", 1e-2, 6.0), ("loaded", 1e-2, 30.0)])
+def test_fmi3_model_exchange_is_the_fmi2_one(plant_fmus, tmp_path, profile, h, t_end):
+    """The same CVode run on both archives: the same model code behind both layers, so every
+    recorded value within 1e-12 (in fact identical), the events at the same times."""
+    rust = rust_run(tmp_path, profile, h, t_end)
+    fmi2, fmi3 = (cvode(plant_fmus[v], rust, h, t_end) for v in VERSIONS)
+    assert len(fmi2) == len(fmi3)
+    np.testing.assert_array_equal(fmi2["time"], fmi3["time"])
+    worst = {n: float(np.max(np.abs(fmi3[n] - fmi2[n]))) for n in ["x", "v", "z", "M"]}
+    print(f"FMI 3.0 ME vs FMI 2.0 ME (fmpy CVode), {profile} h={h}: max |d| {worst}")
+    for name, d in worst.items():
+        assert d <= 1e-12, (name, d)

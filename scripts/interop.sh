@@ -14,7 +14,8 @@
 # 4. the plant as model exchange (--interface-type me --solver cvode) under the open-loop force
 #    profiles, u(t_k) held as the co-simulation holds it: x within 1e-6 m of the project's
 #    co-simulation of the same profile (`open-loop`), the load steps at exactly 10 s and 20 s
-#    (time events).
+#    (time events); and the same runs of the FMI 3.0 plant's model exchange, each also equal to
+#    its FMI 2.0 twin to 1e-12 (the same model code, the same solver settings).
 #
 # Every fmusim run must exit with status 0. fmusim is not on any package registry: its path is
 # $FMUSIM (point it at your build; CI sets it); its runtime libraries come from apt.
@@ -80,5 +81,9 @@ for run in "sine 1e-2 6" "ramp 1e-2 16" "loaded 1e-2 30" "loaded 1e-3 23"; do
   sim_as me "$name" LuGreMover --solver cvode --tolerance 1e-11 --stop-time "$t_end" \
     --output-interval "$h" --input-file "$out/${name}_inputs.csv" || status=1
   $py fmpy-checks/interop.py me-compare "$out/${name}_cs.csv" "$out/$name.csv" || status=1
+  sim_as me "${name}_fmi3" 3.0/LuGreMover --solver cvode --tolerance 1e-11 --stop-time "$t_end" \
+    --output-interval "$h" --input-file "$out/${name}_inputs.csv" || status=1
+  $py fmpy-checks/interop.py me-compare "$out/${name}_cs.csv" "$out/${name}_fmi3.csv" || status=1
+  $py fmpy-checks/interop.py same "$out/$name.csv" "$out/${name}_fmi3.csv" || status=1
 done
 exit $status
