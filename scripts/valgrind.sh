@@ -10,7 +10,9 @@
 #    definitely lost block fails. RSS is valgrind's own there: printed, not judged.
 # 3. The FMI 3.0 layer's test (tests/fmi3_abi.rs: refusals, FMU states, 50 instance cycles that
 #    leave their states to fmi3FreeInstance) under valgrind: any memcheck error or definitely
-#    lost block fails; and its hostile-input fuzz test (tests/fuzz_fmi3.rs), 24 cases per FMU.
+#    lost block fails; its hostile-input fuzz test (tests/fuzz_fmi3.rs), 24 cases per FMU and
+#    24 model-exchange sequences of the plant; and the plant's FMI 3.0 model-exchange test
+#    (tests/fmi3_me.rs) but its 200,000-evaluation no-allocation loop (native only: ~80 s here).
 # 4. The hostile-input fuzz test (tests/fuzz_abi.rs) under valgrind for 24 cases per FMU: invalid
 #    reads or writes behind the pointer guards of the C ABI would show here.
 # 4. The plant's model-exchange test (tests/plant_me.rs) under valgrind: a model-exchange
@@ -41,6 +43,8 @@ CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak
   cargo test --locked --test fmi3_abi
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=no -q" \
   PROPTEST_CASES=${VALGRIND_FUZZ_CASES:-24} cargo test --locked --test fuzz_fmi3
+CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q" \
+  cargo test --locked --test fmi3_me -- --skip the_integrators_path_does_not_allocate
 
 echo "valgrind.sh: fuzz_abi under valgrind memcheck"
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=no -q" \
