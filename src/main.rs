@@ -11,8 +11,9 @@ use std::process::ExitCode;
 #[command(
     name = "lugre-servo",
     version,
-    about = "LuGre servo plant and adaptive controller as FMI 2.0 co-simulation FMUs: package them, \
-             co-simulate the paper's scenario, sweep its readings, soak them for memory checks"
+    about = "LuGre servo plant and adaptive controller as FMI 2.0 and 3.0 FMUs: package them, \
+             co-simulate the paper's scenario, sweep its readings, run the samples of a study, \
+             soak them for memory checks"
 )]
 struct Cli {
     #[command(subcommand)]
