@@ -646,7 +646,7 @@ fn wrong_sizes_and_non_finite_values_are_refused_and_change_nothing() {
     );
     assert!(
         me.last_message()
-            .starts_with("fmi3GetContinuousStateDerivatives at t = ")
+            .starts_with("fmi3GetContinuousStateDerivatives: at t = ")
     );
 }
 

@@ -7,6 +7,7 @@
 
 #[doc(hidden)]
 pub mod abi;
+mod continuous;
 #[doc(hidden)]
 pub mod core;
 mod export;
@@ -22,6 +23,7 @@ mod values;
 
 #[doc(hidden)]
 pub use abi as __abi;
+pub use continuous::{DirectionalArgs, EventIteration, StateLayout};
 pub use fmi_sys::fmi2 as sys;
 pub use instance::Instance;
 pub use logger::{Category, Log};

@@ -3,10 +3,10 @@
 //! integrator's path (fmi2SetTime, fmi2SetContinuousStates, fmi2GetDerivatives,
 //! fmi2CompletedIntegratorStep) unless it logs an error.
 
+use crate::continuous::DirectionalArgs;
+use crate::core::Core;
 use crate::logger::Category;
-use crate::model::FmuInfo;
 use crate::{Call, Instance, ModelExchange, SlaveState, Status};
-use model_description::Causality;
 
 /// What fmi2NewDiscreteStates reports (the fields of `fmi2EventInfo`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -18,33 +18,8 @@ pub struct EventInfo {
     pub next_event_time: Option<f64>,
 }
 
-/// The state vector as the description declares it: the states and derivatives in
-/// `<Derivatives>` order and the states' nominal values, computed once per description.
-pub(crate) struct StateLayout {
-    pub(crate) states: Vec<u32>,
-    pub(crate) derivatives: Vec<u32>,
-    pub(crate) nominals: Vec<f64>,
-}
-
-impl StateLayout {
-    pub(crate) fn new(md: &model_description::ModelDescription) -> Self {
-        let mut layout = StateLayout {
-            states: Vec::new(),
-            derivatives: Vec::new(),
-            nominals: Vec::new(),
-        };
-        for (der, _, state) in md.derivatives() {
-            layout.derivatives.push(der);
-            layout.states.push(state);
-            let nominal = md.variables[state as usize].nominal;
-            layout.nominals.push(nominal.unwrap_or(1.0));
-        }
-        layout
-    }
-}
-
 impl<M: ModelExchange> Instance<M> {
-    fn layout() -> &'static StateLayout {
+    fn layout() -> &'static crate::StateLayout {
         &M::info().layout
     }
 
@@ -85,21 +60,19 @@ impl<M: ModelExchange> Instance<M> {
     /// time event, and whether the right-hand side jumped (see [`ModelExchange::enter_stretch`]).
     pub fn new_discrete_states(&mut self) -> Result<EventInfo, Status> {
         self.guard(Call::NewDiscreteStates)?;
-        let t = self.core.time;
-        let jumped = self.core.model.enter_stretch(t);
-        self.core.outputs_stale = true;
-        let next = self.core.model.next_time_event(t);
+        let event = self.core.event_iteration();
         if self.log.enabled(Category::Events) {
             self.log.event(format_args!(
-                "event iteration at t = {t:?}; next time event: {next:?}"
+                "event iteration at t = {:?}; next time event: {:?}",
+                self.core.time, event.next_event_time
             ));
         }
         Ok(EventInfo {
             new_discrete_states_needed: false,
             terminate_simulation: false,
             nominals_changed: false,
-            values_changed: jumped,
-            next_event_time: next,
+            values_changed: event.values_changed,
+            next_event_time: event.next_event_time,
         })
     }
 
@@ -138,19 +111,10 @@ impl<M: ModelExchange> Instance<M> {
         if let Err(s) = self.guard(CALL).and_then(|()| self.check_nx(CALL, x.len())) {
             return s;
         }
-        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
-            let name = M::info().description.variables[Self::layout().states[k] as usize].name;
-            return self.fail(format_args!(
-                "{}: x[{k}] ('{name}') = {:?} is not finite",
-                CALL.c_name(),
-                x[k]
-            ));
+        match self.core.set_continuous_states(x) {
+            Ok(()) => Status::Ok,
+            Err(msg) => self.fail(format_args!("{}: {msg}", CALL.c_name())),
         }
-        if let Err(msg) = self.core.model.set_continuous_states(x) {
-            return self.fail(format_args!("{}: {msg}", CALL.c_name()));
-        }
-        self.core.outputs_stale = true;
-        Status::Ok
     }
 
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Status {
@@ -167,20 +131,10 @@ impl<M: ModelExchange> Instance<M> {
         if let Err(s) = self.ready(CALL, dx.len()) {
             return s;
         }
-        let t = self.core.time;
-        if let Err(msg) = self.core.model.derivatives(t, dx) {
-            return self.fail(format_args!("{} at t = {t:?}: {msg}", CALL.c_name()));
+        match self.core.derivatives(dx) {
+            Ok(()) => self.finish(),
+            Err(msg) => self.fail(format_args!("{}: {msg}", CALL.c_name())),
         }
-        if let Some(k) = dx.iter().position(|v| !v.is_finite()) {
-            let vr = Self::layout().derivatives[k];
-            let name = M::info().description.variables[vr as usize].name;
-            return self.fail(format_args!(
-                "{}: '{name}' evaluates to {:?} with the current inputs and states",
-                CALL.c_name(),
-                dx[k]
-            ));
-        }
-        self.finish()
     }
 
     /// fmi2GetEventIndicators: this FMU declares none, so only ni = 0 is accepted.
@@ -215,72 +169,30 @@ impl<M: ModelExchange> Instance<M> {
     /// derivatives, knowns inputs or states (FMI 2.0 section 3.2.2), the seed finite.
     pub fn directional_derivative(
         &mut self,
-        (unknowns, knowns): (&[u32], &[u32]),
+        refs: (&[u32], &[u32]),
         seed: &[f64],
         out: &mut [f64],
     ) -> Status {
         const CALL: Call = Call::GetDirectionalDerivative;
+        const ARGS: DirectionalArgs = DirectionalArgs {
+            unknowns: "vUnknown_ref",
+            knowns: "vKnown_ref",
+            seed: "dvKnown",
+        };
         if let Err(s) = self.guard(CALL) {
             return s;
         }
-        let info: &FmuInfo = M::info();
-        let md = &info.description;
-        let layout = Self::layout();
-        let name = |vr: u32| md.variable(vr).map(|v| v.name);
-        for &vr in unknowns {
-            let ok = md
-                .variable(vr)
-                .is_some_and(|v| v.causality == Causality::Output)
-                || layout.derivatives.contains(&vr);
-            if !ok {
-                return self.fail(format_args!(
-                    "{}: vUnknown_ref {vr} ({:?}) is neither an output nor a state derivative",
-                    CALL.c_name(),
-                    name(vr)
-                ));
-            }
-        }
-        for &vr in knowns {
-            let ok = md
-                .variable(vr)
-                .is_some_and(|v| v.causality == Causality::Input)
-                || layout.states.contains(&vr);
-            if !ok {
-                return self.fail(format_args!(
-                    "{}: vKnown_ref {vr} ({:?}) is neither an input nor a continuous state",
-                    CALL.c_name(),
-                    name(vr)
-                ));
-            }
-        }
-        if let Some(k) = seed.iter().position(|v| !v.is_finite()) {
-            return self.fail(format_args!(
-                "{}: dvKnown[{k}] = {:?} is not finite",
-                CALL.c_name(),
-                seed[k]
-            ));
+        if let Err(msg) = Core::<M>::check_directional(&ARGS, refs, seed) {
+            return self.fail(format_args!("{}: {msg}", CALL.c_name()));
         }
         if self.core.state == SlaveState::InitializationMode
             && let Err(s) = self.configure(CALL.c_name())
         {
             return s;
         }
-        let t = self.core.time;
-        let result = self
-            .core
-            .model
-            .directional_derivative(t, (unknowns, knowns), seed, out);
-        if let Err(msg) = result {
-            return self.fail(format_args!("{} at t = {t:?}: {msg}", CALL.c_name()));
+        match self.core.directional_derivative(refs, seed, out) {
+            Ok(()) => self.finish(),
+            Err(msg) => self.fail(format_args!("{}: {msg}", CALL.c_name())),
         }
-        if let Some(k) = out.iter().position(|v| !v.is_finite()) {
-            return self.fail(format_args!(
-                "{}: the derivative of {:?} evaluates to {:?}",
-                CALL.c_name(),
-                name(unknowns[k]),
-                out[k]
-            ));
-        }
-        self.finish()
     }
 }

@@ -13,7 +13,7 @@ pub struct FmuInfo {
     /// checks it, and hashing the identifier each time was a measurable part of a doStep.
     pub(crate) instance_tag: u64,
     /// The model-exchange state vector (empty without model exchange).
-    pub(crate) layout: crate::me::StateLayout,
+    pub layout: crate::continuous::StateLayout,
 }
 
 impl FmuInfo {
@@ -26,7 +26,7 @@ impl FmuInfo {
         let guid = description.guid().expect("rendered above");
         FmuInfo {
             instance_tag: crate::abi::model_tag(description.model_identifier),
-            layout: crate::me::StateLayout::new(&description),
+            layout: crate::continuous::StateLayout::new(&description),
             description,
             guid,
             xml,

@@ -11,10 +11,6 @@ use std::ffi::CStr;
 pub struct Instance<M: Model> {
     pub(crate) log: Log,
     pub(crate) core: Core<M>,
-    /// The continuous-state vector of model exchange, read from the description once per
-    /// instance (empty for a model without states), so that no call on the integrator's path
-    /// has to search the description.
-    pub(crate) layout: crate::me::StateLayout,
 }
 
 /// What fmi3DoStep reports besides its status.
@@ -28,8 +24,7 @@ impl<M: Model> Instance<M> {
     /// A new instance of `interface`, every variable at its start value, logging to `log`.
     pub fn new(log: Log, interface: Interface) -> Self {
         let core = Core::new(interface);
-        let layout = crate::me::StateLayout::new(&M::info().description);
-        Instance { log, core, layout }
+        Instance { log, core }
     }
 
     /// The call-order state (the shared core's; FMI 3.0 names in [`crate::state_name`]).

@@ -4,8 +4,10 @@
 //! fmi3GetContinuousStateDerivatives, fmi3CompletedIntegratorStep) unless it logs an error.
 
 use crate::{Call, Instance};
-use fmi2_slave::{Category, Interface, ModelExchange, SlaveState, Status};
-use model_description::{Causality, ModelDescription};
+use fmi2_slave::core::Core;
+use fmi2_slave::{
+    Category, DirectionalArgs, Interface, ModelExchange, SlaveState, StateLayout, Status,
+};
 
 /// What fmi3UpdateDiscreteStates reports besides its status.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -17,39 +19,14 @@ pub struct DiscreteStatesUpdate {
     pub next_event_time: Option<f64>,
 }
 
-/// The continuous-state vector as the description declares it: the states and their
-/// derivatives in `<ContinuousStateDerivative>` order, and the states' nominal values.
-pub(crate) struct StateLayout {
-    pub(crate) states: Vec<u32>,
-    pub(crate) derivatives: Vec<u32>,
-    pub(crate) nominals: Vec<f64>,
-}
-
-impl StateLayout {
-    pub(crate) fn new(md: &ModelDescription) -> Self {
-        let mut layout = StateLayout {
-            states: Vec::new(),
-            derivatives: Vec::new(),
-            nominals: Vec::new(),
-        };
-        if md.model_exchange.is_none() {
-            return layout;
-        }
-        for (der, _, state) in md.derivatives() {
-            layout.derivatives.push(der);
-            layout.states.push(state);
-            layout
-                .nominals
-                .push(md.variables[state as usize].nominal.unwrap_or(1.0));
-        }
-        layout
-    }
-}
-
 impl<M: ModelExchange> Instance<M> {
+    fn layout() -> &'static StateLayout {
+        &M::info().layout
+    }
+
     /// Refuses an array whose length is not the number of continuous states.
     fn check_nx(&mut self, call: Call, n: usize) -> Result<(), Status> {
-        let nx = self.layout.states.len();
+        let nx = Self::layout().states.len();
         if n == nx {
             return Ok(());
         }
@@ -98,21 +75,19 @@ impl<M: ModelExchange> Instance<M> {
     /// [`ModelExchange::enter_stretch`]).
     pub fn update_discrete_states(&mut self) -> Result<DiscreteStatesUpdate, Status> {
         self.guard(Call::UpdateDiscreteStates)?;
-        let t = self.core.time;
-        let jumped = self.core.model.enter_stretch(t);
-        self.core.outputs_stale = true;
-        let next = self.core.model.next_time_event(t);
+        let event = self.core.event_iteration();
         if self.log.enabled(Category::Events) {
             self.log.event(format_args!(
-                "event iteration at t = {t:?}; next time event: {next:?}"
+                "event iteration at t = {:?}; next time event: {:?}",
+                self.core.time, event.next_event_time
             ));
         }
         Ok(DiscreteStatesUpdate {
             discrete_states_need_update: false,
             terminate_simulation: false,
             nominals_changed: false,
-            values_changed: jumped,
-            next_event_time: next,
+            values_changed: event.values_changed,
+            next_event_time: event.next_event_time,
         })
     }
 
@@ -155,20 +130,10 @@ impl<M: ModelExchange> Instance<M> {
         if let Err(s) = self.guard(CALL).and_then(|()| self.check_nx(CALL, x.len())) {
             return s;
         }
-        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
-            let vr = self.layout.states[k];
-            let name = M::info().description.variables[vr as usize].name;
-            return self.fail(format_args!(
-                "{}: x[{k}] ('{name}') = {:?} is not finite",
-                CALL.c_name(),
-                x[k]
-            ));
+        match self.core.set_continuous_states(x) {
+            Ok(()) => Status::Ok,
+            Err(msg) => self.fail(format_args!("{}: {msg}", CALL.c_name())),
         }
-        if let Err(msg) = self.core.model.set_continuous_states(x) {
-            return self.fail(format_args!("{}: {msg}", CALL.c_name()));
-        }
-        self.core.outputs_stale = true;
-        Status::Ok
     }
 
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Status {
@@ -186,20 +151,10 @@ impl<M: ModelExchange> Instance<M> {
         if let Err(s) = self.ready(CALL, dx.len()) {
             return s;
         }
-        let t = self.core.time;
-        if let Err(msg) = self.core.model.derivatives(t, dx) {
-            return self.fail(format_args!("{} at t = {t:?}: {msg}", CALL.c_name()));
+        match self.core.derivatives(dx) {
+            Ok(()) => self.finish(),
+            Err(msg) => self.fail(format_args!("{}: {msg}", CALL.c_name())),
         }
-        if let Some(k) = dx.iter().position(|v| !v.is_finite()) {
-            let vr = self.layout.derivatives[k];
-            let name = M::info().description.variables[vr as usize].name;
-            return self.fail(format_args!(
-                "{}: '{name}' evaluates to {:?} with the current inputs and states",
-                CALL.c_name(),
-                dx[k]
-            ));
-        }
-        self.finish()
     }
 
     /// fmi3GetEventIndicators: this FMU declares none, so only nEventIndicators = 0 is
@@ -225,14 +180,14 @@ impl<M: ModelExchange> Instance<M> {
         if let Err(s) = self.ready(CALL, out.len()) {
             return s;
         }
-        out.copy_from_slice(&self.layout.nominals);
+        out.copy_from_slice(&Self::layout().nominals);
         Status::Ok
     }
 
     /// fmi3GetNumberOfContinuousStates.
     pub fn number_of_continuous_states(&mut self) -> Result<usize, Status> {
         self.guard(Call::GetNumberOfContinuousStates)?;
-        Ok(self.layout.states.len())
+        Ok(Self::layout().states.len())
     }
 
     /// fmi3GetNumberOfEventIndicators: every event of the model is a time event.
@@ -246,67 +201,30 @@ impl<M: ModelExchange> Instance<M> {
     /// are checked at the C ABI (nSeed = nKnowns, nSensitivity = nUnknowns).
     pub fn directional_derivative(
         &mut self,
-        (unknowns, knowns): (&[u32], &[u32]),
+        refs: (&[u32], &[u32]),
         seed: &[f64],
         out: &mut [f64],
     ) -> Status {
         const CALL: Call = Call::GetDirectionalDerivative;
+        const ARGS: DirectionalArgs = DirectionalArgs {
+            unknowns: "unknowns",
+            knowns: "knowns",
+            seed: "seed",
+        };
         if let Err(s) = self.guard(CALL) {
             return s;
         }
-        let md = &M::info().description;
-        let name = |vr: u32| md.variable(vr).map(|v| v.name);
-        let is = |vr: u32, causality| md.variable(vr).is_some_and(|v| v.causality == causality);
-        if let Some(&vr) = unknowns
-            .iter()
-            .find(|&&vr| !(is(vr, Causality::Output) || self.layout.derivatives.contains(&vr)))
-        {
-            return self.fail(format_args!(
-                "{}: unknowns: value reference {vr} ({:?}) is neither an output nor a state \
-                 derivative",
-                CALL.c_name(),
-                name(vr)
-            ));
-        }
-        if let Some(&vr) = knowns
-            .iter()
-            .find(|&&vr| !(is(vr, Causality::Input) || self.layout.states.contains(&vr)))
-        {
-            return self.fail(format_args!(
-                "{}: knowns: value reference {vr} ({:?}) is neither an input nor a continuous \
-                 state",
-                CALL.c_name(),
-                name(vr)
-            ));
-        }
-        if let Some(k) = seed.iter().position(|v| !v.is_finite()) {
-            return self.fail(format_args!(
-                "{}: seed[{k}] = {:?} is not finite",
-                CALL.c_name(),
-                seed[k]
-            ));
+        if let Err(msg) = Core::<M>::check_directional(&ARGS, refs, seed) {
+            return self.fail(format_args!("{}: {msg}", CALL.c_name()));
         }
         if self.core.state == SlaveState::InitializationMode
             && let Err(s) = self.configure(CALL)
         {
             return s;
         }
-        let t = self.core.time;
-        let result = self
-            .core
-            .model
-            .directional_derivative(t, (unknowns, knowns), seed, out);
-        if let Err(msg) = result {
-            return self.fail(format_args!("{} at t = {t:?}: {msg}", CALL.c_name()));
+        match self.core.directional_derivative(refs, seed, out) {
+            Ok(()) => self.finish(),
+            Err(msg) => self.fail(format_args!("{}: {msg}", CALL.c_name())),
         }
-        if let Some(k) = out.iter().position(|v| !v.is_finite()) {
-            return self.fail(format_args!(
-                "{}: the derivative of {:?} evaluates to {:?}",
-                CALL.c_name(),
-                name(unknowns[k]),
-                out[k]
-            ));
-        }
-        self.finish()
     }
 }

@@ -1,0 +1,155 @@
+//! The interface-neutral part of model exchange, served by this crate's FMI 2.0 front end and by
+//! fmi3-slave's FMI 3.0 one: the continuous-state layout of a description, and the checked
+//! bodies of the calls on a [`ModelExchange`] model. Each returns the message of a refusal
+//! without the C function's name, which the front end puts before it and logs. Nothing here
+//! allocates unless it refuses.
+
+use crate::core::Core;
+use crate::model::ModelExchange;
+use model_description::{Causality, ModelDescription};
+
+/// The state vector as the description declares it: the states and derivatives in
+/// `<Derivatives>` order and the states' nominal values, computed once per description.
+pub struct StateLayout {
+    pub states: Vec<u32>,
+    pub derivatives: Vec<u32>,
+    pub nominals: Vec<f64>,
+}
+
+impl StateLayout {
+    pub fn new(md: &ModelDescription) -> Self {
+        let mut layout = StateLayout {
+            states: Vec::new(),
+            derivatives: Vec::new(),
+            nominals: Vec::new(),
+        };
+        for (der, _, state) in md.derivatives() {
+            layout.derivatives.push(der);
+            layout.states.push(state);
+            let nominal = md.variables[state as usize].nominal;
+            layout.nominals.push(nominal.unwrap_or(1.0));
+        }
+        layout
+    }
+}
+
+/// How a standard names the arguments of its directional derivative, for the messages.
+pub struct DirectionalArgs {
+    pub unknowns: &'static str,
+    pub knowns: &'static str,
+    pub seed: &'static str,
+}
+
+/// What an event iteration found: whether the right-hand side jumped (see
+/// [`ModelExchange::enter_stretch`]) and the next time event.
+pub struct EventIteration {
+    pub values_changed: bool,
+    pub next_event_time: Option<f64>,
+}
+
+impl<M: ModelExchange> Core<M> {
+    fn layout() -> &'static StateLayout {
+        &M::info().layout
+    }
+
+    fn name(vr: u32) -> Option<&'static str> {
+        M::info().description.variable(vr).map(|v| v.name)
+    }
+
+    /// All-or-nothing: a non-finite value leaves the states as they were.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+            let name = Self::name(Self::layout().states[k]).unwrap_or("?");
+            return Err(format!("x[{k}] ('{name}') = {:?} is not finite", x[k]));
+        }
+        self.model.set_continuous_states(x)?;
+        self.outputs_stale = true;
+        Ok(())
+    }
+
+    /// dx/dt at the current time; a derivative that is not finite is refused by its name.
+    pub fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), String> {
+        let t = self.time;
+        self.model
+            .derivatives(t, dx)
+            .map_err(|msg| format!("at t = {t:?}: {msg}"))?;
+        if let Some(k) = dx.iter().position(|v| !v.is_finite()) {
+            let name = Self::name(Self::layout().derivatives[k]).unwrap_or("?");
+            return Err(format!(
+                "'{name}' evaluates to {:?} with the current inputs and states",
+                dx[k]
+            ));
+        }
+        Ok(())
+    }
+
+    /// One event iteration at the current time: the model has no discrete states (its time
+    /// events change only which right-hand side is in force), so one iteration ends the event.
+    pub fn event_iteration(&mut self) -> EventIteration {
+        let t = self.time;
+        let values_changed = self.model.enter_stretch(t);
+        self.outputs_stale = true;
+        EventIteration {
+            values_changed,
+            next_event_time: self.model.next_time_event(t),
+        }
+    }
+
+    /// The arguments of a directional derivative of model exchange: unknowns are outputs or
+    /// state derivatives, knowns inputs or states, the seed finite.
+    pub fn check_directional(
+        args: &DirectionalArgs,
+        (unknowns, knowns): (&[u32], &[u32]),
+        seed: &[f64],
+    ) -> Result<(), String> {
+        let md = &M::info().description;
+        let layout = Self::layout();
+        let is = |vr: u32, c| md.variable(vr).is_some_and(|v| v.causality == c);
+        if let Some(&vr) = unknowns
+            .iter()
+            .find(|&&vr| !(is(vr, Causality::Output) || layout.derivatives.contains(&vr)))
+        {
+            return Err(format!(
+                "{}: value reference {vr} ({:?}) is neither an output nor a state derivative",
+                args.unknowns,
+                Self::name(vr)
+            ));
+        }
+        if let Some(&vr) = knowns
+            .iter()
+            .find(|&&vr| !(is(vr, Causality::Input) || layout.states.contains(&vr)))
+        {
+            return Err(format!(
+                "{}: value reference {vr} ({:?}) is neither an input nor a continuous state",
+                args.knowns,
+                Self::name(vr)
+            ));
+        }
+        if let Some(k) = seed.iter().position(|v| !v.is_finite()) {
+            return Err(format!("{}[{k}] = {:?} is not finite", args.seed, seed[k]));
+        }
+        Ok(())
+    }
+
+    /// The directional derivative at the current time, once [`Core::check_directional`] passed
+    /// and the model is configured; a result that is not finite is refused by its unknown.
+    pub fn directional_derivative(
+        &mut self,
+        refs: (&[u32], &[u32]),
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), String> {
+        let t = self.time;
+        self.model
+            .directional_derivative(t, refs, seed, out)
+            .map_err(|msg| format!("at t = {t:?}: {msg}"))?;
+        if let Some(k) = out.iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "the derivative of {:?} evaluates to {:?}",
+                Self::name(refs.0[k]),
+                out[k]
+            ));
+        }
+        Ok(())
+    }
+}
