@@ -41,10 +41,9 @@ def prepare(args) -> tuple[spec.Study, list, dict, Path, Path]:
 
 
 def check_samples(runner: Path, fmu_dir: Path, samples: list[dict]) -> list[dict]:
-    text = "".join(json.dumps(s) + "\n" for s in samples)
     done = subprocess.run(
         [str(runner), "study-run", "--check", "--fmu-dir", str(fmu_dir)],
-        input=text, capture_output=True, text=True, check=False,
+        input=engines.jsonl(samples), capture_output=True, text=True, check=False,
     )
     if done.returncode != 0:
         raise RuntimeError(f"study-run --check failed: {done.stderr.strip()}")

@@ -20,13 +20,14 @@ from . import worker
 OnRow = Callable[[str], None]
 
 
-def _jsonl(samples: Sequence[dict]) -> str:
+def jsonl(samples: Sequence[dict]) -> str:
+    """Samples as the runner reads them: one JSON object a line."""
     return "".join(json.dumps(s) + "\n" for s in samples)
 
 
 def run_local(samples: Sequence[dict], runner: Path, fmu_dir: Path, threads: int, on_row: OnRow) -> None:
     with tempfile.NamedTemporaryFile("w", suffix=".jsonl", delete=False) as f:
-        f.write(_jsonl(samples))
+        f.write(jsonl(samples))
     try:
         cmd = [str(runner), "study-run", "--input", f.name, "--fmu-dir", str(fmu_dir), "--threads", str(threads)]
         with subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True) as proc:
@@ -79,7 +80,7 @@ def run_dask(client, samples: Sequence[dict], shared, chunk: int, on_row: OnRow)
     # The workers need not have this package: the task function travels by value.
     cloudpickle.register_pickle_by_value(worker)
     pending = as_completed(
-        client.submit(worker.run_chunk, _jsonl(part), shared, pure=False, key=f"lugre-study-{part[0]['index']}-{os.urandom(4).hex()}")
+        client.submit(worker.run_chunk, jsonl(part), shared, pure=False, key=f"lugre-study-{part[0]['index']}-{os.urandom(4).hex()}")
         for part in chunks(samples, chunk)
     )
     for future in pending:

@@ -64,7 +64,8 @@ def summary(columns: list[str], rows: list[list], cases: list[str]) -> list[dict
         ok = [r for r in mine if r[outcome_col] == "ok"]
         failed = {o: sum(r[outcome_col] == o for r in mine) for o in ("discard", "error")}
         for f in figures:
-            x = np.array([r[columns.index(f)] for r in ok], dtype=float)
+            f_col = columns.index(f)
+            x = np.array([r[f_col] for r in ok], dtype=float)
             x = x[np.isfinite(x)]
             entry = {"case": case, "figure": f, "runs": len(mine), **failed, "n": len(x)}
             if len(x):
