@@ -10,7 +10,6 @@ mod common;
 use common::raw::*;
 use common::{assert_logged, unique_name};
 use fmi2_slave::abi;
-use fmi2_slave::sys::*;
 use fmu_plant::LuGreMover;
 use fmu_plant::variables::PlantVar as P;
 use lugre_servo::master::profiles::Profile;
@@ -21,123 +20,7 @@ use std::ptr::null_mut;
 const DERIVATIVES: [u32; 3] = [P::DerX.vr(), P::DerV.vr(), P::DerZ.vr()];
 const STATES: [u32; 3] = [P::X.vr(), P::Vel.vr(), P::Z.vr()];
 
-/// A model-exchange instance of the plant and the calls of a model-exchange master.
-struct Me(Raw<LuGreMover>);
-
-impl Me {
-    /// Instantiated for model exchange, with `reals` set, initialized at t = 0: in event mode.
-    fn initialized(name: &str, reals: &[(u32, f64)]) -> Me {
-        let r = Raw::<LuGreMover>::of_type(name, fmi2Type_fmi2ModelExchange);
-        // SAFETY: a live instance.
-        assert_eq!(
-            unsafe { abi::setup_experiment::<LuGreMover>(r.c, 0, 0.0, 0.0, 0, 0.0) },
-            OK
-        );
-        for &(vr, x) in reals {
-            assert_eq!(r.set(&[vr], &[x]), OK);
-        }
-        // SAFETY: a live instance.
-        assert_eq!(
-            unsafe { abi::enter_initialization_mode::<LuGreMover>(r.c) },
-            OK
-        );
-        // SAFETY: a live instance.
-        assert_eq!(
-            unsafe { abi::exit_initialization_mode_me::<LuGreMover>(r.c) },
-            OK
-        );
-        Me(r)
-    }
-
-    fn c(&self) -> fmi2Component {
-        self.0.c
-    }
-
-    fn set_time(&self, t: f64) -> fmi2Status {
-        // SAFETY: a live instance.
-        unsafe { abi::set_time::<LuGreMover>(self.c(), t) }
-    }
-
-    fn set_states(&self, x: &[f64]) -> fmi2Status {
-        // SAFETY: a live instance; `x` has x.len() elements.
-        unsafe { abi::set_continuous_states::<LuGreMover>(self.c(), x.as_ptr(), x.len()) }
-    }
-
-    fn states(&self, x: &mut [f64]) -> fmi2Status {
-        // SAFETY: a live instance; `x` has x.len() writable elements.
-        unsafe { abi::get_continuous_states::<LuGreMover>(self.c(), x.as_mut_ptr(), x.len()) }
-    }
-
-    fn derivatives(&self, dx: &mut [f64]) -> fmi2Status {
-        // SAFETY: a live instance; `dx` has dx.len() writable elements.
-        unsafe { abi::get_derivatives::<LuGreMover>(self.c(), dx.as_mut_ptr(), dx.len()) }
-    }
-
-    fn new_discrete_states(&self) -> (fmi2Status, fmi2EventInfo) {
-        let mut info = fmi2EventInfo {
-            newDiscreteStatesNeeded: 1,
-            terminateSimulation: 1,
-            nominalsOfContinuousStatesChanged: 1,
-            valuesOfContinuousStatesChanged: 1,
-            nextEventTimeDefined: 0,
-            nextEventTime: -1.0,
-        };
-        // SAFETY: a live instance and a writable event info.
-        let s = unsafe { abi::new_discrete_states::<LuGreMover>(self.c(), &mut info) };
-        (s, info)
-    }
-
-    fn enter_continuous_time_mode(&self) -> fmi2Status {
-        // SAFETY: a live instance.
-        unsafe { abi::enter_continuous_time_mode::<LuGreMover>(self.c()) }
-    }
-
-    fn enter_event_mode(&self) -> fmi2Status {
-        // SAFETY: a live instance.
-        unsafe { abi::enter_event_mode::<LuGreMover>(self.c()) }
-    }
-
-    fn completed_integrator_step(&self) -> fmi2Status {
-        let (mut enter, mut terminate) = (1, 1);
-        // SAFETY: a live instance and two writable flags.
-        let s = unsafe {
-            abi::completed_integrator_step::<LuGreMover>(self.c(), 1, &mut enter, &mut terminate)
-        };
-        assert_eq!((enter, terminate), (0, 0), "no event asked for");
-        s
-    }
-
-    fn directional(
-        &self,
-        unknowns: &[u32],
-        knowns: &[u32],
-        seed: &[f64],
-        out: &mut [f64],
-    ) -> fmi2Status {
-        assert_eq!((knowns.len(), unknowns.len()), (seed.len(), out.len()));
-        // SAFETY: a live instance; the arrays have the lengths passed with them.
-        unsafe {
-            abi::get_directional_derivative::<LuGreMover>(
-                self.c(),
-                (unknowns.as_ptr(), unknowns.len()),
-                (knowns.as_ptr(), knowns.len()),
-                seed.as_ptr(),
-                out.as_mut_ptr(),
-            )
-        }
-    }
-
-    /// The event iteration at the current time: one fmi2NewDiscreteStates, then continuous-time
-    /// mode; the next time event.
-    fn event_iteration(&self) -> Option<f64> {
-        let (s, info) = self.new_discrete_states();
-        assert_eq!(s, OK);
-        assert_eq!(info.newDiscreteStatesNeeded, 0);
-        assert_eq!(info.terminateSimulation, 0);
-        assert_eq!(self.enter_continuous_time_mode(), OK);
-        (info.nextEventTimeDefined != 0).then_some(info.nextEventTime)
-    }
-}
+type Me = common::me::Me<LuGreMover>;
 
 /// The plant's continuous-time system as a model-exchange master sees it: every evaluation is
 /// fmi2SetTime, fmi2SetContinuousStates and fmi2GetDerivatives, the Jacobian three calls of
@@ -460,43 +343,6 @@ fn model_exchange_call_order_and_argument_errors() {
     };
     assert_eq!(s, ERROR);
     assert_logged(&cs_name, "providesDirectionalDerivative of <CoSimulation>");
-}
-
-impl Me {
-    fn completed_integrator_step_status(&self) -> fmi2Status {
-        let (mut enter, mut terminate) = (0, 0);
-        // SAFETY: a live instance and two writable flags.
-        unsafe {
-            abi::completed_integrator_step::<LuGreMover>(self.c(), 1, &mut enter, &mut terminate)
-        }
-    }
-}
-
-/// The controller declares no model exchange: fmi2Instantiate for it answers NULL.
-#[test]
-fn the_controller_refuses_model_exchange() {
-    use fmu_controller::AdaptiveController;
-    let cb = callbacks();
-    let name = unique_name("me-ctrl");
-    let n = std::ffi::CString::new(name.as_str()).unwrap();
-    let g = std::ffi::CString::new(
-        <AdaptiveController as fmi2_slave::Model>::info()
-            .guid
-            .as_str(),
-    )
-    .unwrap();
-    // SAFETY: NUL-terminated strings and a callback struct that live across the call.
-    let c = unsafe {
-        abi::instantiate::<AdaptiveController>(
-            n.as_ptr(),
-            fmi2Type_fmi2ModelExchange,
-            g.as_ptr(),
-            &cb,
-            1,
-        )
-    };
-    assert!(c.is_null());
-    assert_logged(&name, "is a co-simulation FMU only");
 }
 
 /// FMU state in model exchange: a state saved in continuous-time mode restores the states,

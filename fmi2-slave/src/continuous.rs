@@ -103,6 +103,16 @@ impl<M: ModelExchange> Core<M> {
         seed: &[f64],
     ) -> Result<(), String> {
         let md = &M::info().description;
+        if !md
+            .model_exchange
+            .is_some_and(|me| me.provides_directional_derivative)
+        {
+            return Err(
+                "not offered: providesDirectionalDerivative is false in <ModelExchange> \
+                 (the importer's solver can difference the derivatives instead)"
+                    .into(),
+            );
+        }
         let layout = Self::layout();
         let is = |vr: u32, c| md.variable(vr).is_some_and(|v| v.causality == c);
         if let Some(&vr) = unknowns

@@ -178,13 +178,17 @@ pub trait ModelExchange: Model {
     /// The directional derivative sum_j d unknown_i / d known_j seed_j at time `t`, from the
     /// model's own partial derivatives. The layer has checked that every unknown is an output
     /// or a state derivative and every known an input or a state.
+    /// The layer calls it only when the description says `providesDirectionalDerivative`; a
+    /// model without its partial derivatives keeps this default.
     fn directional_derivative(
         &self,
-        t: f64,
-        refs: (&[u32], &[u32]),
-        seed: &[f64],
-        out: &mut [f64],
-    ) -> Result<(), String>;
+        _t: f64,
+        _refs: (&[u32], &[u32]),
+        _seed: &[f64],
+        _out: &mut [f64],
+    ) -> Result<(), String> {
+        Err("this model has no partial derivatives to offer".into())
+    }
 }
 
 /// The description of an FMU served by this layer: the co-simulation capabilities the layer

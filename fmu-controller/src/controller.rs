@@ -35,6 +35,9 @@ use crate::reference::{RefSample, Reference};
 use nalgebra::SVector;
 use ode::{Limits, Rosenbrock, Tolerance};
 
+mod continuous;
+pub use continuous::{NX, STATE_NAMES, initial_continuous_states};
+
 /// The adaptive position controller. `Clone` is a complete snapshot (FMU state).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Controller {

@@ -1,6 +1,6 @@
 //! The controller as an FMI 2.0 model: maps the value table onto the plain-Rust [`Controller`].
 
-use crate::controller::{Controller, ControllerInputs};
+use crate::controller::{Controller, ControllerInputs, NX, initial_continuous_states};
 use crate::notices::Notices;
 use crate::params::Protection;
 use crate::params::{
@@ -9,7 +9,7 @@ use crate::params::{
 use crate::protection;
 use crate::spr_verdict::{SprCheck, SprVerdict};
 use crate::variables::{CASE_TYPE, ControllerVar as C, HOLD_TYPE, REGRESSOR_TYPE, SPR_CHECK_TYPE};
-use fmi2_slave::{FmuInfo, Log, Model};
+use fmi2_slave::{FmuInfo, Log, Model, ModelExchange};
 
 fmi2_slave::fmu_description! {
     model_identifier: "AdaptiveController",
@@ -20,7 +20,42 @@ fmi2_slave::fmu_description! {
     enumerations: [CASE_TYPE, REGRESSOR_TYPE, HOLD_TYPE, SPR_CHECK_TYPE],
     experiment: (0.0, 30.0, 1e-3),
     variables: C::table(),
+    // No directional derivative: in model exchange u(t) feeds back into the filter and the
+    // regressor, so the co-simulation step's Jacobian (u held) is not the one an importer needs.
+    model_exchange: fmi2_slave::__model_description::ModelExchangeCapabilities {
+        provides_directional_derivative: false,
+        completed_integrator_step_not_needed: true,
+    },
 }
+
+/// The continuous-time states' variables in the order of the state vector, and their
+/// derivatives'.
+const STATE_VARS: [C; NX] = [
+    C::SW,
+    C::SZHat,
+    C::STheta1Hat,
+    C::SUF,
+    C::SQ,
+    C::STheta2Hat,
+    C::SYf,
+    C::SAf,
+    C::SFf,
+    C::SMHat,
+    C::SKFHat,
+];
+const DERIVATIVE_VARS: [C; NX] = [
+    C::DerW,
+    C::DerZHat,
+    C::DerTheta1Hat,
+    C::DerUF,
+    C::DerQ,
+    C::DerTheta2Hat,
+    C::DerYf,
+    C::DerAf,
+    C::DerFf,
+    C::DerMHat,
+    C::DerKFHat,
+];
 
 /// The FMU's values and, once configured, its controller. `Clone` is an FMU state.
 #[derive(Clone)]
@@ -28,6 +63,15 @@ pub struct AdaptiveController {
     values: [f64; C::COUNT],
     controller: Option<Controller>,
     notices: Notices,
+    /// The state vector of model exchange: the case in force writes its own states, the other
+    /// slots keep what the importer set.
+    states: [f64; NX],
+    /// Model exchange: where the stretch in force began (the last event iteration); `None` in
+    /// co-simulation.
+    stretch_time: Option<f64>,
+    /// Model exchange: the inputs when that stretch began (x, v, a, x_ref, v_ref, a_ref,
+    /// mass_known), to tell the importer's solver when an event changed them.
+    stretch_inputs: [f64; 7],
 }
 
 impl AdaptiveController {
@@ -185,6 +229,9 @@ impl Model for AdaptiveController {
             values: C::start_values(),
             controller: None,
             notices: Notices::default(),
+            states: [0.0; NX],
+            stretch_time: None,
+            stretch_inputs: [f64::NAN; 7],
         }
     }
 
@@ -217,6 +264,9 @@ impl Model for AdaptiveController {
         if self.notices.is_new(&m) {
             log.event(format_args!("{m}"));
         }
+        self.states = initial_continuous_states(&p);
+        self.stretch_time = None;
+        self.stretch_inputs = [f64::NAN; 7];
         self.controller = Some(controller);
         Ok(())
     }
@@ -237,6 +287,22 @@ impl Model for AdaptiveController {
         v[C::MHat.index()] = out.M_hat;
         v[C::ZM.index()] = out.z_m;
         v[C::KFHat.index()] = controller.case_vi().map_or(1.0, |vi| vi.kf_hat());
+        let mut states = self.states;
+        controller.write_continuous_states(&mut states);
+        let mut rates = [0.0; NX];
+        let start = self.stretch_time.unwrap_or(t);
+        if controller
+            .continuous_rates(t, &self.inputs(), start, &mut rates)
+            .is_err()
+        {
+            // A derivative read by fmi2GetReal is then refused with the cause fmi2GetDerivatives
+            // logs.
+            rates = [f64::NAN; NX];
+        }
+        for k in 0..NX {
+            self.values[STATE_VARS[k].index()] = states[k];
+            self.values[DERIVATIVE_VARS[k].index()] = rates[k];
+        }
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &mut Log) -> Result<(), String> {
@@ -263,6 +329,9 @@ impl Model for AdaptiveController {
             if let Some(vi) = m.case_vi() {
                 out.extend_from_slice(&vi.dynamic_state());
             }
+            out.extend_from_slice(&self.states);
+            out.push(self.stretch_time.unwrap_or(f64::NAN));
+            out.extend_from_slice(&self.stretch_inputs);
         }
     }
 
@@ -270,26 +339,123 @@ impl Model for AdaptiveController {
         let Some(m) = &mut self.controller else {
             return Err("no controller to restore into".into());
         };
-        // The states of I-V, then case VI's (only in case VI); all-or-nothing.
-        let extra = m.case_vi().map_or(0, |_| crate::case_vi::NV + 1);
+        // The states of I-V, then case VI's (only in case VI), then model exchange's state
+        // vector, stretch start and inputs; all-or-nothing.
+        let vi = m.case_vi().map_or(0, |_| crate::case_vi::NV + 1);
         let n = crate::dynamics::N + 1;
+        let me = NX + 1 + 7;
         let state = <[f64; crate::dynamics::N + 1]>::try_from(&data[..n.min(data.len())])
             .ok()
-            .filter(|_| data.len() == n + extra)
+            .filter(|_| data.len() == n + vi + me)
             .ok_or_else(|| {
                 format!(
                     "{} internal values, the controller has {}",
                     data.len(),
-                    n + extra
+                    n + vi + me
                 )
             })?;
+        let (vi_data, me_data) = data[n..].split_at(vi);
+        let (states, rest) = me_data.split_at(NX);
+        let (stretch, stretch_inputs) = (rest[0], &rest[1..]);
+        if let Some(x) = states
+            .iter()
+            .chain(stretch_inputs)
+            .find(|x| x.is_infinite())
+        {
+            return Err(format!("model-exchange value {x} is infinite"));
+        }
+        if stretch.is_infinite() {
+            return Err(format!("stretch start time {stretch} is infinite"));
+        }
         let mut restored = m.clone();
         restored.restore_dynamic_state(state)?;
         if let Some(vi) = restored.case_vi_mut() {
-            vi.restore_dynamic_state(&data[n..])?;
+            vi.restore_dynamic_state(vi_data)?;
         }
         *m = restored;
+        self.states.copy_from_slice(states);
+        self.stretch_time = (!stretch.is_nan()).then_some(stretch);
+        self.stretch_inputs.copy_from_slice(stretch_inputs);
         Ok(())
+    }
+}
+
+impl AdaptiveController {
+    fn controller(&self) -> Result<&Controller, String> {
+        self.controller
+            .as_ref()
+            .ok_or_else(|| "the controller is not initialized".into())
+    }
+
+    /// The inputs as the stretch compares them: the six Reals and mass_known.
+    fn stretch_key(&self) -> [f64; 7] {
+        let i = self.inputs();
+        [
+            i.x,
+            i.v,
+            i.a,
+            i.x_ref,
+            i.v_ref,
+            i.a_ref,
+            self.get(C::MassKnown),
+        ]
+    }
+}
+
+/// Model exchange: the controller's continuous-time view (`Controller::continuous_rates` and
+/// its time event), with the inputs as they are set.
+impl ModelExchange for AdaptiveController {
+    fn continuous_states(&self, x: &mut [f64]) {
+        let mut states = self.states;
+        if let Some(c) = &self.controller {
+            c.write_continuous_states(&mut states);
+        }
+        x.copy_from_slice(&states);
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        let Some(c) = &mut self.controller else {
+            return Err("the controller is not initialized".into());
+        };
+        let x: &[f64; NX] = x
+            .try_into()
+            .map_err(|_| format!("{} states, the controller has {NX}", x.len()))?;
+        c.read_continuous_states(x)?;
+        self.states = *x;
+        Ok(())
+    }
+
+    fn derivatives(&self, t: f64, dx: &mut [f64]) -> Result<(), String> {
+        let c = self.controller()?;
+        let dx: &mut [f64; NX] = dx
+            .try_into()
+            .map_err(|_| format!("the controller has {NX} states"))?;
+        let start = self.stretch_time.unwrap_or(t);
+        c.continuous_rates(t, &self.inputs(), start, dx)
+            .map_err(|e| e.to_string())
+    }
+
+    fn next_time_event(&self, t: f64) -> Option<f64> {
+        self.controller.as_ref()?.next_time_event(t)
+    }
+
+    fn enter_stretch(&mut self, t: f64) -> bool {
+        let key = self.stretch_key();
+        let known = key[6] != 0.0;
+        let Some(c) = &mut self.controller else {
+            return false;
+        };
+        let mode = |at: Option<f64>, known: bool| at.map(|at| c.calibrates_from(at, known));
+        let mode_changed =
+            mode(self.stretch_time, self.stretch_inputs[6] != 0.0) != mode(Some(t), known);
+        if let Some(vi) = c.case_vi_mut() {
+            vi.set_mass_known(known);
+        }
+        let reset = c.enter_stretch(t);
+        let inputs_changed = self.stretch_inputs != key;
+        self.stretch_time = Some(t);
+        self.stretch_inputs = key;
+        mode_changed || reset || inputs_changed
     }
 }
 
@@ -301,5 +467,18 @@ mod tests {
     fn start_values_are_the_default_parameters() {
         let params = <AdaptiveController as Model>::new().params();
         assert_eq!(params, Ok(ControllerParams::default()));
+    }
+
+    #[test]
+    fn the_state_vector_is_the_declared_one() {
+        let md = description();
+        let layout: Vec<(u32, u32)> = md.derivatives().map(|(d, _, s)| (d, s)).collect();
+        let declared: Vec<(u32, u32)> = (0..NX)
+            .map(|k| (DERIVATIVE_VARS[k].vr(), STATE_VARS[k].vr()))
+            .collect();
+        assert_eq!(layout, declared);
+        for (k, name) in crate::controller::STATE_NAMES.iter().enumerate() {
+            assert_eq!(STATE_VARS[k].spec().name, format!("states.{name}"));
+        }
     }
 }

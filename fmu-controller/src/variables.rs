@@ -62,6 +62,48 @@ const U_INITIAL: &[&str] = &[
     "theta2_hat0",
 ];
 
+/// The states u depends on in some case: H(s)'s lag state, the observer's z_hat and the
+/// estimates that scale H(s) (cases I-V: theta1_hat, theta2_hat; VI: M_hat, kF_hat).
+const U_STATES: &[&str] = &[
+    "states.w",
+    "states.z_hat",
+    "states.theta1_hat",
+    "states.theta2_hat",
+    "states.M_hat",
+    "states.kF_hat",
+];
+/// The states F_hat = sigma0 z_hat + sigma1 dz_hat/dt + sigma2 v depends on: z_hat and the
+/// normal-force scale in dz_hat/dt (theta1_hat, or M0/(kF_hat M_hat) in case VI).
+const F_HAT_STATES: &[&str] = &[
+    "states.z_hat",
+    "states.theta1_hat",
+    "states.M_hat",
+    "states.kF_hat",
+];
+/// The rates that carry u (the filtered control of cases I-V and VI, the mass regressor of V)
+/// depend on what u depends on, and on their own state.
+const U_RATE_STATES: &[&str] = &[
+    "states.w",
+    "states.z_hat",
+    "states.theta1_hat",
+    "states.u_f",
+    "states.theta2_hat",
+    "states.yf",
+    "states.M_hat",
+    "states.kF_hat",
+];
+const U_INPUTS: &[&str] = &["x", "v", "x_ref", "v_ref", "a_ref"];
+/// The inputs of the rates that carry u and the measured acceleration.
+const U_A_INPUTS: &[&str] = &["x", "v", "a", "x_ref", "v_ref", "a_ref"];
+/// Case VI's adaptation laws: the regression's filters, both estimates and the presliding gate.
+const VI_LAW_STATES: &[&str] = &[
+    "states.yf",
+    "states.af",
+    "states.ff",
+    "states.M_hat",
+    "states.kF_hat",
+];
+
 /// The parameters' start values: the controller's defaults, so that an FMU left at its start
 /// values runs `ControllerParams::default()`.
 const D: ControllerParams = ControllerParams::DEFAULT;
@@ -137,6 +179,7 @@ variables! {
         // Outputs
         U => V::output_real("u", "N", "Control input (thrust) u")
             .depends(&["x", "v", "x_ref", "v_ref", "a_ref"])
+            .state_depends(U_STATES)
             .initial_depends(U_INITIAL)
             .nominal(1.0),
         E => V::output_real("e", "m", "Position error e = x - xd")
@@ -151,26 +194,32 @@ variables! {
             .nominal(1.0),
         FHat => V::output_real("F_hat", "N", "Friction estimate sigma0 z_hat + sigma1 dz_hat/dt + sigma2 v (0 in case I)")
             .depends(&["x", "v", "x_ref"])
+            .state_depends(F_HAT_STATES)
             .initial_depends(FRICTION_INITIAL)
             .nominal(1.0),
         ZHat => V::output_real("z_hat", "m", "Observed bristle deflection")
+            .state_depends(&["states.z_hat"])
             .initial_depends(&["case", "z_hat0"])
             .nominal(1e-5),
         Theta1Hat => V::output_real("theta1_hat", "1", "Normal-force scale estimate (eq 17)")
             // In case VI, theta1_hat = M0/(kF_hat M_hat) from its own initial estimates.
+            .state_depends(&["states.theta1_hat", "states.M_hat", "states.kF_hat"])
             .initial_depends(&["case", "M0", "M_hat0", "kF_hat0", "theta1_hat0"])
             .nominal(1.0),
         // theta2_hat and M_hat stay positive (case V refuses a step that would end otherwise).
         Theta2Hat => V::output_real("theta2_hat", "1/kg", "Inverse-mass estimate (eq 28)")
+            .state_depends(&["states.theta2_hat", "states.M_hat"])
             .initial_depends(&["M_hat0", "theta2_hat0"])
             .nominal(1.0)
             .bounds(Some(0.0), None),
         MHat => V::output_real("M_hat", "kg", "Mass that scales H(s): M0 (I-III), M0/theta1_hat (IV), 1/theta2_hat (V)")
+            .state_depends(&["states.theta1_hat", "states.theta2_hat", "states.M_hat"])
             .initial_depends(&["case", "M0", "M_hat0", "theta1_hat0", "theta2_hat0"])
             .nominal(1.0)
             .bounds(Some(0.0), None),
         ZM => V::output_real("z_m", "m", "Filtered bristle model z_m = u_f - a_f (eq 18-19)")
             .depends(&["v"])
+            .state_depends(&["states.theta1_hat", "states.u_f", "states.q", "states.theta2_hat"])
             .initial_depends(&["case", "M0", "sigma1", "theta2_hat0"])
             .nominal(1e-5),
         // Scheme
@@ -227,6 +276,7 @@ variables! {
         MassKnown => input_boolean("mass_known",
             "Case VI: the mover is known to carry no load (M = M0): calibrate the friction level; calibration runs while mass_known or t < cal_T"),
         KFHat => V::output_real("kF_hat", "1", "Case VI: friction-level estimate, true over nominal friction (1 in I-V)")
+            .state_depends(&["states.kF_hat"])
             .initial_depends(&["kF_hat0"])
             .nominal(1.0),
         CalT => V::parameter_real("cal_T", VI.cal_T, "s",
@@ -281,5 +331,44 @@ variables! {
             "Validity range of a and a_ref: values beyond +-a_max are clamped").bounds(Some(0.0), None),
         UMax => V::parameter_real("u_max", D.protection.u_max, "N", "Thrust limit: u is saturated at +-u_max")
             .bounds(Some(0.0), None),
+        // Continuous-time states (model exchange), one vector for every case: cases I-V use the
+        // first six, case VI w, z_hat and its own five; the others keep their values. Their
+        // initial values come from the parameters (z_hat0, theta1_hat0, ...).
+        SW => V::state_real("states.w", "m", "Lag state of Ki/(tau s + 1) acting on e").initial_depends_all().nominal(1e-3),
+        SZHat => V::state_real("states.z_hat", "m", "Observed bristle deflection z_hat (eq 16)").initial_depends_all().nominal(1e-5),
+        STheta1Hat => V::state_real("states.theta1_hat", "1", "Cases I-V: normal-force scale estimate (eq 17)").initial_depends_all().nominal(1.0),
+        SUF => V::state_real("states.u_f", "m", "Cases I-V: filtered control u/(sigma1 s + sigma0) (eq 18)").initial_depends_all().nominal(1e-5),
+        SQ => V::state_real("states.q", "m/s", "Cases I-V: state of the filtered derivative a_f (eq 19)").initial_depends_all().nominal(0.3),
+        STheta2Hat => V::state_real("states.theta2_hat", "1/kg", "Cases I-V: inverse-mass estimate (eq 28)").initial_depends_all().nominal(1.0),
+        SYf => V::state_real("states.yf", "N", "Case VI: filtered u - sigma2 v").initial_depends_all().nominal(1.0),
+        SAf => V::state_real("states.af", "m/s2", "Case VI: filtered measured acceleration").initial_depends_all().nominal(1.0),
+        SFf => V::state_real("states.ff", "N", "Case VI: filtered sliding-friction shape").initial_depends_all().nominal(1.0),
+        SMHat => V::state_real("states.M_hat", "kg", "Case VI: mass estimate").initial_depends_all().nominal(1.0),
+        SKFHat => V::state_real("states.kF_hat", "1", "Case VI: friction-level estimate").initial_depends_all().nominal(1.0),
+        // Their derivatives, in the same order: the state vector.
+        DerW => V::derivative("der(states.w)", "states.w", "m/s", "(e - w)/tau")
+            .depends(&["x", "x_ref"]).state_depends(&["states.w"]).initial_depends_all(),
+        DerZHat => V::derivative("der(states.z_hat)", "states.z_hat", "m/s", "v - theta1_hat sigma0 |v|/g(v) z_hat - k e, projected (eq 16)")
+            .depends(&["x", "v", "x_ref"]).state_depends(F_HAT_STATES).initial_depends_all(),
+        DerTheta1Hat => V::derivative("der(states.theta1_hat)", "states.theta1_hat", "1/s", "Eq 17, normalised and projected (0 in I-III and VI)")
+            .depends(&["v"])
+            .state_depends(&["states.z_hat", "states.theta1_hat", "states.u_f", "states.q", "states.theta2_hat"])
+            .initial_depends_all(),
+        DerUF => V::derivative("der(states.u_f)", "states.u_f", "m/s", "(u - sigma0 u_f)/sigma1, u the control of the instant (0 in VI)")
+            .depends(U_INPUTS).state_depends(U_RATE_STATES).initial_depends_all(),
+        DerQ => V::derivative("der(states.q)", "states.q", "m/s2", "sigma0 (v - q)/sigma1 (0 in VI)")
+            .depends(&["v"]).state_depends(&["states.q"]).initial_depends_all(),
+        DerTheta2Hat => V::derivative("der(states.theta2_hat)", "states.theta2_hat", "1/(kg.s)", "Eq 28, normalised and projected (0 outside V)")
+            .depends(U_A_INPUTS).state_depends(U_RATE_STATES).initial_depends_all(),
+        DerYf => V::derivative("der(states.yf)", "states.yf", "N/s", "(u - sigma2 v - yf)/vi_Tf (0 in I-V)")
+            .depends(U_INPUTS).state_depends(U_RATE_STATES).initial_depends_all(),
+        DerAf => V::derivative("der(states.af)", "states.af", "m/s3", "(a - af)/vi_Tf (0 in I-V)")
+            .depends(&["a"]).state_depends(&["states.af"]).initial_depends_all(),
+        DerFf => V::derivative("der(states.ff)", "states.ff", "N/s", "(g(v) tanh(v/vi_v_eps) - ff)/vi_Tf (0 in I-V)")
+            .depends(&["v"]).state_depends(&["states.ff"]).initial_depends_all(),
+        DerMHat => V::derivative("der(states.M_hat)", "states.M_hat", "kg/s", "Case VI's mass law after calibration (0 in I-V and while calibrating)")
+            .depends(&["v"]).state_depends(VI_LAW_STATES).initial_depends_all(),
+        DerKFHat => V::derivative("der(states.kF_hat)", "states.kF_hat", "1/s", "Case VI's friction-level law while calibrating (0 otherwise)")
+            .depends(&["v"]).state_depends(VI_LAW_STATES).initial_depends_all(),
     }
 }

@@ -9,7 +9,7 @@
 //! It gets the value reference after the last declared variable ([`time_value_reference`]).
 
 use crate::xml::{causality, dependency_kind, flag, initial, real, variability, write_units};
-use crate::{DependencyKind, DescriptionError, Initial, Kind, ModelDescription, Variable};
+use crate::{DependencyKind, DescriptionError, Kind, ModelDescription, Variable};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, Event};
 use std::io;
@@ -310,22 +310,27 @@ fn write_structure(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
                 }
             }
             for (vr, v) in md.variables.iter().enumerate() {
-                // Calculated outputs and state derivatives: their initial values come from
-                // the inputs they feed through from and the parameters their declaration lists.
-                let calculated_output = v.initial == Some(Initial::Calculated)
-                    && (v.causality == crate::Causality::Output || v.derivative_of.is_some());
+                // Calculated outputs, states and state derivatives: their initial values come
+                // from the inputs they feed through from and the parameters their declaration
+                // lists (or every known, with no `dependencies`).
                 let vr_text = vr.to_string();
                 let el = w
                     .create_element("InitialUnknown")
                     .with_attribute(("valueReference", vr_text.as_str()));
-                if calculated_output {
-                    let deps = md.initial_dependencies(v);
-                    let vrs = join(deps.iter().map(|i| (i - 1).to_string()).collect());
-                    el.with_attribute(("dependencies", vrs.as_str()))
-                        .write_empty()?;
-                } else if v.causality == crate::Causality::CalculatedParameter {
+                match md.initial_unknown(v) {
+                    Some(Some(deps)) => {
+                        let vrs = join(deps.iter().map(|i| (i - 1).to_string()).collect());
+                        el.with_attribute(("dependencies", vrs.as_str()))
+                            .write_empty()?;
+                    }
                     // It may depend on any parameter: no `dependencies`, as in FMI 2.0.
-                    el.write_empty()?;
+                    Some(None) => {
+                        el.write_empty()?;
+                    }
+                    None if v.causality == crate::Causality::CalculatedParameter => {
+                        el.write_empty()?;
+                    }
+                    None => {}
                 }
             }
             Ok(())

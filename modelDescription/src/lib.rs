@@ -254,6 +254,20 @@ impl ModelDescription {
         deps
     }
 
+    /// Whether `v` is an `<InitialUnknowns>` entry with listed dependencies: `None` if it is not
+    /// one (or is a calculated parameter, listed without them), `Some(None)` if it depends on
+    /// every known (no `dependencies`), else `Some(Some(one-based indices))`. The entries are
+    /// the calculated outputs, continuous-time states and state derivatives.
+    pub fn initial_unknown(&self, v: &Variable) -> Option<Option<Vec<u32>>> {
+        let exposed = v.causality == Causality::Output
+            || v.derivative_of.is_some()
+            || (v.causality == Causality::Local && self.is_state(v.name));
+        if v.initial != Some(Initial::Calculated) || !exposed {
+            return None;
+        }
+        Some((!v.initial_depends_on_all).then(|| self.initial_dependencies(v)))
+    }
+
     /// The `<InitialUnknowns>` dependencies of `v`: one-based indices of its inputs and
     /// initial parameters, ordered.
     pub fn initial_dependencies(&self, v: &Variable) -> Vec<u32> {

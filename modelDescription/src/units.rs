@@ -31,6 +31,10 @@ pub fn unit_definition(name: &str) -> Option<BaseUnit> {
         "N" => base(1, 1, -2),
         "N/m" => base(1, 0, -2),
         "N.s/m" => base(1, 0, -1),
+        "m/s3" => base(0, 1, -3),
+        "1/(kg.s)" => base(-1, 0, -1),
+        "kg/s" => base(1, 0, -1),
+        "N/s" => base(1, 1, -3),
         "1" => base(0, 0, 0),
         _ => return None,
     })

@@ -79,6 +79,10 @@ pub struct Variable {
     /// For outputs and state derivatives: the continuous-time states it depends on, the knowns
     /// a model-exchange importer has besides the inputs (co-simulation has only the inputs).
     pub state_depends_on: &'static [&'static str],
+    /// For a calculated state or state derivative whose initial value depends on (nearly) every
+    /// parameter: its `<InitialUnknowns>` entry has no `dependencies`, which FMI reads as "all
+    /// knowns".
+    pub initial_depends_on_all: bool,
 }
 
 /// FMI 2.0 `dependenciesKind`: how a known enters an unknown.
@@ -147,6 +151,7 @@ impl Variable {
             initial_depends_on: &[],
             derivative_of: None,
             state_depends_on: &[],
+            initial_depends_on_all: false,
         }
     }
 
@@ -242,6 +247,23 @@ impl Variable {
         let mut v = Self::new(name, LOCAL, real(unit), None, description);
         v.derivative_of = Some(state);
         v
+    }
+
+    /// A continuous-time state that is no output: a local, calculated Real (its initial value
+    /// comes from the parameters), named by the `derivative` of a [`Variable::derivative`].
+    pub const fn state_real(
+        name: &'static str,
+        unit: &'static str,
+        description: &'static str,
+    ) -> Self {
+        Self::new(name, LOCAL, real(unit), None, description)
+    }
+
+    /// Declares that the initial value depends on every known (see
+    /// [`Variable::initial_depends_on_all`]).
+    pub const fn initial_depends_all(mut self) -> Self {
+        self.initial_depends_on_all = true;
+        self
     }
 
     /// The continuous-time states an output or a state derivative depends on (model exchange;

@@ -277,21 +277,19 @@ fn write_structure(md: &ModelDescription, w: &mut Writer<Vec<u8>>) -> io::Result
                         let el = w
                             .create_element("Unknown")
                             .with_attribute(("index", index.as_str()));
-                        match v.causality {
-                            Causality::Output | Causality::Local
-                                if v.initial == Some(Initial::Calculated)
-                                    && (v.causality == Causality::Output
-                                        || v.derivative_of.is_some()) =>
-                            {
-                                let deps = md.initial_dependencies(v);
+                        match md.initial_unknown(v) {
+                            Some(Some(deps)) => {
                                 let deps = list(&mut deps.iter().map(u32::to_string));
                                 el.with_attribute(("dependencies", deps.as_str()))
                                     .write_empty()?;
                             }
-                            Causality::CalculatedParameter => {
+                            Some(None) => {
                                 el.write_empty()?;
                             }
-                            _ => {}
+                            None if v.causality == Causality::CalculatedParameter => {
+                                el.write_empty()?;
+                            }
+                            None => {}
                         }
                     }
                     Ok(())

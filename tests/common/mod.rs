@@ -133,4 +133,5 @@ pub fn step(inst: &InstanceCS, t: f64, h: f64) {
     inst.do_step(t, h, true).expect("do_step");
 }
 
+pub mod me;
 pub mod raw;

@@ -176,6 +176,36 @@ impl CaseVi {
     }
 }
 
+impl CaseVi {
+    /// Model exchange: the rates at `t` of [`ViSystem`]'s stretch that began at
+    /// `stretch_start`, with the inputs of the instant in `held`.
+    pub fn rates(
+        &self,
+        p: &ControllerParams,
+        held: Held,
+        t: f64,
+        stretch_start: f64,
+    ) -> SVector<f64, NV> {
+        let calibrating = calibrating(&p.vi, self.mass_known, stretch_start);
+        ode::OdeSystem::rhs(&ViOde::new(p, &p.vi, held, calibrating), t, &self.y)
+    }
+
+    /// The end of the calibration window, if it lies after `t` and before `t_end`.
+    pub fn next_time_event(&self, p: &ControllerParams, t: f64, t_end: f64) -> Option<f64> {
+        calibration_end(&p.vi, self.mass_known, t, t_end)
+    }
+
+    /// Model exchange: entering the stretch that begins at `t` (calibrating means M_hat = M0,
+    /// as [`ViSystem::on_entry`]); returns whether the state changed.
+    pub fn enter_stretch(&mut self, p: &ControllerParams, t: f64) -> bool {
+        let before = self.y[M_HAT];
+        if calibrating(&p.vi, self.mass_known, t) {
+            self.y[M_HAT] = p.M0;
+        }
+        self.y[M_HAT] != before
+    }
+}
+
 /// Case VI as a continuous-time system with one time event, the end of the calibration window
 /// (unless `mass_known` holds it open): while calibrating the mass is known, M_hat = M0.
 struct ViSystem<'a> {
@@ -186,8 +216,18 @@ struct ViSystem<'a> {
 
 impl ViSystem<'_> {
     fn calibrating(&self, t: f64) -> bool {
-        self.mass_known || t < self.p.vi.cal_T
+        calibrating(&self.p.vi, self.mass_known, t)
     }
+}
+
+/// Whether the stretch that begins at `t` calibrates.
+fn calibrating(vi: &ViParams, mass_known: bool, t: f64) -> bool {
+    mass_known || t < vi.cal_T
+}
+
+/// The end of the calibration window if it lies after `t` and before `t_end`.
+fn calibration_end(vi: &ViParams, mass_known: bool, t: f64, t_end: f64) -> Option<f64> {
+    (!mass_known && t < vi.cal_T && vi.cal_T < t_end).then_some(vi.cal_T)
 }
 
 impl<'a> TimeEventSystem<NV> for ViSystem<'a> {
@@ -200,8 +240,7 @@ impl<'a> TimeEventSystem<NV> for ViSystem<'a> {
     }
 
     fn next_time_event(&self, t: f64, t_end: f64) -> Option<f64> {
-        let cal_t = self.p.vi.cal_T;
-        (!self.mass_known && t < cal_t && cal_t < t_end).then_some(cal_t)
+        calibration_end(&self.p.vi, self.mass_known, t, t_end)
     }
 
     /// Calibration means the mass is known to be M0.
