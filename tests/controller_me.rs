@@ -189,3 +189,203 @@ fn the_closed_loop_of_both_model_exchange_fmus_is_the_continuous_loop() {
         assert!(worst_state < 1e-6, "{case:?}: states {worst_state:e}");
     }
 }
+
+/// The knowns of model exchange: the six Real inputs, then the states.
+fn knowns() -> Vec<u32> {
+    let md = fmu_controller::description();
+    let inputs = [C::X, C::Vel, C::A, C::XRef, C::VRef, C::ARef].map(|v| v.vr());
+    let states = md.derivatives().map(|(_, _, s)| s);
+    inputs.into_iter().chain(states).collect()
+}
+
+/// A point where no dependency hides behind a zero: sliding (|v| above case VI's presliding
+/// gate), every state off its start value and inside its bounds.
+const POINT: [f64; 6 + NX] = [
+    0.42, 0.05, 0.3, 0.4, 0.03, 0.01, // x, v, a, x_ref, v_ref, a_ref
+    2e-3, 5e-6, 0.9, 1.1e-5, 0.04, 0.8, 1.3, 0.2, 0.9, 1.2, 1.1, // states
+];
+
+/// POINT with v just inside case VI's presliding gate (v_dz = 5 mm/s), so that moving v opens
+/// it: the estimator's laws depend on v through the gate alone.
+const EDGE: [f64; 6 + NX] = {
+    let mut k = POINT;
+    k[1] = 4.9975e-3;
+    k
+};
+
+/// One configuration of the probe: Real parameters, Integer/Enumeration/Boolean ones (a
+/// Boolean as `!vr`), and the points to probe at.
+type Config = (Vec<(u32, f64)>, Vec<(u32, i32)>, Vec<[f64; 6 + NX]>);
+
+/// Every case with the internal and the external reference; case V with the regressor as
+/// printed (phi = u); case III with theta1_hat's projection bounds around POINT's value, so
+/// that moving theta1_hat switches the projection (its own rate depends on it only there).
+fn configs() -> Vec<Config> {
+    let mut all = Vec::new();
+    for case in ControlCase::ALL {
+        for external in [0, 1] {
+            let ints = vec![
+                (C::Case.vr(), case.index() as i32),
+                (!C::ExternalReference.vr(), external),
+            ];
+            all.push((vec![], ints, vec![POINT, EDGE]));
+        }
+    }
+    let case = |c: ControlCase| (C::Case.vr(), c.index() as i32);
+    all.push((
+        vec![],
+        vec![case(ControlCase::MassEstimator), (C::MassRegressor.vr(), 2)],
+        vec![POINT],
+    ));
+    all.push((
+        vec![
+            (C::Theta1Min.vr(), 0.9),
+            (C::Theta1Max.vr(), 0.9005),
+            (C::Theta1Hat0.vr(), 0.9),
+        ],
+        vec![
+            case(ControlCase::AdaptiveCompensator),
+            (!C::Theta1Projection.vr(), 1),
+        ],
+        vec![POINT],
+    ));
+    all
+}
+
+/// `<Derivatives>` and `<Outputs>` list exactly what moves them: each input and each state
+/// changed alone in continuous-time mode, in the configurations of [`configs`], and in case VI
+/// before and after the end of calibration (t = 1 s, 6 s). Each configuration moves only
+/// declared dependencies; together they move every declared one.
+#[test]
+fn derivative_and_output_dependencies_are_exact_in_model_exchange() {
+    let md = fmu_controller::description();
+    let knowns = knowns();
+    let unknowns: Vec<u32> = md
+        .outputs()
+        .map(|(vr, _)| vr)
+        .chain(md.derivatives().map(|(vr, _, _)| vr))
+        .collect();
+    let inputs = &knowns[..6];
+    let mut moved_somewhere = std::collections::BTreeSet::new();
+    for (reals, ints, points) in configs() {
+        for t in [1.0, 6.0] {
+            let ctrl = CtrlMe::initialized_with(&unique_name("me-deps"), &reals, &ints);
+            ctrl.event_iteration();
+            if t > 5.0 {
+                assert_eq!(ctrl.set_time(5.0), OK);
+                assert_eq!(ctrl.enter_event_mode(), OK);
+                ctrl.event_iteration();
+            }
+            assert_eq!(ctrl.set_time(t), OK);
+            let read = |k: &[f64; 6 + NX]| -> Vec<f64> {
+                assert_eq!(ctrl.0.set(inputs, &k[..6]), OK);
+                assert_eq!(ctrl.set_states(&k[6..]), OK);
+                let mut out = vec![0.0; unknowns.len()];
+                assert_eq!(ctrl.0.get(&unknowns, &mut out), OK);
+                out
+            };
+            for point in &points {
+                let base = read(point);
+                for (j, &known) in knowns.iter().enumerate() {
+                    let mut moved = *point;
+                    moved[j] += 1e-3 * point[j].abs();
+                    let after = read(&moved);
+                    for (i, &vr) in unknowns.iter().enumerate() {
+                        let var = &md.variables[vr as usize];
+                        let declared = md.output_dependencies(var).iter().any(|d| d.0 == known + 1);
+                        if after[i] != base[i] {
+                            assert!(
+                                declared,
+                                "{ints:?} {reals:?}, t = {t}: {} moves with {}, undeclared",
+                                var.name, md.variables[known as usize].name
+                            );
+                            moved_somewhere.insert((vr, known));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let mut never = Vec::new();
+    for &vr in &unknowns {
+        let var = &md.variables[vr as usize];
+        for d in md.output_dependencies(var) {
+            if !moved_somewhere.contains(&(vr, d.0 - 1)) {
+                never.push(format!(
+                    "{} on {}",
+                    var.name,
+                    md.variables[(d.0 - 1) as usize].name
+                ));
+            }
+        }
+    }
+    assert!(
+        never.is_empty(),
+        "declared, but moved in no configuration: {never:?}"
+    );
+}
+
+/// FMU state in model exchange: a state saved after case VI's calibration restores the state
+/// vector (the other cases' slots too), the stretch and the derivatives, also serialized into a
+/// fresh instance; the directional derivative is not offered, with the reason logged.
+#[test]
+fn fmu_state_round_trips_and_what_is_not_offered_is_refused() {
+    let name = unique_name("me-ctrl-state");
+    let vi = ControlCase::MassFrictionEstimator.index() as i32;
+    let ctrl = CtrlMe::initialized_with(&name, &[], &[(C::Case.vr(), vi)]);
+    assert_eq!(ctrl.event_iteration(), Some(5.0));
+    assert_eq!(ctrl.set_time(5.0), OK);
+    assert_eq!(ctrl.enter_event_mode(), OK);
+    assert_eq!(
+        ctrl.event_iteration(),
+        None,
+        "calibration over: no more time events"
+    );
+    assert_eq!(ctrl.set_time(6.0), OK);
+    assert_eq!(ctrl.0.set(&knowns()[..6], &POINT[..6]), OK);
+    assert_eq!(ctrl.set_states(&POINT[6..]), OK);
+    let mut dx0 = [0.0; NX];
+    assert_eq!(ctrl.derivatives(&mut dx0), OK);
+    assert!(dx0[9] != 0.0 && dx0[10] == 0.0, "M_hat adapts: {dx0:?}");
+    let saved = ctrl.0.get_state();
+    assert_eq!(ctrl.set_states(&[0.1; NX]), OK);
+    assert_eq!(ctrl.0.set_state(saved), OK);
+    let (mut x, mut dx) = ([0.0; NX], [0.0; NX]);
+    assert_eq!(ctrl.states(&mut x), OK);
+    assert_eq!(x, POINT[6..], "every slot");
+    assert_eq!(ctrl.derivatives(&mut dx), OK);
+    assert_eq!(dx, dx0);
+    let bytes = ctrl.0.serialize(saved);
+    let fresh = CtrlMe::initialized_with(&unique_name("me-ctrl-fresh"), &[], &[(C::Case.vr(), vi)]);
+    let mut restored = null_mut();
+    assert_eq!(fresh.0.deserialize(&bytes, &mut restored), OK);
+    assert_eq!(fresh.0.set_state(restored), OK);
+    let mut dx = [0.0; NX];
+    assert_eq!(fresh.derivatives(&mut dx), OK);
+    assert_eq!(dx, dx0, "the estimating stretch came along");
+    let mut out = [0.0];
+    let s = ctrl.directional(&[C::DerW.vr()], &[C::X.vr()], &[1.0], &mut out);
+    assert_eq!(s, ERROR);
+    assert_logged(
+        &name,
+        "providesDirectionalDerivative is false in <ModelExchange>",
+    );
+    // A state that is not finite is refused by its name, and the states stay.
+    let mut bad = [0.5; NX];
+    bad[7] = f64::NAN;
+    assert_eq!(ctrl.set_states(&bad), ERROR);
+    assert_logged(&name, "('states.af') = NaN is not finite");
+    assert_eq!(ctrl.states(&mut x), OK);
+    assert_eq!(x, POINT[6..]);
+    // Case IV's estimate driven to zero by the importer: the derivatives name it.
+    let iv = ControlCase::AdaptiveScaledGain.index() as i32;
+    let name = unique_name("me-ctrl-iv");
+    let ctrl = CtrlMe::initialized_with(&name, &[], &[(C::Case.vr(), iv)]);
+    ctrl.event_iteration();
+    let mut x = POINT[6..].to_vec();
+    x[2] = 0.0;
+    assert_eq!(ctrl.set_states(&x), OK);
+    assert_eq!(ctrl.derivatives(&mut dx), ERROR);
+    assert_logged(&name, "theta1_hat = 0 at t = 0");
+    assert_eq!(STATE_NAMES[2], "theta1_hat");
+}

@@ -170,10 +170,10 @@ fn instantiation_refuses_a_foreign_token_event_mode_and_the_other_interfaces_wit
     assert!(instantiate::<LuGreMover>("p", &guid, false, env).is_null());
     let name = CString::new("me").unwrap();
     // SAFETY: a NUL-terminated name; the callback is ours.
-    // The controller has no model exchange (the plant's is tests/fmi3_me.rs).
+    // Neither FMU offers scheduled execution (model exchange is tests/fmi3_me.rs).
     let me = unsafe {
         abi::instantiate_other::<AdaptiveController>(
-            "fmi3InstantiateModelExchange",
+            "fmi3InstantiateScheduledExecution",
             name.as_ptr(),
             env as *mut c_void,
             Some(log_message),
@@ -191,7 +191,9 @@ fn instantiation_refuses_a_foreign_token_event_mode_and_the_other_interfaces_wit
     assert!(log[2].contains("instanceName is empty"), "{}", log[2]);
     assert!(log[3].contains("instantiationToken mismatch"), "{}", log[3]);
     assert!(
-        log[4].contains("offers the co-simulation interface only"),
+        log[4].contains(
+            "fmi3InstantiateScheduledExecution: AdaptiveController offers co-simulation and model exchange"
+        ),
         "{}",
         log[4]
     );

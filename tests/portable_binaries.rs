@@ -272,7 +272,7 @@ fn controller_binary_is_portable() {
     check(
         "AdaptiveController",
         Api::Fmi2 {
-            model_exchange: false,
+            model_exchange: true,
         },
     );
 }

@@ -80,14 +80,25 @@ const F_HAT_STATES: &[&str] = &[
     "states.M_hat",
     "states.kF_hat",
 ];
-/// The rates that carry u (the filtered control of cases I-V and VI, the mass regressor of V)
-/// depend on what u depends on, and on their own state.
-const U_RATE_STATES: &[&str] = &[
+/// The filtered control u_f of cases I-V: u's states in those cases, and its own.
+const U_F_RATE_STATES: &[&str] = &[
     "states.w",
     "states.z_hat",
     "states.theta1_hat",
     "states.u_f",
     "states.theta2_hat",
+];
+/// Case V's mass law: phi = u - F_hat (F_hat cancels) or u (printed), and the estimate.
+const THETA2_RATE_STATES: &[&str] = &[
+    "states.w",
+    "states.z_hat",
+    "states.theta1_hat",
+    "states.theta2_hat",
+];
+/// Case VI's filtered u - sigma2 v: u's states in case VI, and its own.
+const YF_RATE_STATES: &[&str] = &[
+    "states.w",
+    "states.z_hat",
     "states.yf",
     "states.M_hat",
     "states.kF_hat",
@@ -219,7 +230,7 @@ variables! {
             .bounds(Some(0.0), None),
         ZM => V::output_real("z_m", "m", "Filtered bristle model z_m = u_f - a_f (eq 18-19)")
             .depends(&["v"])
-            .state_depends(&["states.theta1_hat", "states.u_f", "states.q", "states.theta2_hat"])
+            .state_depends(&["states.u_f", "states.q", "states.theta2_hat"])
             .initial_depends(&["case", "M0", "sigma1", "theta2_hat0"])
             .nominal(1e-5),
         // Scheme
@@ -355,13 +366,13 @@ variables! {
             .state_depends(&["states.z_hat", "states.theta1_hat", "states.u_f", "states.q", "states.theta2_hat"])
             .initial_depends_all(),
         DerUF => V::derivative("der(states.u_f)", "states.u_f", "m/s", "(u - sigma0 u_f)/sigma1, u the control of the instant (0 in VI)")
-            .depends(U_INPUTS).state_depends(U_RATE_STATES).initial_depends_all(),
+            .depends(U_INPUTS).state_depends(U_F_RATE_STATES).initial_depends_all(),
         DerQ => V::derivative("der(states.q)", "states.q", "m/s2", "sigma0 (v - q)/sigma1 (0 in VI)")
             .depends(&["v"]).state_depends(&["states.q"]).initial_depends_all(),
         DerTheta2Hat => V::derivative("der(states.theta2_hat)", "states.theta2_hat", "1/(kg.s)", "Eq 28, normalised and projected (0 outside V)")
-            .depends(U_A_INPUTS).state_depends(U_RATE_STATES).initial_depends_all(),
+            .depends(U_A_INPUTS).state_depends(THETA2_RATE_STATES).initial_depends_all(),
         DerYf => V::derivative("der(states.yf)", "states.yf", "N/s", "(u - sigma2 v - yf)/vi_Tf (0 in I-V)")
-            .depends(U_INPUTS).state_depends(U_RATE_STATES).initial_depends_all(),
+            .depends(U_INPUTS).state_depends(YF_RATE_STATES).initial_depends_all(),
         DerAf => V::derivative("der(states.af)", "states.af", "m/s3", "(a - af)/vi_Tf (0 in I-V)")
             .depends(&["a"]).state_depends(&["states.af"]).initial_depends_all(),
         DerFf => V::derivative("der(states.ff)", "states.ff", "N/s", "(g(v) tanh(v/vi_v_eps) - ff)/vi_Tf (0 in I-V)")

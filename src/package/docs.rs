@@ -156,20 +156,17 @@ mod tests {
     use super::interfaces;
 
     #[test]
-    fn both_archives_of_the_plant_name_both_interfaces_and_the_controller_one() {
+    fn every_archive_names_both_interfaces_and_its_states() {
         let plant = fmu_plant::fmu_info();
         let controller = fmu_controller::fmu_info();
         for standard in ["FMI 2.0", "FMI 3.0"] {
+            let both = format!("{standard} co-simulation and model exchange");
             let p = interfaces(&plant.description, standard);
-            assert!(
-                p.starts_with(&format!("{standard} co-simulation and model exchange")),
-                "{p}"
-            );
+            assert!(p.starts_with(&both), "{p}");
             assert!(p.contains("continuous states x, v, z") && p.contains("directional"));
-            assert_eq!(
-                interfaces(&controller.description, standard),
-                format!("{standard} co-simulation")
-            );
+            let c = interfaces(&controller.description, standard);
+            assert!(c.starts_with(&both), "{c}");
+            assert!(c.contains("states.w, states.z_hat") && !c.contains("directional"));
         }
     }
 }

@@ -17,7 +17,8 @@ impl<M: ModelExchange> Me<M> {
         Self::initialized_with(name, reals, &[])
     }
 
-    /// As [`Me::initialized`], with Integer and Enumeration parameters `ints` set too.
+    /// As [`Me::initialized`], with Integer, Enumeration and Boolean parameters `ints` set too
+    /// (a Boolean's value reference as `!vr`).
     pub fn initialized_with(name: &str, reals: &[(u32, f64)], ints: &[(u32, i32)]) -> Self {
         let r = Raw::<M>::of_type(name, fmi2Type_fmi2ModelExchange);
         // SAFETY: a live instance.
@@ -29,8 +30,14 @@ impl<M: ModelExchange> Me<M> {
             assert_eq!(r.set(&[vr], &[x]), OK);
         }
         for &(vr, i) in ints {
-            // SAFETY: a live instance; one value reference and one value.
-            assert_eq!(unsafe { abi::set_integer::<M>(r.c, &vr, 1, &i) }, OK);
+            let s = if vr > u32::MAX / 2 {
+                // SAFETY: a live instance; one value reference and one value.
+                unsafe { abi::set_boolean::<M>(r.c, &!vr, 1, &i) }
+            } else {
+                // SAFETY: a live instance; one value reference and one value.
+                unsafe { abi::set_integer::<M>(r.c, &vr, 1, &i) }
+            };
+            assert_eq!(s, OK);
         }
         // SAFETY: a live instance.
         assert_eq!(unsafe { abi::enter_initialization_mode::<M>(r.c) }, OK);

@@ -174,3 +174,178 @@ impl Controller {
         self.vi.as_mut().is_some_and(|vi| vi.enter_stretch(p, t))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::MeasurementHold;
+
+    fn inputs() -> ControllerInputs {
+        ControllerInputs {
+            x: 0.42,
+            v: 0.05,
+            a: 0.3,
+            ..Default::default()
+        }
+    }
+
+    fn controller(case: ControlCase) -> Controller {
+        Controller::new(ControllerParams {
+            case,
+            measurement_hold: MeasurementHold::Held,
+            ..Default::default()
+        })
+        .unwrap()
+    }
+
+    /// A state off the initial one, so that no rate hides behind a zero.
+    fn moved(c: &mut Controller) {
+        let mut x = initial_continuous_states(c.params());
+        let off = [
+            2e-3, 1.2e-5, 0.9, 1.1e-5, 0.04, 0.8, 1.3, 0.2, 0.9, 1.2, 1.1,
+        ];
+        for (slot, o) in x.iter_mut().zip(off) {
+            *slot = o;
+        }
+        c.read_continuous_states(&x).unwrap();
+    }
+
+    /// With the measurements held, a co-simulation step of length h from t with u = u(t) has
+    /// (y(t + h) - y(t))/h -> the model-exchange rates at t as h -> 0: the two front ends
+    /// serve one system. For case VI on both sides of the end of calibration (t = 5 s).
+    #[test]
+    fn rates_are_the_limit_of_a_co_simulation_step() {
+        for case in ControlCase::ALL {
+            for t in [2.3, 6.1] {
+                let mut c = controller(case);
+                moved(&mut c);
+                // What model exchange does at the event that begins the stretch, and a step
+                // on entry (case VI while calibrating: M_hat = M0).
+                c.enter_stretch(t);
+                let mut rates = [0.0; NX];
+                c.continuous_rates(t, &inputs(), t, &mut rates).unwrap();
+                let mut before = [0.0; NX];
+                c.write_continuous_states(&mut before);
+                let u = c.outputs(t, &inputs()).u;
+                let quotient = |h: f64| {
+                    let mut stepped = c.clone();
+                    stepped.step(t, h, &inputs(), u).unwrap();
+                    let mut after = before;
+                    stepped.write_continuous_states(&mut after);
+                    std::array::from_fn::<f64, NX, _>(|k| (after[k] - before[k]) / h)
+                };
+                // Richardson: the O(h) term of the quotient (the stiff observer makes it
+                // |J| h ~ 1e-4 at h = 1e-9) cancels.
+                let (q1, q2) = (quotient(2e-8), quotient(1e-8));
+                for k in 0..NX {
+                    let fd = 2.0 * q2[k] - q1[k];
+                    let scale = rates[k].abs().max(1e-3);
+                    assert!(
+                        (fd - rates[k]).abs() <= 1e-4 * scale,
+                        "{case:?} t = {t} {}: step {fd:e}, rate {:e}",
+                        STATE_NAMES[k],
+                        rates[k]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_other_cases_states_keep_their_values_and_have_no_rate() {
+        for case in ControlCase::ALL {
+            let mut c = controller(case);
+            let mut x = [0.5; NX];
+            x[9] = 1.2; // M_hat inside [M_min, M_max]
+            c.read_continuous_states(&x).unwrap();
+            let mut written = [7.0; NX];
+            c.write_continuous_states(&mut written);
+            let mut rates = [0.0; NX];
+            c.continuous_rates(1.0, &inputs(), 1.0, &mut rates).unwrap();
+            let own = c.slots();
+            for k in 0..NX {
+                if own.contains(&k) {
+                    assert_eq!(written[k], x[k], "{case:?} {}", STATE_NAMES[k]);
+                } else {
+                    assert_eq!(
+                        written[k], 7.0,
+                        "{case:?}: {} is not its own",
+                        STATE_NAMES[k]
+                    );
+                    assert_eq!(rates[k], 0.0, "{case:?} {}", STATE_NAMES[k]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn refusals_name_their_cause() {
+        let mut c = controller(ControlCase::AdaptiveScaledGain);
+        let mut x = initial_continuous_states(c.params());
+        x[2] = -0.1;
+        c.read_continuous_states(&x).unwrap();
+        let mut rates = [0.0; NX];
+        let err = c.continuous_rates(1.0, &inputs(), 1.0, &mut rates);
+        assert!(matches!(
+            err,
+            Err(ControllerError::NonPositiveEstimate {
+                name: "theta1_hat",
+                ..
+            })
+        ));
+        x[4] = f64::NAN;
+        let msg = c.read_continuous_states(&x).unwrap_err();
+        assert!(msg.contains("states.q"), "{msg}");
+        let bad = ControllerInputs {
+            a: f64::INFINITY,
+            ..inputs()
+        };
+        let err =
+            controller(ControlCase::MassEstimator).continuous_rates(1.0, &bad, 1.0, &mut rates);
+        assert!(matches!(
+            err,
+            Err(ControllerError::NonFiniteInput { name: "a", .. })
+        ));
+    }
+
+    /// Case VI: the end of calibration is the one time event (none once passed, none while the
+    /// mass is known); entering a calibrating stretch sets M_hat = M0; the estimator's mode is
+    /// the stretch's, whatever time the rates are asked at.
+    #[test]
+    fn case_vi_calibration_is_a_time_event() {
+        let mut c = controller(ControlCase::MassFrictionEstimator);
+        let cal_t = c.params().vi.cal_T;
+        assert_eq!(c.next_time_event(0.0), Some(cal_t));
+        assert_eq!(c.next_time_event(cal_t), None);
+        assert_eq!(
+            controller(ControlCase::MassEstimator).next_time_event(0.0),
+            None
+        );
+        moved(&mut c);
+        assert!(c.enter_stretch(0.0), "M_hat = 1.2 set to M0");
+        let mut x = [0.0; NX];
+        c.write_continuous_states(&mut x);
+        assert_eq!(x[9], c.params().M0);
+        assert!(!c.enter_stretch(1.0), "already M0");
+        moved(&mut c);
+        let mut calibrating = [0.0; NX];
+        c.continuous_rates(cal_t + 0.5, &inputs(), 0.0, &mut calibrating)
+            .unwrap();
+        let mut estimating = [0.0; NX];
+        c.continuous_rates(cal_t + 0.5, &inputs(), cal_t, &mut estimating)
+            .unwrap();
+        assert!(
+            calibrating[10] != 0.0 && calibrating[9] == 0.0,
+            "{calibrating:?}"
+        );
+        assert!(
+            estimating[9] != 0.0 && estimating[10] == 0.0,
+            "{estimating:?}"
+        );
+        c.case_vi_mut().unwrap().set_mass_known(true);
+        assert_eq!(c.next_time_event(0.0), None);
+        assert!(c.calibrates_from(cal_t + 1.0, true));
+        assert!(!c.calibrates_from(cal_t + 1.0, false));
+        assert!(!controller(ControlCase::Pid).calibrates_from(0.0, true));
+    }
+}
