@@ -11,7 +11,7 @@ mod common;
 
 use common::raw::Raw;
 use common::unique_name;
-use fmi2_slave::Model;
+use fmi2_slave::{Model, ModelExchange};
 use fmi3_slave::sys::*;
 use fmi3_slave::{Call, Type, abi};
 use fmu_plant::LuGreMover;
@@ -64,13 +64,11 @@ fn messages_of(env: usize) -> Vec<String> {
 }
 
 fn token() -> CString {
-    CString::new(
-        LuGreMover::info()
-            .description
-            .instantiation_token()
-            .unwrap(),
-    )
-    .unwrap()
+    token_of::<LuGreMover>()
+}
+
+fn token_of<M: Model>() -> CString {
+    CString::new(M::info().description.instantiation_token().unwrap()).unwrap()
 }
 
 /// The calls of a model-exchange master, on either standard's layer.
@@ -86,18 +84,22 @@ trait MeCalls {
     fn event(&self, enter: bool) -> Option<f64>;
 }
 
-/// An FMI 3.0 model-exchange instance of the plant, freed on drop.
-struct Me3 {
+/// An FMI 3.0 model-exchange instance, freed on drop.
+struct Me3Of<M: ModelExchange> {
     c: fmi3Instance,
     env: usize,
+    _m: std::marker::PhantomData<M>,
 }
 
-impl Me3 {
+/// The plant's.
+type Me3 = Me3Of<LuGreMover>;
+
+impl<M: ModelExchange> Me3Of<M> {
     fn instantiate(name: &str, token: &CStr, env: usize) -> fmi3Instance {
         let name = CString::new(name).unwrap();
         // SAFETY: NUL-terminated strings that live across the call; the callback is ours.
         unsafe {
-            abi::instantiate_model_exchange::<LuGreMover>(
+            abi::instantiate_model_exchange::<M>(
                 name.as_ptr(),
                 token.as_ptr(),
                 false,
@@ -107,26 +109,27 @@ impl Me3 {
         }
     }
 
-    fn new() -> Me3 {
+    fn new() -> Self {
         let env = environment();
-        let c = Me3::instantiate("fmi3-me", &token(), env);
+        let c = Self::instantiate("fmi3-me", &token_of::<M>(), env);
         assert!(!c.is_null(), "{:?}", messages_of(env));
-        Me3 { c, env }
+        Me3Of {
+            c,
+            env,
+            _m: std::marker::PhantomData,
+        }
     }
 
     /// Initialized at t = 0 with `reals` set: in Event Mode.
-    fn initialized(reals: &[(u32, f64)]) -> Me3 {
-        let me = Me3::new();
+    fn initialized(reals: &[(u32, f64)]) -> Self {
+        let me = Self::new();
         for &(vr, x) in reals {
             assert_eq!(me.set(&[vr], &[x]), OK);
         }
         // SAFETY: a live instance (here and in every method below).
-        let s = unsafe { abi::enter_initialization_mode::<LuGreMover>(me.c, 0.0, false, 0.0) };
+        let s = unsafe { abi::enter_initialization_mode::<M>(me.c, 0.0, false, 0.0) };
         assert_eq!(s, OK);
-        assert_eq!(
-            unsafe { abi::exit_initialization_mode_me::<LuGreMover>(me.c) },
-            OK
-        );
+        assert_eq!(unsafe { abi::exit_initialization_mode_me::<M>(me.c) }, OK);
         me
     }
 
@@ -137,27 +140,27 @@ impl Me3 {
     fn get(&self, vrs: &[u32], out: &mut [f64]) -> fmi3Status {
         let (refs, values) = ((vrs.as_ptr(), vrs.len()), (out.as_mut_ptr(), out.len()));
         // SAFETY: arrays of their lengths.
-        unsafe { abi::get_values::<LuGreMover, f64>(self.c, Type::Float64, refs, values, |x| x) }
+        unsafe { abi::get_values::<M, f64>(self.c, Type::Float64, refs, values, |x| x) }
     }
 
     fn set(&self, vrs: &[u32], values: &[f64]) -> fmi3Status {
         let (refs, values) = ((vrs.as_ptr(), vrs.len()), (values.as_ptr(), values.len()));
         // SAFETY: arrays of their lengths.
-        unsafe { abi::set_values::<LuGreMover, f64>(self.c, Type::Float64, refs, values, |x| x) }
+        unsafe { abi::set_values::<M, f64>(self.c, Type::Float64, refs, values, |x| x) }
     }
 
     fn time(&self, t: f64) -> fmi3Status {
-        unsafe { abi::set_time::<LuGreMover>(self.c, t) }
+        unsafe { abi::set_time::<M>(self.c, t) }
     }
 
     fn put_states(&self, x: &[f64]) -> fmi3Status {
         // SAFETY: `x` has x.len() elements.
-        unsafe { abi::set_continuous_states::<LuGreMover>(self.c, x.as_ptr(), x.len()) }
+        unsafe { abi::set_continuous_states::<M>(self.c, x.as_ptr(), x.len()) }
     }
 
     fn fill(&self, call: Call, out: &mut [f64]) -> fmi3Status {
         // SAFETY: `out` has out.len() writable elements.
-        unsafe { abi::fill::<LuGreMover>(self.c, call, (out.as_mut_ptr(), out.len())) }
+        unsafe { abi::fill::<M>(self.c, call, (out.as_mut_ptr(), out.len())) }
     }
 
     fn directional(
@@ -169,7 +172,7 @@ impl Me3 {
     ) -> fmi3Status {
         // SAFETY: the arrays have the lengths passed with them.
         unsafe {
-            abi::get_directional_derivative::<LuGreMover>(
+            abi::get_directional_derivative::<M>(
                 self.c,
                 (unknowns.as_ptr(), unknowns.len()),
                 (knowns.as_ptr(), knowns.len()),
@@ -187,44 +190,52 @@ impl Me3 {
         let [a, b, c, d, e] = &mut flags;
         let ptrs = [a as *mut bool, b, c, d, e];
         // SAFETY: five live flags and one live float.
-        let s = unsafe { abi::update_discrete_states::<LuGreMover>(self.c, ptrs, &mut next) };
+        let s = unsafe { abi::update_discrete_states::<M>(self.c, ptrs, &mut next) };
         (s, flags, next)
     }
 
     fn enter_continuous_time_mode(&self) -> fmi3Status {
-        unsafe { abi::enter_continuous_time_mode::<LuGreMover>(self.c) }
+        unsafe { abi::enter_continuous_time_mode::<M>(self.c) }
     }
 
     fn enter_event_mode(&self) -> fmi3Status {
-        unsafe { abi::enter_event_mode::<LuGreMover>(self.c) }
+        unsafe { abi::enter_event_mode::<M>(self.c) }
     }
 
     fn completed(&self) -> fmi3Status {
         let (mut enter, mut terminate) = (true, true);
         // SAFETY: two live flags.
-        let s = unsafe {
-            abi::completed_integrator_step::<LuGreMover>(self.c, &mut enter, &mut terminate)
-        };
+        let s = unsafe { abi::completed_integrator_step::<M>(self.c, &mut enter, &mut terminate) };
         if s == OK {
             assert!(!enter && !terminate, "no event asked for");
         }
         s
     }
 
+    /// fmi3EnterEventMode (if `enter`), the event iteration, Continuous-Time Mode; the next
+    /// time event.
+    fn event_iteration(&self, enter: bool) -> Option<f64> {
+        if enter {
+            assert_eq!(self.enter_event_mode(), OK);
+        }
+        let (s, flags, next) = self.update();
+        assert_eq!(s, OK, "{}", self.last_message());
+        assert!(!flags[0] && !flags[1] && !flags[2]);
+        assert_eq!(self.enter_continuous_time_mode(), OK);
+        flags[4].then_some(next)
+    }
+
     fn get_state(&self) -> fmi3FMUState {
         let mut s: fmi3FMUState = null_mut();
-        assert_eq!(
-            unsafe { abi::get_fmu_state::<LuGreMover>(self.c, &mut s) },
-            OK
-        );
+        assert_eq!(unsafe { abi::get_fmu_state::<M>(self.c, &mut s) }, OK);
         s
     }
 }
 
-impl Drop for Me3 {
+impl<M: ModelExchange> Drop for Me3Of<M> {
     fn drop(&mut self) {
         // SAFETY: a live instance, freed once.
-        unsafe { abi::free_instance::<LuGreMover>(self.c) }
+        unsafe { abi::free_instance::<M>(self.c) }
     }
 }
 
@@ -253,14 +264,7 @@ impl MeCalls for Me3 {
         self.completed() == OK
     }
     fn event(&self, enter: bool) -> Option<f64> {
-        if enter {
-            assert_eq!(self.enter_event_mode(), OK);
-        }
-        let (s, flags, next) = self.update();
-        assert_eq!(s, OK, "{}", self.last_message());
-        assert!(!flags[0] && !flags[1] && !flags[2]);
-        assert_eq!(self.enter_continuous_time_mode(), OK);
-        flags[4].then_some(next)
+        self.event_iteration(enter)
     }
 }
 
@@ -846,4 +850,98 @@ fn the_integrators_path_does_not_allocate() {
     });
     assert_eq!(n, 0, "allocations on the model-exchange path");
     assert!(dx.iter().all(|d| d.is_finite()));
+}
+
+/// The controller's FMI 3.0 model exchange is its FMI 2.0 one: case VI driven through the end
+/// of its calibration (the time event both announce) with the same inputs and states, the
+/// derivatives and u bit for bit the same; and neither standard's integrator path allocates.
+#[test]
+fn the_controllers_fmi3_model_exchange_is_its_fmi2_one_without_allocating() {
+    use fmu_controller::AdaptiveController;
+    use fmu_controller::controller::NX;
+    use fmu_controller::params::ControlCase;
+    use fmu_controller::variables::ControllerVar as C;
+    let case = ControlCase::MassFrictionEstimator.index() as i32;
+    let two = common::me::Me::<AdaptiveController>::initialized_with(
+        &unique_name("ctrl-me2"),
+        &[],
+        &[(C::Case.vr(), case)],
+    );
+    let three = Me3Of::<AdaptiveController>::new();
+    let case = [i64::from(case)];
+    let refs = ([C::Case.vr()].as_ptr(), 1);
+    // SAFETY: one value reference and one value that live across the call; a live instance.
+    let s = unsafe {
+        abi::set_values::<AdaptiveController, i64>(
+            three.c,
+            Type::Int64,
+            refs,
+            (case.as_ptr(), 1),
+            |x| x as f64,
+        )
+    };
+    assert_eq!(s, OK);
+    // SAFETY: a live instance.
+    let s =
+        unsafe { abi::enter_initialization_mode::<AdaptiveController>(three.c, 0.0, false, 0.0) };
+    assert_eq!(s, OK);
+    // SAFETY: a live instance.
+    let s = unsafe { abi::exit_initialization_mode_me::<AdaptiveController>(three.c) };
+    assert_eq!(s, OK, "{}", three.last_message());
+    assert_eq!(two.event_iteration(), Some(5.0));
+    assert_eq!(three.event_iteration(false), Some(5.0));
+    let inputs = [C::X, C::Vel, C::A, C::XRef, C::VRef, C::ARef].map(|v| v.vr());
+    let (mut d2, mut d3, mut u2, mut u3) = ([0.0; NX], [0.0; NX], [0.0], [0.0]);
+    let (mut worst, mut checked) = (0.0f64, 0);
+    let mut run = |ks: std::ops::Range<usize>| {
+        for k in ks {
+            let t = k as f64 * 2.5e-3;
+            let x = [
+                0.4 + 0.1 * t.sin(),
+                0.1 * t.cos(),
+                -0.1 * t.sin(),
+                0.0,
+                0.0,
+                0.0,
+            ];
+            let mut y = [0.0; NX];
+            for (i, yi) in y.iter_mut().enumerate() {
+                *yi = 1e-5 * (1.0 + i as f64) * (t + i as f64).cos();
+            }
+            y[2] = 1.0;
+            y[5] = 1.0;
+            y[9] = 1.0 + 0.1 * t.sin();
+            y[10] = 1.0;
+            assert_eq!(two.set_time(t), OK);
+            assert_eq!(three.time(t), OK);
+            assert_eq!(two.0.set(&inputs, &x), OK);
+            assert_eq!(three.set(&inputs, &x), OK);
+            assert_eq!(two.set_states(&y), OK);
+            assert_eq!(three.put_states(&y), OK);
+            assert_eq!(two.derivatives(&mut d2), OK);
+            assert_eq!(three.fill(Call::GetContinuousStateDerivatives, &mut d3), OK);
+            assert_eq!(two.0.get(&[C::U.vr()], &mut u2), OK);
+            assert_eq!(three.get(&[C::U.vr()], &mut u3), OK);
+            worst = d2
+                .iter()
+                .zip(&d3)
+                .chain(u2.iter().zip(&u3))
+                .map(|(a, b)| (a - b).abs())
+                .fold(worst, f64::max);
+            checked += 1;
+        }
+    };
+    // Before and after t = 5 s, the end of calibration: an event in both (its log lines, with
+    // logging on, are the only allocations, so it stays outside the count).
+    let ((), before) = counted(|| run(0..2000));
+    assert_eq!(two.set_time(5.0), OK);
+    assert_eq!(three.time(5.0), OK);
+    assert_eq!(two.enter_event_mode(), OK);
+    assert_eq!(two.event_iteration(), None);
+    assert_eq!(three.event_iteration(true), None);
+    let ((), after) = counted(|| run(2000..4000));
+    let n = before + after;
+    assert_eq!(n, 0, "allocations on the model-exchange path");
+    assert_eq!(worst, 0.0, "FMI 3.0 against FMI 2.0 over {checked} points");
+    assert!(d2[9] != 0.0, "M_hat adapts after calibration");
 }
