@@ -11,14 +11,16 @@
 # 3. The FMI 3.0 layer's test (tests/fmi3_abi.rs: refusals, FMU states, 50 instance cycles that
 #    leave their states to fmi3FreeInstance) under valgrind: any memcheck error or definitely
 #    lost block fails; its hostile-input fuzz test (tests/fuzz_fmi3.rs), 24 cases per FMU and
-#    24 model-exchange sequences of the plant; and the plant's FMI 3.0 model-exchange test
-#    (tests/fmi3_me.rs) but its 200,000-evaluation no-allocation loop (native only: ~80 s here).
+#    24 model-exchange sequences of the plant; and the FMI 3.0 model-exchange test of both FMUs
+#    (tests/fmi3_me.rs) but the plant's 200,000-evaluation no-allocation loop (native only:
+#    ~80 s here).
 # 4. The hostile-input fuzz test (tests/fuzz_abi.rs) under valgrind for 24 cases per FMU: invalid
 #    reads or writes behind the pointer guards of the C ABI would show here.
-# 4. The plant's model-exchange test (tests/plant_me.rs) under valgrind: a model-exchange
+# 5. The plant's model-exchange test (tests/plant_me.rs) under valgrind: a model-exchange
 #    master over 23 s through the C functions, the directional derivative, the call-order and
-#    argument errors and the FMU states of model exchange; any memcheck error or definitely
-#    lost block fails.
+#    argument errors and the FMU states of model exchange; and the controller's
+#    (tests/controller_me.rs) but its closed loop (native only): the dependency probe over every
+#    case, FMU states, refusals. Any memcheck error or definitely lost block fails.
 #
 # No suppression file: the only non-definite report (the main thread's handle in Rust's std,
 # "possibly lost") does not fail the run. Usage: scripts/valgrind.sh [FMU_DIR] (default
@@ -51,6 +53,8 @@ CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak
   PROPTEST_CASES=${VALGRIND_FUZZ_CASES:-24} FUZZ_CALL_BUDGET=120 \
   cargo test --locked --test fuzz_abi -- --nocapture hostile
 
-echo "valgrind.sh: plant_me (model exchange) under valgrind memcheck"
+echo "valgrind.sh: plant_me and controller_me (model exchange) under valgrind memcheck"
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q" \
   cargo test --locked --test plant_me
+CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q" \
+  cargo test --locked --test controller_me -- --skip the_closed_loop

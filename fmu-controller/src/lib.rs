@@ -1,5 +1,5 @@
 //! The adaptive position controller of the paper's sec. 3 (cases I-V, with its mass
-//! estimator) as an FMI 2.0 co-simulation FMU, modelIdentifier `AdaptiveController`.
+//! estimator, and case VI) as an FMI 2.0 and 3.0 FMU, co-simulation and model exchange, modelIdentifier `AdaptiveController`.
 //!
 //! The control law is plain Rust with no FFI (modules below [`variables`]); [`variables`]
 //! declares the FMU's variables once; [`fmu`] maps them onto the [`controller::Controller`];
