@@ -138,13 +138,12 @@ fn the_closed_loop_of_both_model_exchange_fmus_is_the_continuous_loop() {
             plant: &plant,
             ctrl: &ctrl,
         };
-        let mut y = sys.states();
         let mut next_event = {
             sys.exchange();
             let next = [plant.event_iteration(), ctrl.event_iteration()];
             next.into_iter().flatten().reduce(f64::min)
         };
-        y = sys.states();
+        let mut y = sys.states();
         let z_scale = pp.lugre.fs / pp.lugre.sigma0;
         let mut atol = [rtol * 1e-2; NL];
         atol[2] = rtol * z_scale;
