@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand};
 use fmu_controller::params::ControlCase;
 use lugre_servo::master::{fmu_log, open_loop, profiles::Profile};
-use lugre_servo::{package, paper, soak, study};
+use lugre_servo::{continuous, package, paper, soak, study};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -57,6 +57,35 @@ enum Command {
         /// Cases to run, by number or Roman numeral (e.g. 1,2,5 or IV,V) [default: all].
         #[arg(long, value_delimiter = ',', value_parser = parse_case)]
         cases: Vec<ControlCase>,
+    },
+    /// Integrate the closed loop as one continuous system (the plant's and the controller's
+    /// equations, no FMU: what the model-exchange checks compare with) and write t, x, v, z and
+    /// the controller's states by name as CSV.
+    Continuous {
+        /// The case, by number or Roman numeral.
+        #[arg(long, default_value = "5", value_parser = parse_case)]
+        case: ControlCase,
+        /// Sampling interval [s].
+        #[arg(long, default_value_t = 1e-2)]
+        h: f64,
+        /// End time [s].
+        #[arg(long, default_value_t = 3.0)]
+        t_end: f64,
+        /// Time of the first load step [s] [default: the plant's].
+        #[arg(long)]
+        load1_time: Option<f64>,
+        /// Time of the second load step [s] [default: the plant's].
+        #[arg(long)]
+        load2_time: Option<f64>,
+        /// End of case VI's calibration window [s] [default: the controller's].
+        #[arg(long)]
+        cal_t: Option<f64>,
+        /// Relative tolerance of the DOPRI5 integration.
+        #[arg(long, default_value = "1e-10")]
+        rtol: f64,
+        /// CSV file [default: standard output].
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Co-simulate every case for variations of the paper's ambiguous choices (observer gain k,
     /// initial estimates, regressor, z_m, measurement hold, step h).
@@ -161,6 +190,26 @@ fn run(command: Command) -> Result<(), String> {
             for f in paper::write_all(&dir, &results, h)? {
                 println!("wrote {}", f.display());
             }
+        }
+        Command::Continuous {
+            case,
+            h,
+            t_end,
+            load1_time,
+            load2_time,
+            cal_t,
+            rtol,
+            out,
+        } => {
+            let scenario = continuous::table::Scenario {
+                case,
+                h,
+                t_end,
+                load_times: [load1_time, load2_time],
+                cal_t,
+                rtol,
+            };
+            write_or_print(out, &continuous::table::csv(&scenario)?)?;
         }
         Command::Sweep { out, threads } => {
             let dir = out.unwrap_or_else(|| package::target_dir().join("sweep"));

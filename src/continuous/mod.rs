@@ -134,6 +134,7 @@ pub fn integrate(
 
 mod case_vi;
 mod held;
+pub mod table;
 
 use held::held_at;
 
