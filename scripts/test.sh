@@ -3,24 +3,30 @@
 # integration tests (which package the FMUs themselves), then the fmpy checks on the packaged FMUs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh
+# Each stage's wall time, so that a slow CI run says where the time went.
+stage() { # name, command...
+  local name=$1 start=$SECONDS; shift
+  "$@"
+  echo "test.sh: $name took $((SECONDS - start)) s (total $SECONDS s)"
+}
+stage setup scripts/setup.sh
 
-cargo fmt --all -- --check
-cargo clippy --workspace --all-targets --locked -- -D warnings
-cargo test --workspace --locked
-cargo run --release --locked -- package
+stage fmt cargo fmt --all -- --check
+stage clippy cargo clippy --workspace --all-targets --locked -- -D warnings
+stage cargo-test cargo test --workspace --locked
+stage package cargo run --release --locked -- package
 # valgrind memcheck of the packaged FMUs (co-simulation, instance cycles, RSS) and of the fuzz test.
-scripts/valgrind.sh target/fmu
+stage valgrind scripts/valgrind.sh target/fmu
 # The criterion benches must build; the comparison harness runs in its short mode (figures only,
 # it fails on errors, never on speed).
-cargo bench -p lugre-perf --no-run --locked
-cargo run --release --locked -p lugre-perf -- bench-compare --short
-cargo run --release --locked -p lugre-perf -- hil --period 1e-3 --seconds 1
+stage bench-build cargo bench -p lugre-perf --no-run --locked
+stage bench-compare cargo run --release --locked -p lugre-perf -- bench-compare --short
+stage hil cargo run --release --locked -p lugre-perf -- hil --period 1e-3 --seconds 1
 # The study driver: the shipped example spec is accepted (by the descriptions and by the FMUs),
 # and the engines' benchmark runs in a short mode (figures only, never judged on speed).
-PYTHONPATH=study fmpy-checks/.venv/bin/python -m lugre_study check study/examples/friction_load.toml
-PYTHONPATH=study fmpy-checks/.venv/bin/python -m lugre_study bench --samples 8 --t-end 2 --repeats 1 \
+stage study-check env PYTHONPATH=study fmpy-checks/.venv/bin/python -m lugre_study check study/examples/friction_load.toml
+stage study-bench env PYTHONPATH=study fmpy-checks/.venv/bin/python -m lugre_study bench --samples 8 --t-end 2 --repeats 1 \
   --out target/study-bench-short.md
-fmpy-checks/.venv/bin/python -m pytest -q fmpy-checks
+stage pytest-fmpy fmpy-checks/.venv/bin/python -m pytest -q fmpy-checks
 # Separate runs: the fmpy checks import their conftest by name.
-fmpy-checks/.venv/bin/python -m pytest -q study/tests
+stage pytest-study fmpy-checks/.venv/bin/python -m pytest -q study/tests
