@@ -269,53 +269,20 @@ impl MeCalls for Me3 {
 }
 
 /// The FMI 2.0 model exchange of the same binary's model, for comparison.
-struct Me2(Raw<LuGreMover>);
-
-impl Me2 {
-    fn initialized() -> Me2 {
-        use fmi2_slave::abi as a2;
-        let r = Raw::<LuGreMover>::of_type(
-            &unique_name("fmi2-me"),
-            fmi2_slave::sys::fmi2Type_fmi2ModelExchange,
-        );
-        // SAFETY: a live instance.
-        unsafe {
-            assert_eq!(
-                a2::setup_experiment::<LuGreMover>(r.c, 0, 0.0, 0.0, 0, 0.0),
-                0
-            );
-            assert_eq!(a2::enter_initialization_mode::<LuGreMover>(r.c), 0);
-            assert_eq!(a2::exit_initialization_mode_me::<LuGreMover>(r.c), 0);
-        }
-        Me2(r)
-    }
-}
+type Me2 = common::me::Me<LuGreMover>;
 
 impl MeCalls for Me2 {
     fn set_time(&self, t: f64) -> bool {
-        // SAFETY: a live instance (here and below).
-        unsafe { fmi2_slave::abi::set_time::<LuGreMover>(self.0.c, t) == 0 }
+        Me2::set_time(self, t) == 0
     }
     fn set_states(&self, x: &[f64]) -> bool {
-        unsafe {
-            fmi2_slave::abi::set_continuous_states::<LuGreMover>(self.0.c, x.as_ptr(), x.len()) == 0
-        }
+        Me2::set_states(self, x) == 0
     }
     fn derivatives(&self, dx: &mut [f64]) -> bool {
-        unsafe {
-            fmi2_slave::abi::get_derivatives::<LuGreMover>(self.0.c, dx.as_mut_ptr(), dx.len()) == 0
-        }
+        Me2::derivatives(self, dx) == 0
     }
     fn jacobian_column(&self, state: u32, col: &mut [f64]) -> bool {
-        unsafe {
-            fmi2_slave::abi::get_directional_derivative::<LuGreMover>(
-                self.0.c,
-                (DERIVATIVES.as_ptr(), 3),
-                (&state, 1),
-                [1.0].as_ptr(),
-                col.as_mut_ptr(),
-            ) == 0
-        }
+        self.directional(&DERIVATIVES, &[state], &[1.0], col) == 0
     }
     fn set_u(&self, u: f64) -> bool {
         self.0.set(&[P::U.vr()], &[u]) == 0
@@ -326,33 +293,13 @@ impl MeCalls for Me2 {
         y
     }
     fn completed_integrator_step(&self) -> bool {
-        let (mut e, mut t) = (1, 1);
-        unsafe {
-            fmi2_slave::abi::completed_integrator_step::<LuGreMover>(self.0.c, 1, &mut e, &mut t)
-                == 0
-        }
+        Me2::completed_integrator_step(self) == 0
     }
     fn event(&self, enter: bool) -> Option<f64> {
-        use fmi2_slave::abi as a2;
-        let mut info = fmi2_slave::sys::fmi2EventInfo {
-            newDiscreteStatesNeeded: 1,
-            terminateSimulation: 1,
-            nominalsOfContinuousStatesChanged: 1,
-            valuesOfContinuousStatesChanged: 1,
-            nextEventTimeDefined: 0,
-            nextEventTime: -1.0,
-        };
-        unsafe {
-            if enter {
-                assert_eq!(a2::enter_event_mode::<LuGreMover>(self.0.c), 0);
-            }
-            assert_eq!(
-                a2::new_discrete_states::<LuGreMover>(self.0.c, &mut info),
-                0
-            );
-            assert_eq!(a2::enter_continuous_time_mode::<LuGreMover>(self.0.c), 0);
+        if enter {
+            assert_eq!(self.enter_event_mode(), 0);
         }
-        (info.nextEventTimeDefined != 0).then_some(info.nextEventTime)
+        self.event_iteration()
     }
 }
 
@@ -431,7 +378,7 @@ fn me_run(me: &impl MeCalls, h: f64, n: usize) -> (Vec<[f64; 2]>, Vec<f64>) {
 fn fmi3_model_exchange_is_fmi2_model_exchange_bit_for_bit_and_matches_the_co_simulation() {
     let (h, n) = (1e-2, 2300);
     let me3 = Me3::initialized(&[]);
-    let me2 = Me2::initialized();
+    let me2 = Me2::initialized(&unique_name("fmi2-me"), &[]);
     let (trace3, events3) = me_run(&me3, h, n);
     let (trace2, events2) = me_run(&me2, h, n);
     assert_eq!(events3, [10.0, 20.0], "the load steps, exactly");

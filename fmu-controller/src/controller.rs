@@ -28,7 +28,7 @@ use crate::hold::Measured;
 pub use crate::interface::{ControllerError, ControllerInputs, ControllerOutputs, StepReport};
 use crate::law;
 use crate::observer::NominalFriction;
-use crate::params::{ControlCase, ControllerParams};
+use crate::params::{ControlCase, ControllerParams, MeasurementHold};
 use crate::projection;
 use crate::protection;
 use crate::reference::{RefSample, Reference};
@@ -186,19 +186,8 @@ impl Controller {
         }
         check_inputs(raw, u_held)?;
         let (inputs, clamped) = protection::condition(&self.params.protection, raw);
-        let inputs = &inputs;
         let u_held = u_held.clamp(-self.params.protection.u_max, self.params.protection.u_max);
-        let held = Held {
-            measured: Measured {
-                t_k: t,
-                x: inputs.x,
-                v: inputs.v,
-                a: inputs.a,
-                mode: self.params.measurement_hold,
-            },
-            u: u_held,
-            reference: self.reference(t, inputs),
-        };
+        let held = self.held(t, &inputs, u_held, self.params.measurement_hold);
         let p = &self.params;
         if let Some(vi) = &mut self.vi {
             let report = vi.step(p, held, t, h, &self.limits)?;
@@ -243,6 +232,29 @@ impl Controller {
         self.y = y;
         self.solver = solver;
         Ok(report)
+    }
+
+    /// The inputs of a step from `t` as the state equations take them: the (conditioned)
+    /// measurements extended by `mode`, the applied control `u`, the reference.
+    fn held(&self, t: f64, inputs: &ControllerInputs, u: f64, mode: MeasurementHold) -> Held {
+        Held {
+            measured: Measured {
+                t_k: t,
+                x: inputs.x,
+                v: inputs.v,
+                a: inputs.a,
+                mode,
+            },
+            u,
+            reference: self.reference(t, inputs),
+        }
+    }
+
+    /// The inputs of the instant `t` as the state equations take them, with nothing held: the
+    /// measurements as they are and the control `u` (for a loop integrated as one continuous
+    /// system).
+    pub fn instant(&self, t: f64, inputs: &ControllerInputs, u: f64) -> Held {
+        self.held(t, inputs, u, MeasurementHold::Held)
     }
 
     /// The reference over a step starting at `t_k`.

@@ -2,7 +2,6 @@
 //! split at the load steps and at the end of the calibration window (the estimator's mode
 //! changes there), as the FMU splits its steps.
 
-use super::held::held_at;
 use fmu_controller::case_vi::{self, NV, ViOde};
 use fmu_controller::controller::{Controller, ControllerInputs};
 use fmu_controller::params::ControllerParams;
@@ -30,7 +29,7 @@ impl OdeSystem<N_VI> for ViLoop<'_> {
             v: y[1],
             ..Default::default()
         };
-        let held0 = held_at(t, &inputs, 0.0, p);
+        let held0 = self.controller.instant(t, &inputs, 0.0);
         let u = vi
             .with_states(yc)
             .outputs(p, y[0], y[1], &held0.reference.at(t))
@@ -38,7 +37,7 @@ impl OdeSystem<N_VI> for ViLoop<'_> {
         let plant = self.plant.dynamics(self.t_mass, u, 0.0);
         let dp = plant.rhs(t, &SVector::from([y[0], y[1], y[2]]));
         inputs.a = dp[1];
-        let held = held_at(t, &inputs, u, p);
+        let held = self.controller.instant(t, &inputs, u);
         let dc = ViOde::new(p, &p.vi, held, self.calibrating).rhs(t, &SVector::from(yc));
         SVector::from(std::array::from_fn(
             |i| if i < 3 { dp[i] } else { dc[i - 3] },

@@ -61,7 +61,7 @@ impl OdeSystem<N> for Loop<'_> {
         let s = self.signals(t, y);
         let dp = s.plant.rhs(t, &SVector::from([y[0], y[1], y[2]]));
         let p: &ControllerParams = s.controller.params();
-        let held = held_at(t, &s.inputs, s.u, p);
+        let held = s.controller.instant(t, &s.inputs, s.u);
         let yc = SVector::<f64, { dynamics::N }>::from(std::array::from_fn(|i| y[3 + i]));
         let dc = ControllerOde::new(p, held).rhs(t, &yc);
         SVector::from(std::array::from_fn(
@@ -133,10 +133,7 @@ pub fn integrate(
 }
 
 mod case_vi;
-mod held;
 pub mod table;
-
-use held::held_at;
 
 #[cfg(test)]
 mod tests {

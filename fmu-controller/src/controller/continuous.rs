@@ -10,10 +10,9 @@
 
 use super::{Controller, check_inputs};
 use crate::case_vi::{self, NV};
-use crate::dynamics::{self, ControllerOde, Held, N};
-use crate::hold::Measured;
+use crate::dynamics::{self, ControllerOde, N};
 use crate::interface::{ControllerError, ControllerInputs};
-use crate::params::{ControlCase, ControllerParams, MeasurementHold};
+use crate::params::{ControlCase, ControllerParams};
 use crate::protection;
 use nalgebra::SVector;
 use ode::OdeSystem;
@@ -108,17 +107,7 @@ impl Controller {
         self.check_estimates(t)?;
         let p = &self.params;
         let inputs = protection::condition(&p.protection, raw).0;
-        let held = Held {
-            measured: Measured {
-                t_k: t,
-                x: inputs.x,
-                v: inputs.v,
-                a: inputs.a,
-                mode: MeasurementHold::Held,
-            },
-            u: self.outputs(t, raw).u,
-            reference: self.reference(t, &inputs),
-        };
+        let held = self.instant(t, &inputs, self.outputs(t, raw).u);
         *dx = [0.0; NX];
         let own: SVector<f64, NV>;
         let own_i_v: SVector<f64, N>;
