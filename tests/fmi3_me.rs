@@ -4,7 +4,7 @@
 //! from fmi3GetDirectionalDerivative, the load steps from nextEventTime) run on the FMI 3.0
 //! and the FMI 2.0 model exchange of the same model gives the same trace bit for bit, and
 //! matches the co-simulation; call-order errors, wrong sizes and non-finite values refused
-//! with their cause logged; the directional derivative against finite differences; FMU state
+//! with their cause logged; the directional derivative against FMI 2.0's; FMU state
 //! round trips in model exchange; no allocation on the integrator's path.
 
 mod common;
@@ -601,11 +601,12 @@ fn wrong_sizes_and_non_finite_values_are_refused_and_change_nothing() {
     );
 }
 
-/// Every column of fmi3GetDirectionalDerivative (state derivatives and outputs with respect to
-/// the states and the inputs) against central differences through the same C functions, in
-/// sliding and presliding and after a load step with an extra load.
+/// fmi3GetDirectionalDerivative is fmi2GetDirectionalDerivative (whose columns
+/// tests/plant_me.rs checks against central differences), bit for bit: every output and state
+/// derivative against every state and input, in sliding, presliding and after a load step
+/// with an extra load, and a seed over all knowns at once.
 #[test]
-fn the_directional_derivative_matches_finite_differences() {
+fn the_directional_derivative_is_fmi2s() {
     let unknowns = [
         P::DerX.vr(),
         P::DerV.vr(),
@@ -619,57 +620,43 @@ fn the_directional_derivative_matches_finite_differences() {
         P::Theta.vr(),
     ];
     let knowns = [P::X.vr(), P::Vel.vr(), P::Z.vr(), P::U.vr(), P::MLoad.vr()];
-    let scale = [1.0, 1e-3, 1e-6, 1.0, 1.0];
-    let me = Me3::initialized(&[]);
-    me.event(false);
-    let mut worst = 0.0f64;
+    let three = Me3::initialized(&[]);
+    let two = Me2::initialized(&unique_name("fmi2-jac"), &[]);
+    three.event(false);
+    MeCalls::event(&two, false);
     let points: [(f64, [f64; 5]); 3] = [
         (1.0, [0.3, 2e-3, 9e-6, 1.2, 0.0]),
         (4.0, [-0.1, -4e-4, -3e-6, -0.7, 0.5]),
         (12.0, [1.0, 0.2, 1.1e-5, 2.1, 0.25]),
     ];
+    let mut compared = 0;
     for (t, k) in points {
         if t > 10.0 {
-            assert_eq!(me.time(10.0), OK);
-            me.event(true);
+            assert_eq!(three.time(10.0), OK);
+            three.event(true);
+            assert!(MeCalls::set_time(&two, 10.0));
+            MeCalls::event(&two, true);
         }
-        let eval = |k: &[f64; 5]| -> [f64; 10] {
-            assert_eq!(me.time(t), OK);
-            assert_eq!(me.put_states(&k[..3]), OK);
-            assert_eq!(me.set(&[P::U.vr(), P::MLoad.vr()], &k[3..]), OK);
-            let mut out = [0.0; 10];
-            assert_eq!(
-                me.fill(Call::GetContinuousStateDerivatives, &mut out[..3]),
-                OK
-            );
-            assert_eq!(me.get(&unknowns[3..], &mut out[3..]), OK);
-            out
-        };
-        for (j, &known) in knowns.iter().enumerate() {
-            let d = 1e-6 * k[j].abs().max(scale[j]);
-            let (mut kp, mut km) = (k, k);
-            kp[j] += d;
-            km[j] -= d;
-            let (fp, fm) = (eval(&kp), eval(&km));
-            eval(&k);
-            let mut col = [0.0; 10];
-            assert_eq!(me.directional(&unknowns, &[known], &[1.0], &mut col), OK);
-            for i in 0..unknowns.len() {
-                let fd = (fp[i] - fm[i]) / (2.0 * d);
-                let err = (col[i] - fd).abs() / (1.0 + fd.abs());
-                worst = worst.max(err);
-                assert!(
-                    err < 1e-6,
-                    "d[{}]/d[{known}] at t = {t}: {} vs {fd}",
-                    unknowns[i],
-                    col[i]
-                );
-            }
+        assert_eq!(three.time(t), OK);
+        assert_eq!(three.put_states(&k[..3]), OK);
+        assert_eq!(three.set(&[P::U.vr(), P::MLoad.vr()], &k[3..]), OK);
+        assert!(MeCalls::set_time(&two, t) && MeCalls::set_states(&two, &k[..3]));
+        assert_eq!(two.0.set(&[P::U.vr(), P::MLoad.vr()], &k[3..]), 0);
+        let seeds: Vec<(Vec<u32>, Vec<f64>)> = knowns
+            .iter()
+            .map(|&known| (vec![known], vec![1.0]))
+            .chain([(knowns.to_vec(), vec![0.5, -2.0, 3e3, 0.25, -0.125])])
+            .collect();
+        for (known, seed) in seeds {
+            let (mut col3, mut col2) = ([0.0; 10], [0.0; 10]);
+            assert_eq!(three.directional(&unknowns, &known, &seed, &mut col3), OK);
+            assert_eq!(two.directional(&unknowns, &known, &seed, &mut col2), 0);
+            assert_eq!(col3, col2, "d/d{known:?} at t = {t}");
+            assert!(col3.iter().any(|&d| d != 0.0));
+            compared += 1;
         }
     }
-    println!(
-        "FMI 3.0 directional derivative vs central differences: max |J - FD| / (1 + |FD|) = {worst:e}"
-    );
+    assert_eq!(compared, 18);
 }
 
 /// An FMU state taken in Continuous-Time Mode restores the mode, the states, the time and the
