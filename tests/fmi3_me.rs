@@ -5,7 +5,8 @@
 //! and the FMI 2.0 model exchange of the same model gives the same trace bit for bit, and
 //! matches the co-simulation; call-order errors, wrong sizes and non-finite values refused
 //! with their cause logged; the directional derivative against FMI 2.0's; FMU state
-//! round trips in model exchange; no allocation on the integrator's path.
+//! round trips in model exchange; no allocation on the integrator's path. The controller's
+//! FMI 3.0 model exchange against its FMI 2.0 one, bit for bit, without allocating.
 
 mod common;
 
