@@ -2,10 +2,11 @@
 # Memory checks of both FMUs under valgrind memcheck (run by scripts/test.sh after packaging):
 #
 # 1. `lugre-servo soak` (src/soak.rs) natively: the 30 s co-simulation of case V from the packaged .fmu files,
-#    10,000 instantiate/setup/init/doStep/free cycles of each FMU with the binary kept loaded,
-#    and 1,000 with it loaded and unloaded every cycle; fails if the resident set grows by more
+#    10,000 instantiate/setup/init/doStep/free cycles of each FMU and 10,000 model-exchange
+#    lifetimes (init, event iteration, ten integrator steps) with the binary kept loaded, and
+#    1,000 with it loaded and unloaded every cycle; fails if the resident set grows by more
 #    than 1 MiB between the readings.
-# 2. The same under valgrind (full co-simulation, 10,000 cycles; 20 load/unload cycles, each of
+# 2. The same under valgrind (full co-simulation, 10,000 cycles of each kind; 20 load/unload cycles, each of
 #    which makes valgrind read the FMU binary's debug information again): any memcheck error or
 #    definitely lost block fails. RSS is valgrind's own there: printed, not judged.
 # 3. The FMI 3.0 layer's test (tests/fmi3_abi.rs: refusals, FMU states, 50 instance cycles that

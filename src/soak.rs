@@ -8,10 +8,13 @@
 //!    a simulation), printing the resident set size after 1,000 cycles and at the end;
 //! 3. makes `load_cycles` such cycles with nothing else alive, so that every one loads and
 //!    unloads the FMU binary (the `fmi` importer opens the library for each instance), printing
-//!    RSS after a tenth of them and at the end.
+//!    RSS after a tenth of them and at the end;
+//! 4. makes `cycles` model-exchange lifetimes of each FMU (instantiate for model exchange,
+//!    initialize, event iteration, ten integrator steps' calls, free) while another instance
+//!    keeps the binary loaded, printing RSS as in (2).
 //!
 //! [`run`] answers `false` if the RSS grew by more than `rss_limit_kib` between the two readings
-//! of (2) or of (3). Under valgrind the RSS is valgrind's own (shadow memory, the freed-block
+//! of (2), (3) or (4). Under valgrind the RSS is valgrind's own (shadow memory, the freed-block
 //! quarantine), so the valgrind run passes `--rss-limit-kib 0`: reported, not judged.
 
 use crate::master::Slave;
@@ -55,22 +58,49 @@ impl Default for Options {
     }
 }
 
+/// The instance lifetimes a soak makes.
+#[derive(Clone, Copy)]
+enum Lifetime {
+    /// instantiate / setup / init / doStep / free
+    CoSimulation,
+    /// instantiate / setup / init / event iteration / ten integrator steps / free
+    ModelExchange,
+}
+
 /// `n` full instance lifetimes of `fmu`; RSS after `first` of them and after all.
-fn cycles(fmu: &Fmu, label: &str, n: usize, first: usize) -> Result<(u64, u64), String> {
+fn cycles(
+    fmu: &Fmu,
+    label: &str,
+    (n, first): (usize, usize),
+    lifetime: Lifetime,
+) -> Result<(u64, u64), String> {
     let mut after_first = 0;
     let t0 = Instant::now();
     for i in 0..n {
-        let mut slave = fmu.start(label, &[])?;
-        slave.do_step(0.0, 1e-3)?;
-        drop(slave);
+        match lifetime {
+            Lifetime::CoSimulation => {
+                let mut slave = fmu.start(label, &[])?;
+                slave.do_step(0.0, 1e-3)?;
+            }
+            Lifetime::ModelExchange => {
+                let x = fmu.model_exchange_run(label, 10, 1e-6)?;
+                if !x.iter().all(|v| v.is_finite()) {
+                    return Err(format!("{label}: model exchange ended at states {x:?}"));
+                }
+            }
+        }
         if i + 1 == first {
             after_first = rss_kib()?;
         }
     }
     let end = rss_kib()?;
+    let what = match lifetime {
+        Lifetime::CoSimulation => "instantiate/setup/init/doStep/free",
+        Lifetime::ModelExchange => "model-exchange instantiate/init/event/10 steps/free",
+    };
     println!(
-        "{label}: {n} instantiate/setup/init/doStep/free cycles in {:.1} s; RSS {after_first} KiB \
-         after {first}, {end} KiB after {n} ({:+} KiB)",
+        "{label}: {n} {what} cycles in {:.1} s; RSS {after_first} KiB after {first}, {end} KiB \
+         after {n} ({:+} KiB)",
         t0.elapsed().as_secs_f64(),
         end as i64 - after_first as i64
     );
@@ -121,16 +151,27 @@ pub fn run(o: &Options) -> Result<bool, String> {
         (&ctrl, CONTROLLER.model_identifier()),
     ] {
         let anchor = fmu.start(&format!("{label}-anchor"), &[])?;
-        let r = cycles(fmu, label, o.cycles, 1000)?;
-        drop(anchor);
+        let r = cycles(fmu, label, (o.cycles, 1000), Lifetime::CoSimulation)?;
         judge(label, "instance cycles", r);
+        if !fmu.has_model_exchange() {
+            return Err(format!("{label} declares no model exchange"));
+        }
+        let me_label = format!("{label} (model exchange)");
+        let r = cycles(fmu, &me_label, (o.cycles, 1000), Lifetime::ModelExchange)?;
+        judge(&me_label, "model-exchange cycles", r);
+        drop(anchor);
     }
     for (fmu, label) in [
         (&plant, PLANT.model_identifier()),
         (&ctrl, CONTROLLER.model_identifier()),
     ] {
         let label = format!("{label} (binary loaded and unloaded each cycle)");
-        let r = cycles(fmu, &label, o.load_cycles, o.load_cycles / 10)?;
+        let r = cycles(
+            fmu,
+            &label,
+            (o.load_cycles, o.load_cycles / 10),
+            Lifetime::CoSimulation,
+        )?;
         judge(&label, "load/unload cycles", r);
     }
     Ok(ok)

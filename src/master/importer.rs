@@ -2,8 +2,9 @@
 //! description and binds the library): an imported FMU with its variables by name, and its
 //! instances as [`super::Slave`]s.
 
+use fmi::EventFlags;
 use fmi::fmi2::import::Fmi2Import;
-use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
+use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS, ModelExchange};
 use fmi::fmi2::schema::ScalarVariableElement;
 use fmi::traits::FmiImport;
 use std::collections::HashMap;
@@ -101,6 +102,69 @@ impl Fmu {
             inst,
         })
     }
+}
+
+impl Fmu {
+    /// Whether the description offers model exchange.
+    pub fn has_model_exchange(&self) -> bool {
+        self.import.model_description().model_exchange.is_some()
+    }
+
+    /// One model-exchange lifetime at the default parameters, as an importer's solver drives
+    /// it: instantiated, initialized at t = 0, the event iteration, then `steps` integrator
+    /// steps of explicit Euler at `h` (fmi2SetTime, fmi2SetContinuousStates,
+    /// fmi2GetDerivatives, fmi2CompletedIntegratorStep), freed on return. Answers the states
+    /// at the end.
+    pub fn model_exchange_run(&self, name: &str, steps: usize, h: f64) -> Result<Vec<f64>, String> {
+        let err = |call: &'static str| failed::<fmi::fmi2::Fmi2Error>(name, call);
+        let mut inst = self
+            .import
+            .instantiate_me(name, false, false)
+            .map_err(failed::<fmi::Error>(name, "instantiate (model exchange)"))?;
+        inst.setup_experiment(None, 0.0, None)
+            .map_err(err("setupExperiment"))?;
+        inst.enter_initialization_mode()
+            .map_err(err("enterInitializationMode"))?;
+        inst.exit_initialization_mode()
+            .map_err(err("exitInitializationMode"))?;
+        let mut flags = EventFlags::default();
+        inst.new_discrete_states(&mut flags)
+            .map_err(err("newDiscreteStates"))?;
+        inst.enter_continuous_time_mode()
+            .map_err(err("enterContinuousTimeMode"))?;
+        let nx = self.import.model_description().num_states();
+        let (mut x, mut dx) = (vec![0.0; nx], vec![0.0; nx]);
+        inst.get_continuous_states(&mut x)
+            .map_err(err("getContinuousStates"))?;
+        let (mut enter, mut terminate) = (false, false);
+        for k in 0..steps {
+            inst.get_derivatives(&mut dx)
+                .map_err(err("getDerivatives"))?;
+            for (xi, di) in x.iter_mut().zip(&dx) {
+                *xi += h * di;
+            }
+            inst.set_time((k + 1) as f64 * h).map_err(err("setTime"))?;
+            inst.set_continuous_states(&x)
+                .map_err(err("setContinuousStates"))?;
+            inst.completed_integrator_step(true, &mut enter, &mut terminate)
+                .map_err(err("completedIntegratorStep"))?;
+            if enter || terminate {
+                return Err(format!(
+                    "{name}: an event asked for at t = {}",
+                    (k + 1) as f64 * h
+                ));
+            }
+        }
+        Ok(x)
+    }
+}
+
+/// The message of a failed call of instance `name`.
+fn failed<'a, E: std::fmt::Display>(
+    name: &'a str,
+    call: &'static str,
+) -> impl Fn(E) -> String + 'a {
+    move |e| format!("{name}: {call}: {e}")
 }
 
 /// A running instance.
