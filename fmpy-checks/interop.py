@@ -6,6 +6,9 @@ interop.py same FMI2_CSV FMI3_CSV    -> exit status 1 unless the two fmusim runs
 interop.py me-inputs OPEN_LOOP_CSV OUT_CSV     -> the open loop's u(t_k), held, as fmusim input
 interop.py me-compare OPEN_LOOP_CSV FMUSIM_CSV -> exit status 1 if the model-exchange run
                                                   differs from the co-simulation
+interop.py me-controller-inputs CASE_CSV OUT_CSV -> x, v, a of the recording every 10 ms, held
+interop.py me-controller-compare FMUSIM_CSV INPUTS_CSV [NAME VALUE]... -> exit status 1 unless
+    fmusim's model exchange of the controller (start values NAME VALUE) equals fmpy's
 """
 
 import sys
@@ -137,6 +140,68 @@ def me_compare(open_loop_csv, sim_csv):
     return ok
 
 
+# The controller's model-exchange runs: the sampling of the input (every 10th sample of the
+# recording at 1 ms), the span and CVode's tolerance, in fmusim (scripts/interop.sh passes the
+# same numbers) and in fmpy.
+CTRL_ME_H, CTRL_ME_T_END, CTRL_ME_RTOL = 1e-2, 10.0, 1e-10
+CTRL_ME_OUT = ["u", "e", "xd", "F_hat", "z_hat", "theta1_hat", "theta2_hat", "M_hat", "z_m",
+               "kF_hat"]
+# Both importers run the same CVode (BDF, rtol, atol = rtol times the nominals, a restart at
+# every input event): they agreed to 5e-16 of each column's largest value, rounding.
+CTRL_ME_TOL = 1e-9
+
+
+def me_controller_inputs(case_csv, out_csv):
+    """x, v, a of the recording at t_k = k CTRL_ME_H up to CTRL_ME_T_END, each held over
+    [t_k, t_k+1): a row pair with the same time at every t_k. Both importers set continuous
+    inputs only after a solver step (fmpy 0.3.32's simulateME, fmusim 0.0.39 as its
+    --log-fmi-calls shows), at the value interpolated there, and hold it through the next step,
+    without restarting CVode (so a linearly interpolated file stops fmusim's CVode at its first
+    output point, "the error test failed repeatedly"); at a repeated time stamp both stop, apply
+    the value after it in event mode and restart CVode (fmusim only where the FMU reports
+    valuesOfContinuousStatesChanged, as the controller does when an input changed). With a
+    constant input between the stops, held and interpolated are the same signal."""
+    rec = read(case_csv)
+    step = round(CTRL_ME_H / float(rec["t"][1] - rec["t"][0]))
+    r = rec[::step]
+    r = r[r["t"] <= CTRL_ME_T_END + 1e-9]
+    t = r["t"]
+    write(out_csv, np.repeat(t, 2)[1:], {n: np.repeat(r[n], 2)[:-1] for n in ["x", "v", "a"]})
+
+
+def me_controller_compare(sim_csv, inputs_csv, start_values,
+                          fmu=Path("target/fmu/AdaptiveController.fmu")):
+    """fmusim's model exchange of the controller against fmpy's (simulate_fmu, CVode) under the
+    same input file and start values: the same rows (both record an event's instant before
+    and after it), every output within CTRL_ME_TOL of its column's largest value. In case VI
+    the end of calibration (cal_T, off the output grid) is a time event: fmusim records the
+    instant twice, M_hat = M0 (1 kg, the default) up to it and moving after it."""
+    from fmpy import simulate_fmu
+    sim = read(sim_csv)
+    signal = read(inputs_csv)
+    ref = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="CVode",
+                       relative_tolerance=CTRL_ME_RTOL, stop_time=CTRL_ME_T_END,
+                       output_interval=CTRL_ME_H, input=signal, start_values=start_values,
+                       output=CTRL_ME_OUT)
+    name = sim_csv.name
+    if len(sim) != len(ref) or not np.allclose(sim["time"], ref["time"], rtol=0, atol=1e-9):
+        print(f"{name}: fmusim recorded {len(sim)} rows, fmpy {len(ref)}, or at other times")
+        return False
+    ok = bool(abs(sim["time"][-1] - CTRL_ME_T_END) < 1e-9)
+    for n in CTRL_ME_OUT:
+        d, scale = float(np.max(np.abs(sim[n] - ref[n]))), float(np.max(np.abs(ref[n])))
+        print(f"{name}: max |{n}(fmusim) - {n}(fmpy)| = {d:.3e} (largest |{n}| {scale:.3e})")
+        ok &= d <= CTRL_ME_TOL * scale
+    if int(start_values.get("case", 5)) == 6:
+        cal_t = float(start_values["cal_T"])
+        t, m_hat = sim["time"], sim["M_hat"]
+        rows_at = int(np.sum(t == cal_t))
+        hit = rows_at == 2 and np.all(m_hat[t <= cal_t] == 1.0) and m_hat[-1] != 1.0
+        print(f"{name}: time event at cal_T = {cal_t}: {rows_at} rows there, M_hat = M0 = 1 up "
+              f"to it, {float(m_hat[-1]):.6f} at the end ({'exact' if hit else 'MISSED'})")
+        ok &= bool(hit)
+    return ok
+
 
 if __name__ == "__main__":
     cmd, a, b = sys.argv[1], Path(sys.argv[2]), Path(sys.argv[3])
@@ -148,5 +213,10 @@ if __name__ == "__main__":
         me_inputs(a, b)
     elif cmd == "me-compare":
         sys.exit(0 if me_compare(a, b) else 1)
+    elif cmd == "me-controller-inputs":
+        me_controller_inputs(a, b)
+    elif cmd == "me-controller-compare":
+        pairs = sys.argv[4:]
+        sys.exit(0 if me_controller_compare(a, b, dict(zip(pairs[::2], pairs[1::2]))) else 1)
     else:
         sys.exit(0 if compare(a, b) else 1)

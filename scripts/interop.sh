@@ -15,7 +15,13 @@
 #    profiles, u(t_k) held as the co-simulation holds it: x within 1e-6 m of the project's
 #    co-simulation of the same profile (`open-loop`), the load steps at exactly 10 s and 20 s
 #    (time events); and the same runs of the FMI 3.0 plant's model exchange, each also equal to
-#    its FMI 2.0 twin to 1e-12 (the same model code, the same solver settings).
+#    its FMI 2.0 twin to 1e-12 (the same model code, the same solver settings);
+# 5. the controller as model exchange (--solver cvode), alone, under x, v, a of the recorded
+#    case V held over 10 ms for 10 s (interop.py me-controller-inputs says why held), in case V
+#    and in case VI with its calibration ending at 5.005 s (a time event between two input
+#    events): every output equal to fmpy's model exchange of the same controller under the same
+#    file (simulate_fmu, CVode) to 1e-9 of its largest value, the time event recorded with M_hat
+#    = M0 up to it; and the FMI 3.0 controller's runs equal to their FMI 2.0 twins to 1e-12.
 #
 # Every fmusim run must exit with status 0. fmusim is not on any package registry: its path is
 # $FMUSIM (point it at your build; CI sets it); its runtime libraries come from apt.
@@ -84,6 +90,22 @@ for run in "sine 1e-2 6" "ramp 1e-2 16" "loaded 1e-2 30" "loaded 1e-3 23"; do
   sim_as me "${name}_fmi3" 3.0/LuGreMover --solver cvode --tolerance 1e-11 --stop-time "$t_end" \
     --output-interval "$h" --input-file "$out/${name}_inputs.csv" || status=1
   $py fmpy-checks/interop.py me-compare "$out/${name}_cs.csv" "$out/${name}_fmi3.csv" || status=1
+  $py fmpy-checks/interop.py same "$out/$name.csv" "$out/${name}_fmi3.csv" || status=1
+done
+# The controller's model exchange; span, interval and tolerance as CTRL_ME_* in interop.py.
+$py fmpy-checks/interop.py me-controller-inputs target/paper/case5.csv "$out/controller_me_inputs.csv"
+for starts in "case 5" "case 6 cal_T 5.005"; do
+  read -r -a kv <<<"$starts"
+  args=()
+  for ((i = 0; i < ${#kv[@]}; i += 2)); do args+=(--start-value "${kv[i]}" "${kv[i + 1]}"); done
+  name="controller_me_case${kv[1]}"
+  for fmu in AdaptiveController 3.0/AdaptiveController; do
+    run=$name; [ "$fmu" = AdaptiveController ] || run="${name}_fmi3"
+    sim_as me "$run" "$fmu" --solver cvode --tolerance 1e-10 --stop-time 10 --output-interval 1e-2 \
+      "${args[@]}" --input-file "$out/controller_me_inputs.csv" || status=1
+  done
+  $py fmpy-checks/interop.py me-controller-compare "$out/$name.csv" \
+    "$out/controller_me_inputs.csv" "${kv[@]}" || status=1
   $py fmpy-checks/interop.py same "$out/$name.csv" "$out/${name}_fmi3.csv" || status=1
 done
 exit $status
