@@ -6,7 +6,7 @@ interop.py same FMI2_CSV FMI3_CSV    -> exit status 1 unless the two fmusim runs
 interop.py me-inputs OPEN_LOOP_CSV OUT_CSV     -> the open loop's u(t_k), held, as fmusim input
 interop.py me-compare OPEN_LOOP_CSV FMUSIM_CSV -> exit status 1 if the model-exchange run
                                                   differs from the co-simulation
-interop.py me-controller-inputs CASE_CSV OUT_CSV -> x, v, a of the recording every 10 ms, held
+interop.py me-controller-inputs CASE_CSV OUT_CSV -> x, v, a of a recorded case every 10 ms, held
 interop.py me-controller-compare FMUSIM_CSV INPUTS_CSV [NAME VALUE]... -> exit status 1 unless
     fmusim's model exchange of the controller (start values NAME VALUE) equals fmpy's
 """
@@ -196,9 +196,11 @@ def me_controller_compare(sim_csv, inputs_csv, start_values,
         cal_t = float(start_values["cal_T"])
         t, m_hat = sim["time"], sim["M_hat"]
         rows_at = int(np.sum(t == cal_t))
-        hit = rows_at == 2 and np.all(m_hat[t <= cal_t] == 1.0) and m_hat[-1] != 1.0
+        after = m_hat[t > cal_t]
+        hit = rows_at == 2 and np.all(m_hat[t <= cal_t] == 1.0) and after[0] != 1.0
         print(f"{name}: time event at cal_T = {cal_t}: {rows_at} rows there, M_hat = M0 = 1 up "
-              f"to it, {float(m_hat[-1]):.6f} at the end ({'exact' if hit else 'MISSED'})")
+              f"to it, {float(after[0]):.9f} at the next sample, in [{after.min():.6f}, "
+              f"{after.max():.6f}] after it ({'exact' if hit else 'MISSED'})")
         ok &= bool(hit)
     return ok
 

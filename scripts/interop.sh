@@ -16,12 +16,13 @@
 #    co-simulation of the same profile (`open-loop`), the load steps at exactly 10 s and 20 s
 #    (time events); and the same runs of the FMI 3.0 plant's model exchange, each also equal to
 #    its FMI 2.0 twin to 1e-12 (the same model code, the same solver settings);
-# 5. the controller as model exchange (--solver cvode), alone, under x, v, a of the recorded
-#    case V held over 10 ms for 10 s (interop.py me-controller-inputs says why held), in case V
-#    and in case VI with its calibration ending at 5.005 s (a time event between two input
-#    events): every output equal to fmpy's model exchange of the same controller under the same
-#    file (simulate_fmu, CVode) to 1e-9 of its largest value, the time event recorded with M_hat
-#    = M0 up to it; and the FMI 3.0 controller's runs equal to their FMI 2.0 twins to 1e-12.
+# 5. the controller as model exchange (--solver cvode), alone, in case V and in case VI (its
+#    calibration ending at 5.005 s, a time event between two input events), each under x, v, a
+#    of the paper's co-simulation of its case (target/paper/case5.csv, case6.csv) held over
+#    10 ms for 10 s (interop.py me-controller-inputs says why held): every output equal to
+#    fmpy's model exchange of the same controller under the same file (simulate_fmu, CVode) to
+#    1e-9 of its largest value, the time event recorded with M_hat = M0 up to it; and the FMI
+#    3.0 controller's runs equal to their FMI 2.0 twins to 1e-12.
 #
 # Every fmusim run must exit with status 0. fmusim is not on any package registry: its path is
 # $FMUSIM (point it at your build; CI sets it); its runtime libraries come from apt.
@@ -41,7 +42,7 @@ if ldd "$fmusim" | grep -q "not found"; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libxml2 libminizip1 libsundials-cvode6 >/dev/null
 fi
 { [ -f target/fmu/LuGreMover.fmu ] && [ -f target/fmu/3.0/LuGreMover.fmu ]; } || cargo run --release --locked -- package
-[ -f target/paper/case5.csv ] || cargo run --release --locked -- paper
+{ [ -f target/paper/case5.csv ] && [ -f target/paper/case6.csv ]; } || cargo run --release --locked -- paper
 mkdir -p "$out"
 py=fmpy-checks/.venv/bin/python
 $py fmpy-checks/interop.py inputs target/paper/case5.csv "$out"
@@ -93,19 +94,20 @@ for run in "sine 1e-2 6" "ramp 1e-2 16" "loaded 1e-2 30" "loaded 1e-3 23"; do
   $py fmpy-checks/interop.py same "$out/$name.csv" "$out/${name}_fmi3.csv" || status=1
 done
 # The controller's model exchange; span, interval and tolerance as CTRL_ME_* in interop.py.
-$py fmpy-checks/interop.py me-controller-inputs target/paper/case5.csv "$out/controller_me_inputs.csv"
 for starts in "case 5" "case 6 cal_T 5.005"; do
   read -r -a kv <<<"$starts"
   args=()
   for ((i = 0; i < ${#kv[@]}; i += 2)); do args+=(--start-value "${kv[i]}" "${kv[i + 1]}"); done
   name="controller_me_case${kv[1]}"
+  inputs="$out/${name}_inputs.csv"
+  $py fmpy-checks/interop.py me-controller-inputs "target/paper/case${kv[1]}.csv" "$inputs"
   for fmu in AdaptiveController 3.0/AdaptiveController; do
     run=$name; [ "$fmu" = AdaptiveController ] || run="${name}_fmi3"
     sim_as me "$run" "$fmu" --solver cvode --tolerance 1e-10 --stop-time 10 --output-interval 1e-2 \
-      "${args[@]}" --input-file "$out/controller_me_inputs.csv" || status=1
+      "${args[@]}" --input-file "$inputs" || status=1
   done
-  $py fmpy-checks/interop.py me-controller-compare "$out/$name.csv" \
-    "$out/controller_me_inputs.csv" "${kv[@]}" || status=1
+  $py fmpy-checks/interop.py me-controller-compare "$out/$name.csv" "$inputs" "${kv[@]}" \
+    || status=1
   $py fmpy-checks/interop.py same "$out/$name.csv" "$out/${name}_fmi3.csv" || status=1
 done
 exit $status
