@@ -6,7 +6,8 @@
 #    lifetimes (init, event iteration, ten integrator steps) with the binary kept loaded, and
 #    1,000 with it loaded and unloaded every cycle; fails if the resident set grows by more
 #    than 1 MiB between the readings.
-# 2. The same under valgrind (full co-simulation, 10,000 cycles of each kind; 20 load/unload cycles, each of
+# 2. The same under valgrind (full co-simulation, 1,000 cycles of each kind: memcheck judges each
+#    allocation, not their number, and a controller cycle costs 6 ms there; 20 load/unload cycles, each of
 #    which makes valgrind read the FMU binary's debug information again): any memcheck error or
 #    definitely lost block fails. RSS is valgrind's own there: printed, not judged.
 # 3. The FMI 3.0 layer's test (tests/fmi3_abi.rs: refusals, FMU states, 50 instance cycles that
@@ -39,7 +40,7 @@ $soak --fmu-dir "$fmu_dir" --t-end 30 --cycles 10000 --load-cycles 1000
 
 echo "valgrind.sh: soak under valgrind memcheck"
 valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
-  $soak --fmu-dir "$fmu_dir" --t-end 30 --cycles 10000 --load-cycles 20 --rss-limit-kib 0
+  $soak --fmu-dir "$fmu_dir" --t-end 30 --cycles 1000 --load-cycles 20 --rss-limit-kib 0
 
 echo "valgrind.sh: fmi3_abi (the FMI 3.0 layer) under valgrind memcheck"
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q" \
