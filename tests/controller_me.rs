@@ -388,3 +388,31 @@ fn fmu_state_round_trips_and_what_is_not_offered_is_refused() {
     assert_logged(&name, "theta1_hat = 0 at t = 0");
     assert_eq!(STATE_NAMES[2], "theta1_hat");
 }
+
+/// In co-simulation too the states and their derivatives read as variables are those of the
+/// instant (computed only when a get asks for them): after every step and after an input
+/// changes, der(states.w) = (e - states.w)/tau with the outputs e and tau's default.
+#[test]
+fn co_simulation_reads_the_states_and_their_derivatives_of_the_instant() {
+    let cs = Raw::<AdaptiveController>::started(&unique_name("cs-locals"), &[], &[]);
+    let tau = ControllerParams::default().tau;
+    let vrs = [C::E.vr(), C::SW.vr(), C::DerW.vr(), C::ZHat.vr(), C::SZHat.vr()];
+    let mut checked = 0;
+    for k in 0..200 {
+        let t = k as f64 * 1e-3;
+        for x in [0.01 * t, 0.02 + 0.01 * t] {
+            assert_eq!(cs.set(&[C::X.vr(), C::Vel.vr()], &[x, 0.01]), OK);
+            let mut y = [0.0; 5];
+            assert_eq!(cs.get(&vrs, &mut y), OK);
+            let [e, w, dw, z_hat, z_state] = y;
+            assert_eq!(dw, (e - w) / tau, "t = {t}, x = {x}");
+            assert_eq!(z_hat, z_state);
+            checked += 1;
+        }
+        assert_eq!(cs.step(t, 1e-3), OK);
+    }
+    let mut w = [0.0];
+    assert_eq!(cs.get(&[C::SW.vr()], &mut w), OK);
+    assert!(w[0] != 0.0, "the lag state moved");
+    assert_eq!(checked, 400);
+}

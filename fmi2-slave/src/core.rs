@@ -18,6 +18,9 @@ pub struct Core<M: Model> {
     pub needs_configure: bool,
     /// Inputs or state changed since the outputs were last computed.
     pub outputs_stale: bool,
+    /// The outputs were recomputed since the locals the model fills on demand were
+    /// ([`Model::update_locals`]).
+    pub locals_stale: bool,
 }
 
 impl<M: Model> Core<M> {
@@ -32,6 +35,28 @@ impl<M: Model> Core<M> {
             model: M::new(),
             needs_configure: true,
             outputs_stale: true,
+            locals_stale: true,
         }
+    }
+
+    /// Brings what a get of `vrs` reads up to date: the outputs when an input or the state
+    /// changed since they were computed, and the model's on-demand locals
+    /// ([`Model::update_locals`]) when `vrs` asks for a local variable.
+    pub fn refresh(&mut self, vrs: &[u32]) {
+        if self.outputs_stale {
+            self.model.update_outputs(self.time);
+            self.outputs_stale = false;
+            self.locals_stale = true;
+        }
+        if self.locals_stale && vrs.iter().any(|&vr| Self::is_local(vr)) {
+            self.model.update_locals(self.time);
+            self.locals_stale = false;
+        }
+    }
+
+    fn is_local(vr: u32) -> bool {
+        let md = &M::info().description;
+        md.variable(vr)
+            .is_some_and(|v| v.causality == model_description::Causality::Local)
     }
 }

@@ -174,10 +174,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn refresh_outputs(&mut self) {
-        if self.core.outputs_stale {
-            self.core.model.update_outputs(self.core.time);
-            self.core.outputs_stale = false;
-        }
+        self.core.refresh(&[]);
     }
 
     pub fn exit_initialization_mode(&mut self) -> Status {

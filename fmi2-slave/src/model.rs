@@ -131,6 +131,12 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// inputs.
     fn update_outputs(&mut self, t: f64);
 
+    /// Recomputes the local variables that cost more than the outputs and that a master
+    /// seldom reads (state derivatives of a co-simulation instance), at time `t`, after
+    /// [`Model::update_outputs`]: the layer calls it before a get that asks for a local.
+    /// Default: the locals are filled by `update_outputs`.
+    fn update_locals(&mut self, _t: f64) {}
+
     /// Advances the internal state from `t` to `t + h` with the inputs held. On `Err` the
     /// state must be as it was at `t`; the layer answers fmi2Discard with the message.
     fn do_step(&mut self, t: f64, h: f64, log: &mut Log) -> Result<(), String>;

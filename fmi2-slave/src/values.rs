@@ -89,7 +89,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         if !vrs.is_empty() {
-            self.refresh_outputs();
+            self.core.refresh(vrs);
         }
         let values = self.core.model.values();
         // A non-finite value is never handed out: the inputs or the state are outside what the

@@ -126,7 +126,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         if !vrs.is_empty() {
-            self.refresh_outputs();
+            self.core.refresh(vrs);
         }
         let (values, time) = (self.core.model.values(), self.core.time);
         let value = |vr: u32| values.get(vr as usize).copied().unwrap_or(time);

@@ -287,6 +287,14 @@ impl Model for AdaptiveController {
         v[C::MHat.index()] = out.M_hat;
         v[C::ZM.index()] = out.z_m;
         v[C::KFHat.index()] = controller.case_vi().map_or(1.0, |vi| vi.kf_hat());
+    }
+
+    /// The states and their derivatives as variables: an ODE evaluation that a co-simulation
+    /// step (which reads only u) does not pay for.
+    fn update_locals(&mut self, t: f64) {
+        let Some(controller) = &self.controller else {
+            return;
+        };
         let mut states = self.states;
         controller.write_continuous_states(&mut states);
         let mut rates = [0.0; NX];
