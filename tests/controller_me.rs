@@ -396,7 +396,13 @@ fn fmu_state_round_trips_and_what_is_not_offered_is_refused() {
 fn co_simulation_reads_the_states_and_their_derivatives_of_the_instant() {
     let cs = Raw::<AdaptiveController>::started(&unique_name("cs-locals"), &[], &[]);
     let tau = ControllerParams::default().tau;
-    let vrs = [C::E.vr(), C::SW.vr(), C::DerW.vr(), C::ZHat.vr(), C::SZHat.vr()];
+    let vrs = [
+        C::E.vr(),
+        C::SW.vr(),
+        C::DerW.vr(),
+        C::ZHat.vr(),
+        C::SZHat.vr(),
+    ];
     let mut checked = 0;
     for k in 0..200 {
         let t = k as f64 * 1e-3;
