@@ -14,8 +14,9 @@
 #    leave their states to fmi3FreeInstance) under valgrind: any memcheck error or definitely
 #    lost block fails; its hostile-input fuzz test (tests/fuzz_fmi3.rs), 24 cases per FMU and
 #    24 model-exchange sequences of the plant; and the FMI 3.0 model-exchange test of both FMUs
-#    (tests/fmi3_me.rs) but the plant's 200,000-evaluation no-allocation loop (native only:
-#    ~80 s here).
+#    (tests/fmi3_me.rs) but the plant's two long loops, native only: the 200,000-evaluation
+#    no-allocation loop (~80 s here) and the 23 s RODAS4 master run twice (~65 s here), whose
+#    calls the other tests of the file make too.
 # 4. The hostile-input fuzz test (tests/fuzz_abi.rs) under valgrind for 24 cases per FMU: invalid
 #    reads or writes behind the pointer guards of the C ABI would show here.
 # 5. The plant's model-exchange test (tests/plant_me.rs) under valgrind: a model-exchange
@@ -48,7 +49,8 @@ CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=no -q" \
   PROPTEST_CASES=${VALGRIND_FUZZ_CASES:-24} cargo test --locked --test fuzz_fmi3
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q" \
-  cargo test --locked --test fmi3_me -- --skip the_integrators_path_does_not_allocate
+  cargo test --locked --test fmi3_me -- --skip the_integrators_path_does_not_allocate \
+  --skip fmi3_model_exchange_is_fmi2_model_exchange_bit_for_bit
 
 echo "valgrind.sh: fuzz_abi under valgrind memcheck"
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=no -q" \
