@@ -21,7 +21,8 @@ fmi2_slave::fmu_description! {
     experiment: (0.0, 30.0, 1e-3),
     variables: C::table(),
     // No directional derivative: in model exchange u(t) feeds back into the filter and the
-    // regressor, so the co-simulation step's Jacobian (u held) is not the one an importer needs.
+    // regressor, so the co-simulation step's Jacobian (u held, normalisers' derivatives left
+    // out) is not the exact one an importer would be promised.
     model_exchange: fmi2_slave::__model_description::ModelExchangeCapabilities {
         provides_directional_derivative: false,
         completed_integrator_step_not_needed: true,
