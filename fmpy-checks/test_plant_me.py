@@ -78,8 +78,15 @@ def cvode(path, rust, h, t_end):
                         input=zero_order_hold(rust), output=["x", "v", "z", "M"])
 
 
-@pytest.mark.parametrize("version", VERSIONS)
-@pytest.mark.parametrize("profile,h,t_end", [("sine", 1e-2, 6.0), ("ramp", 1e-2, 16.0), ("loaded", 1e-2, 30.0), ("loaded", 1e-3, 23.0)])
+# The 10 ms profiles on both archives; the 1 ms one (23,000 CVode restarts, ~20 s) on FMI 2.0
+# only: the FMI 3.0 archive's model exchange is FMI 2.0's bit for bit (the test below), and
+# scripts/interop.sh runs that profile on both archives in fmusim.
+CVODE_RUNS = [(version, *run) for run in [("sine", 1e-2, 6.0), ("ramp", 1e-2, 16.0),
+                                          ("loaded", 1e-2, 30.0)] for version in VERSIONS]
+CVODE_RUNS.append(("2.0", "loaded", 1e-3, 23.0))
+
+
+@pytest.mark.parametrize("version,profile,h,t_end", CVODE_RUNS)
 def test_cvode_matches_the_co_simulation(plant_fmus, tmp_path, version, profile, h, t_end):
     rust = rust_run(tmp_path, profile, h, t_end)
     res = cvode(plant_fmus[version], rust, h, t_end)
