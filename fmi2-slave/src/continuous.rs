@@ -56,6 +56,27 @@ impl<M: ModelExchange> Core<M> {
         M::info().description.variable(vr).map(|v| v.name)
     }
 
+    /// The end of initialization in a model-exchange instance: the first stretch of the
+    /// continuous-time system begins at the start time. No solver has run yet, so whether its
+    /// right-hand side differs from a previous one does not matter.
+    pub fn begin_first_stretch(&mut self) {
+        if self.interface == crate::Interface::ModelExchange {
+            let t = self.time;
+            let _ = self.model.enter_stretch(t);
+            self.outputs_stale = true;
+        }
+    }
+
+    /// The time the importer's solver evaluates at; refused if not finite.
+    pub fn set_time(&mut self, t: f64) -> Result<(), String> {
+        if !t.is_finite() {
+            return Err(format!("time = {t:?} is not finite"));
+        }
+        self.time = t;
+        self.outputs_stale = true;
+        Ok(())
+    }
+
     /// All-or-nothing: a non-finite value leaves the states as they were.
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
         if let Some(k) = x.iter().position(|v| !v.is_finite()) {

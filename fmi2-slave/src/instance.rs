@@ -220,11 +220,8 @@ impl<M: Model> Instance<M> {
         M: crate::ModelExchange,
     {
         let status = self.exit_initialization_mode();
-        if status <= Status::Warning && self.core.interface == Interface::ModelExchange {
-            let t = self.core.time;
-            // The first stretch: no solver has run yet, whether it differs does not matter.
-            let _ = self.core.model.enter_stretch(t);
-            self.core.outputs_stale = true;
+        if status <= Status::Warning {
+            self.core.begin_first_stretch();
         }
         status
     }

@@ -93,15 +93,14 @@ impl<M: ModelExchange> Instance<M> {
     }
 
     pub fn set_time(&mut self, t: f64) -> Status {
-        if let Err(s) = self.guard(Call::SetTime) {
+        const CALL: Call = Call::SetTime;
+        if let Err(s) = self.guard(CALL) {
             return s;
         }
-        if !t.is_finite() {
-            return self.fail(format_args!("fmi2SetTime: time = {t:?} is not finite"));
+        match self.core.set_time(t) {
+            Ok(()) => Status::Ok,
+            Err(msg) => self.fail(format_args!("{}: {msg}", CALL.c_name())),
         }
-        self.core.time = t;
-        self.core.outputs_stale = true;
-        Status::Ok
     }
 
     /// fmi2SetContinuousStates; all-or-nothing: a non-finite value leaves the states as they

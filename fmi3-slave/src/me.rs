@@ -5,9 +5,7 @@
 
 use crate::{Call, Instance};
 use fmi2_slave::core::Core;
-use fmi2_slave::{
-    Category, DirectionalArgs, Interface, ModelExchange, SlaveState, StateLayout, Status,
-};
+use fmi2_slave::{Category, DirectionalArgs, ModelExchange, SlaveState, StateLayout, Status};
 
 /// What fmi3UpdateDiscreteStates reports besides its status.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,11 +50,8 @@ impl<M: ModelExchange> Instance<M> {
     /// start time (the instance is in Event Mode).
     pub fn exit_initialization_mode_me(&mut self) -> Status {
         let status = self.exit_initialization_mode();
-        if status <= Status::Warning && self.core.interface == Interface::ModelExchange {
-            let t = self.core.time;
-            // No solver has run yet: whether the right-hand side differs does not matter.
-            let _ = self.core.model.enter_stretch(t);
-            self.core.outputs_stale = true;
+        if status <= Status::Warning {
+            self.core.begin_first_stretch();
         }
         status
     }
@@ -112,15 +107,10 @@ impl<M: ModelExchange> Instance<M> {
         if let Err(s) = self.guard(CALL) {
             return s;
         }
-        if !t.is_finite() {
-            return self.fail(format_args!(
-                "{}: time = {t:?} is not finite",
-                CALL.c_name()
-            ));
+        match self.core.set_time(t) {
+            Ok(()) => Status::Ok,
+            Err(msg) => self.fail(format_args!("{}: {msg}", CALL.c_name())),
         }
-        self.core.time = t;
-        self.core.outputs_stale = true;
-        Status::Ok
     }
 
     /// fmi3SetContinuousStates; all-or-nothing: a non-finite value leaves the states as they
