@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::raw::Raw;
+use common::raw::{PLANT_ME_KNOWNS, PLANT_ME_UNKNOWNS, Raw};
 use common::unique_name;
 use fmi2_slave::{Model, ModelExchange};
 use fmi3_slave::sys::*;
@@ -608,19 +608,7 @@ fn wrong_sizes_and_non_finite_values_are_refused_and_change_nothing() {
 /// with an extra load, and a seed over all knowns at once.
 #[test]
 fn the_directional_derivative_is_fmi2s() {
-    let unknowns = [
-        P::DerX.vr(),
-        P::DerV.vr(),
-        P::DerZ.vr(),
-        P::X.vr(),
-        P::Vel.vr(),
-        P::A.vr(),
-        P::F.vr(),
-        P::Z.vr(),
-        P::M.vr(),
-        P::Theta.vr(),
-    ];
-    let knowns = [P::X.vr(), P::Vel.vr(), P::Z.vr(), P::U.vr(), P::MLoad.vr()];
+    let (unknowns, knowns) = (PLANT_ME_UNKNOWNS, PLANT_ME_KNOWNS);
     let three = Me3::initialized(&[]);
     let two = Me2::initialized(&unique_name("fmi2-jac"), &[]);
     three.event(false);

@@ -125,19 +125,7 @@ fn model_exchange_integrated_by_rodas4_matches_the_co_simulation() {
 /// sliding, presliding and after a load step with an extra load.
 #[test]
 fn the_directional_derivative_matches_finite_differences() {
-    let unknowns = [
-        P::DerX.vr(),
-        P::DerV.vr(),
-        P::DerZ.vr(),
-        P::X.vr(),
-        P::Vel.vr(),
-        P::A.vr(),
-        P::F.vr(),
-        P::Z.vr(),
-        P::M.vr(),
-        P::Theta.vr(),
-    ];
-    let knowns = [P::X.vr(), P::Vel.vr(), P::Z.vr(), P::U.vr(), P::MLoad.vr()];
+    let (unknowns, knowns) = (PLANT_ME_UNKNOWNS, PLANT_ME_KNOWNS);
     let scale = [1.0, 1e-3, 1e-6, 1.0, 1.0];
     let me = Me::initialized(&unique_name("me-dd"), &[]);
     me.event_iteration();

@@ -10,6 +10,28 @@ use model_description::Causality;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 
+/// The plant's unknowns of model exchange (the state derivatives, then every output) and its
+/// knowns (the states, then the inputs), for the directional-derivative tests.
+pub const PLANT_ME_UNKNOWNS: [u32; 10] = {
+    use fmu_plant::variables::PlantVar as P;
+    [
+        P::DerX.vr(),
+        P::DerV.vr(),
+        P::DerZ.vr(),
+        P::X.vr(),
+        P::Vel.vr(),
+        P::A.vr(),
+        P::F.vr(),
+        P::Z.vr(),
+        P::M.vr(),
+        P::Theta.vr(),
+    ]
+};
+pub const PLANT_ME_KNOWNS: [u32; 5] = {
+    use fmu_plant::variables::PlantVar as P;
+    [P::X.vr(), P::Vel.vr(), P::Z.vr(), P::U.vr(), P::MLoad.vr()]
+};
+
 /// Value references of `names` in `M`'s description, in that order; panics on a name that is
 /// not one of its outputs.
 pub fn output_vrs<M: Model, const N: usize>(names: [&str; N]) -> [u32; N] {
