@@ -809,8 +809,9 @@ impl Crate {
                 (Target::Module(m), &path[k..])
             }
             first => {
-                // A name in scope: a child module or a `use` binding, here or (for inline
-                // modules' and bodies' sake) nowhere else: Rust 2018 paths start in the module.
+                // A name in scope: a child module or a `use` binding of this module (a `use`
+                // inside a function body counts as the module's). Anything else is another
+                // crate, the prelude, or a local name.
                 let m = &self.modules[from];
                 if let Some(&c) = m.children.get(first) {
                     (Target::Module(c), &path[1..])
