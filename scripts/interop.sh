@@ -23,6 +23,11 @@
 #    fmpy's model exchange of the same controller under the same file (simulate_fmu, CVode) to
 #    1e-9 of its largest value, the time event recorded with M_hat = M0 up to it; and the FMI
 #    3.0 controller's runs equal to their FMI 2.0 twins to 1e-12.
+# 6. the controller's default runs: the FMU alone with its default experiment (0-30 s, 1 ms)
+#    and only the case set, every case, both standards, as model exchange with --solver euler
+#    and with --solver cvode, and as co-simulation: each must exit with status 0 (fmusim stops
+#    at any status but OK) and pass default_runs.py (at 30 s, finite outputs, |u| within the
+#    thrust limit, every estimate within its declared min/max).
 #
 # Every fmusim run must exit with status 0. fmusim is not on any package registry: its path is
 # $FMUSIM (point it at your build; CI sets it); its runtime libraries come from apt.
@@ -109,5 +114,18 @@ for starts in "case 5" "case 6 cal_T 5.005"; do
   $py fmpy-checks/interop.py me-controller-compare "$out/$name.csv" "$inputs" "${kv[@]}" \
     || status=1
   $py fmpy-checks/interop.py same "$out/$name.csv" "$out/${name}_fmi3.csv" || status=1
+done
+# The controller's default runs (README, "The default runs").
+for fmu in AdaptiveController 3.0/AdaptiveController; do
+  std=fmi2; [ "$fmu" = AdaptiveController ] || std=fmi3
+  for case in 1 2 3 4 5 6; do
+    for run in "me --solver euler" "me --solver cvode" "cs"; do
+      read -r -a how <<<"$run"
+      name="default_${std}_case${case}_${how[0]}${how[2]:+_${how[2]}}"
+      sim_as "${how[0]}" "$name" "$fmu" "${how[@]:1}" --start-value case "$case" || status=1
+      $py fmpy-checks/default_runs.py check "target/fmu/$fmu.fmu" "$out/$name.csv" "fmusim $name" \
+        || status=1
+    done
+  done
 done
 exit $status

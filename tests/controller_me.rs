@@ -376,17 +376,95 @@ fn fmu_state_round_trips_and_what_is_not_offered_is_refused() {
     assert_logged(&name, "('states.af') = NaN is not finite");
     assert_eq!(ctrl.states(&mut x), OK);
     assert_eq!(x, POINT[6..]);
-    // Case IV's estimate driven to zero by the importer: the derivatives name it.
+    // Case IV's estimate driven to zero and below by the importer: it acts as its lower bound
+    // (u as with theta1_hat = theta1_min) and its rate points back in.
     let iv = ControlCase::AdaptiveScaledGain.index() as i32;
-    let name = unique_name("me-ctrl-iv");
-    let ctrl = CtrlMe::initialized_with(&name, &[], &[(C::Case.vr(), iv)]);
+    let ctrl = CtrlMe::initialized_with(&unique_name("me-ctrl-iv"), &[], &[(C::Case.vr(), iv)]);
     ctrl.event_iteration();
+    let theta1_min = ControllerParams::default().theta1_projection.min;
+    let mut u_at = [0.0; 2];
     let mut x = POINT[6..].to_vec();
-    x[2] = 0.0;
-    assert_eq!(ctrl.set_states(&x), OK);
-    assert_eq!(ctrl.derivatives(&mut dx), ERROR);
-    assert_logged(&name, "theta1_hat = 0 at t = 0");
+    for (k, theta1) in [theta1_min, 0.0, -3.0].into_iter().enumerate() {
+        x[2] = theta1;
+        assert_eq!(ctrl.set_states(&x), OK);
+        assert_eq!(ctrl.derivatives(&mut dx), OK, "theta1_hat = {theta1}");
+        let mut u = [0.0; 2];
+        assert_eq!(ctrl.0.get(&[C::U.vr(), C::Theta1Hat.vr()], &mut u), OK);
+        if k == 0 {
+            u_at = u;
+        } else {
+            assert_eq!(u, u_at, "theta1_hat = {theta1} acts as {theta1_min}");
+            assert!(dx[2] > 0.0, "theta1_hat = {theta1}: rate {}", dx[2]);
+        }
+    }
+    assert_eq!(u_at[1], theta1_min);
     assert_eq!(STATE_NAMES[2], "theta1_hat");
+}
+
+/// The controller alone (x = v = a = 0) under explicit Euler, as an importer's fixed-step
+/// solver integrates it: at the DefaultExperiment's 1 ms every call is fmi2OK for 30 s; at
+/// 40 ms (above 2 sigma1/sigma0 = 6.3 ms) the u_f filter grows by |1 - h sigma0/sigma1| = 11.6
+/// a step, and within a few steps fmi2GetDerivatives returns fmi2Warning with a warning that
+/// names the filter, its limit and the step; when the rate finally overflows, the error names
+/// the same cause.
+#[test]
+fn an_unstable_importer_step_is_named() {
+    fn euler(h: f64, t_end: f64) -> (String, Vec<(f64, fmi2_slave::sys::fmi2Status)>) {
+        let name = unique_name(&format!("me-ctrl-euler-{h}"));
+        let ctrl = CtrlMe::initialized(&name, &[]);
+        assert_eq!(ctrl.event_iteration(), None);
+        let (mut x, mut dx) = ([0.0; NX], [0.0; NX]);
+        assert_eq!(ctrl.states(&mut x), OK);
+        let mut not_ok = Vec::new();
+        let steps = (t_end / h).round() as usize;
+        for k in 0..=steps {
+            let t = k as f64 * h;
+            assert_eq!(ctrl.set_time(t), OK);
+            assert_eq!(ctrl.set_states(&x), OK);
+            let s = ctrl.derivatives(&mut dx);
+            if s != OK {
+                not_ok.push((t, s));
+                if s == ERROR {
+                    break;
+                }
+            }
+            assert_eq!(ctrl.completed_integrator_step(), OK);
+            for i in 0..NX {
+                x[i] += h * dx[i];
+            }
+        }
+        (name, not_ok)
+    }
+    let (_, quiet) = euler(1e-3, 30.0);
+    assert_eq!(quiet, [], "1 ms: every call fmi2OK");
+    let (name, statuses) = euler(0.04, 60.0);
+    assert_eq!(statuses.first().map(|s| s.1), Some(WARNING), "{statuses:?}");
+    assert!(statuses[0].0 <= 0.2, "warned within 5 steps: {statuses:?}");
+    for part in [
+        "the importer's integration is unstable",
+        "der(states.u_f) (the filter u/(sigma1 s + sigma0) of eq 18",
+        "stability limit 2 sigma1/sigma0 = 6.3246e-3 s",
+        "steps of h = 4.0000e-2 s",
+    ] {
+        assert_logged(&name, part);
+    }
+    let last = statuses.last().expect("the run ended");
+    assert_eq!(last.1, ERROR, "overflow: {statuses:?}");
+    assert_eq!(
+        statuses.len(),
+        2,
+        "one warning, then the error: {statuses:?}"
+    );
+    assert_logged(&name, "a rate beyond the range of a double");
+    let lines = common::log_lines(&name);
+    let error = lines
+        .iter()
+        .find(|l| l.contains("beyond the range"))
+        .expect("logged");
+    assert!(
+        error.contains("2 sigma1/sigma0") && error.contains("h = 4.0000e-2 s"),
+        "{error}"
+    );
 }
 
 /// In co-simulation too the states and their derivatives read as variables are those of the

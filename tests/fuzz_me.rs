@@ -8,7 +8,10 @@
 //! The mode bookkeeping ([`Reference`], [`check`]) is one for both FMUs; what differs, the
 //! states, inputs, derivatives and time events, is each FMU's [`Spec`]: the plant's against
 //! test-support's independent LuGre model ([`PlantSpec`]), the controller's against the
-//! plain-Rust `Controller` it wraps ([`ControllerSpec`], cases V and VI).
+//! plain-Rust `Controller` it wraps ([`ControllerSpec`], every case). The controller's states are
+//! drawn around their nominals, past their projection bounds and as large as +-1e300, its inputs
+//! up to +-1e300: with finite values its derivatives and outputs must be finite and every call
+//! that the standard allows fmi2OK (a state outside its bounds acts as the bound).
 
 mod common;
 
@@ -22,6 +25,7 @@ use fmu_controller::controller::{
     Controller, ControllerInputs, NX, STATE_NAMES, initial_continuous_states,
 };
 use fmu_controller::params::{ControlCase, ControllerParams};
+use fmu_controller::step_watch::{self, StepWatch};
 use fmu_controller::variables::ControllerVar as C;
 use fmu_plant::LuGreMover;
 use fmu_plant::variables::PlantVar as P;
@@ -51,6 +55,11 @@ trait Spec: Clone + Debug + Sized {
     /// Calls of this FMU only (its own inputs and outputs).
     type Extra: Clone + Debug + 'static;
     const NX: usize;
+    /// The status of a successful fmi2GetDerivatives at `t` that answered `dx`: fmi2OK unless
+    /// the model's watch of the importer's integration warns.
+    fn derivatives_status(&mut self, _t: f64, _dx: &[f64]) -> fmi2Status {
+        OK
+    }
     /// Relative tolerance of the FMU's derivatives against the reference's, and the magnitude
     /// below which it is absolute.
     const RTOL: f64;
@@ -275,7 +284,7 @@ fn controller_layout() -> &'static ([u32; NX], [u32; NX], [f64; NX]) {
     })
 }
 
-/// The controller in case V or VI: its 11 states, inputs x, v, a and mass_known.
+/// The controller in any case: its 11 states, inputs x, v, a and mass_known.
 #[derive(Clone, Debug)]
 struct ControllerSpec {
     /// The case this test case sets at every fmi2SetupExperiment in Instantiated.
@@ -288,6 +297,8 @@ struct ControllerSpec {
     /// mass_known as the last event iteration took it: case VI's estimator mode, and whether
     /// the calibration's end is a time event.
     stretch_known: bool,
+    /// The FMU's watch of the importer's integration, fed the same derivatives.
+    watch: StepWatch,
 }
 
 #[derive(Clone, Debug)]
@@ -310,6 +321,7 @@ impl ControllerSpec {
             inputs: ControllerInputs::default(),
             mass_known: false,
             stretch_known: false,
+            watch: StepWatch::default(),
         }
     }
 
@@ -385,12 +397,30 @@ impl Spec for ControllerSpec {
         self.x.copy_from_slice(x);
     }
 
+    /// Every finite state and input has finite derivatives (the draws stay where no rate
+    /// overflows a double).
     fn derivatives(&self, t: f64, stretch: Option<f64>) -> Option<Vec<f64>> {
         let mut dx = [f64::NAN; NX];
-        self.plain()
-            .continuous_rates(t, &self.inputs, stretch.unwrap_or(t), &mut dx)
-            .ok()?;
-        dx.iter().all(|d| d.is_finite()).then(|| dx.to_vec())
+        let answer = self
+            .plain()
+            .continuous_rates(t, &self.inputs, stretch.unwrap_or(t), &mut dx);
+        assert!(
+            answer.is_ok() && dx.iter().all(|d| d.is_finite()),
+            "{:?} at t = {t}: {answer:?}, {dx:?} for states {:?} and inputs {:?}",
+            self.case,
+            self.x,
+            self.inputs
+        );
+        Some(dx.to_vec())
+    }
+
+    fn derivatives_status(&mut self, t: f64, dx: &[f64]) -> fmi2Status {
+        let (filters, n) = step_watch::filters(&self.params());
+        let dx: &[f64; NX] = dx.try_into().expect("NX derivatives");
+        match self.watch.observe(t, dx, &filters[..n]) {
+            Some(_) => WARNING,
+            None => OK,
+        }
     }
 
     fn jacobian_column(&self, _: f64, _: Option<f64>, _: usize) -> Option<Vec<f64>> {
@@ -422,25 +452,42 @@ impl Spec for ControllerSpec {
         }
     }
 
-    /// Around the nominals; theta2_hat sometimes not positive (case V refuses its
-    /// derivatives), M_hat and kF_hat sometimes outside their projection bounds.
+    /// Around the nominals (M_hat, kF_hat sometimes outside their projection bounds), and
+    /// each state at times anywhere: past its bounds or as large as +-1e300.
     fn good_states() -> BoxedStrategy<Vec<f64>> {
-        (
+        let near = (
             (-1e-2..1e-2f64, -2e-5..2e-5f64, 0.2..2.0f64, -1e-4..1e-4f64),
             (-0.5..0.5f64, -0.2..2.0f64, -2.0..2.0f64, -2.0..2.0f64),
             (-2.0..2.0f64, 0.3..12.0f64, 0.1..6.0f64),
         )
             .prop_map(|((w, z, th1, uf), (q, th2, yf, af), (ff, m, kf))| {
                 vec![w, z, th1, uf, q, th2, yf, af, ff, m, kf]
+            });
+        let anywhere = prop_oneof![
+            2 => -20.0..20.0f64,
+            1 => (any::<bool>(), -300..=300i32)
+                .prop_map(|(neg, k)| if neg { -1.0 } else { 1.0 } * 10f64.powi(k)),
+            1 => Just(0.0),
+        ];
+        (near, prop::collection::vec((any::<u8>(), anywhere), NX))
+            .prop_map(|(mut x, wild)| {
+                for (slot, (pick, value)) in x.iter_mut().zip(wild) {
+                    if pick < 40 {
+                        *slot = value;
+                    }
+                }
+                x
             })
             .boxed()
     }
 
-    /// Measurements in range, far out of it (clamped by the protection), and NaN.
+    /// Measurements in range, far out of it (clamped by the protection) up to +-1e300, and NaN.
     fn input_values() -> BoxedStrategy<(usize, f64)> {
         let value = prop_oneof![
             8 => -1.0..1.0f64,
             2 => -1e3..1e3f64,
+            1 => (any::<bool>(), 3..=300i32)
+                .prop_map(|(neg, k)| if neg { -1.0 } else { 1.0 } * 10f64.powi(k)),
             1 => Just(f64::NAN),
             1 => Just(f64::INFINITY),
         ];
@@ -477,8 +524,13 @@ impl Spec for ControllerSpec {
             }
             ControllerOp::GetU => {
                 let in_mode = r.in_any(&[Init, Event, Continuous, Terminated]);
-                let want = in_mode.then(|| r.model.plain().outputs(r.time, &r.model.inputs).u);
-                let ok = want.is_some_and(f64::is_finite);
+                let want = in_mode.then(|| {
+                    let plain = r.model.plain();
+                    let u = plain.projected().outputs(r.time, &r.model.inputs).u;
+                    assert!(u.is_finite(), "u = {u} for {:?}", r.model);
+                    u
+                });
+                let ok = want.is_some();
                 let mut u = [f64::NAN];
                 let s = inst.get(&[C::U.vr()], &mut u);
                 if let (true, Some(want)) = (ok, want) {
@@ -765,7 +817,11 @@ fn check<S: Spec>(
                     );
                 }
             }
-            (s, expect(want.is_some()))
+            let expected = match &want {
+                Some(dx) => r.model.derivatives_status(r.time, dx),
+                None => ERROR,
+            };
+            (s, expected)
         }
         Op::CompletedIntegratorStep => {
             let ok = r.mode == Continuous;
@@ -919,14 +975,12 @@ proptest! {
         ..ProptestConfig::default()
     })]
 
-    /// The controller in case V or VI: the time event at cal_T, M_hat = M0 on entering a
-    /// calibrating stretch, the derivatives of the plain-Rust controller, no directional
-    /// derivative.
+    /// The controller in every case: the time event at cal_T, M_hat = M0 on entering a
+    /// calibrating stretch, the derivatives of the plain-Rust controller (finite, fmi2OK, for
+    /// every finite state and input), no directional derivative.
     #[test]
     fn controller_model_exchange_answers_random_call_sequences_by_the_standard(
-        case in prop::sample::select(
-            vec![ControlCase::MassEstimator, ControlCase::MassFrictionEstimator]
-        ),
+        case in prop::sample::select(ControlCase::ALL.to_vec()),
         ops in prop::collection::vec(op::<ControllerSpec>(), 1..60)
     ) {
         prop_assert_eq!(ControllerParams::default().vi.cal_T, CAL_T);

@@ -181,6 +181,12 @@ pub trait ModelExchange: Model {
     /// side, as CVode does, would otherwise interpolate across the jump).
     fn enter_stretch(&mut self, t: f64) -> bool;
 
+    /// Called after each fmi2GetDerivatives (fmi3GetContinuousStateDerivatives) that
+    /// succeeded, with its time and derivatives: a model may watch how the importer's own
+    /// integration goes and tell it through `log` (a warning makes the call return
+    /// fmi2Warning). Default: nothing.
+    fn watch_derivatives(&mut self, _t: f64, _dx: &[f64], _log: &mut crate::Log) {}
+
     /// The directional derivative sum_j d unknown_i / d known_j seed_j at time `t`, from the
     /// model's own partial derivatives. The layer has checked that every unknown is an output
     /// or a state derivative and every known an input or a state.

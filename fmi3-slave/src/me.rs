@@ -142,7 +142,11 @@ impl<M: ModelExchange> Instance<M> {
             return s;
         }
         match self.core.derivatives(dx) {
-            Ok(()) => self.finish(),
+            Ok(()) => {
+                let t = self.core.time;
+                self.core.model.watch_derivatives(t, dx, &mut self.log);
+                self.finish()
+            }
             Err(msg) => self.fail(format_args!("{}: {msg}", CALL.c_name())),
         }
     }

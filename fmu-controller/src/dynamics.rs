@@ -114,7 +114,17 @@ impl<'a> ControllerOde<'a> {
         if !self.p.case.adapts_theta1() {
             return (0.0, false);
         }
-        let rate = observer::theta1_hat_dot(self.p.gamma1, s.r, y[Z_HAT], s.z_m) / s.norm1;
+        let mut rate = observer::theta1_hat_dot(self.p.gamma1, s.r, y[Z_HAT], s.z_m) / s.norm1;
+        if !rate.is_finite() {
+            // The product overflowed (inf/inf, a z_m of 1e300 from an importer's state): the
+            // same normalised rate from scaled factors.
+            let pr = &self.p.protection;
+            rate = -protection::normalised_rate_of_large(
+                self.p.gamma1,
+                (s.r * y[Z_HAT], pr.theta1_regressor_scale),
+                (s.z_m - y[Z_HAT], pr.theta1_error_scale),
+            );
+        }
         projection::project_rate(&self.p.theta1_projection, y[THETA1_HAT], rate)
     }
 

@@ -8,6 +8,7 @@ use crate::params::{
 };
 use crate::protection;
 use crate::spr_verdict::{SprCheck, SprVerdict};
+use crate::step_watch::StepWatch;
 use crate::variables::{CASE_TYPE, ControllerVar as C, HOLD_TYPE, REGRESSOR_TYPE, SPR_CHECK_TYPE};
 use fmi2_slave::{FmuInfo, Log, Model, ModelExchange};
 
@@ -73,6 +74,9 @@ pub struct AdaptiveController {
     /// Model exchange: the inputs when that stretch began (x, v, a, x_ref, v_ref, a_ref,
     /// mass_known), to tell the importer's solver when an event changed them.
     stretch_inputs: [f64; 7],
+    /// Model exchange: how the importer's integration goes (a diagnosis, not saved in a
+    /// serialized FMU state).
+    watch: StepWatch,
 }
 
 impl AdaptiveController {
@@ -233,6 +237,7 @@ impl Model for AdaptiveController {
             states: [0.0; NX],
             stretch_time: None,
             stretch_inputs: [f64::NAN; 7],
+            watch: StepWatch::default(),
         }
     }
 
@@ -276,6 +281,8 @@ impl Model for AdaptiveController {
         let Some(controller) = &self.controller else {
             return;
         };
+        // In model exchange an estimate may lie outside its bounds: it acts as the bound.
+        let controller = controller.projected();
         let out = controller.outputs(t, &self.inputs());
         let v = &mut self.values;
         v[C::U.index()] = out.u;
@@ -441,7 +448,32 @@ impl ModelExchange for AdaptiveController {
             .map_err(|_| format!("the controller has {NX} states"))?;
         let start = self.stretch_time.unwrap_or(t);
         c.continuous_rates(t, &self.inputs(), start, dx)
-            .map_err(|e| e.to_string())
+            .map_err(|e| e.to_string())?;
+        if let Some(k) = dx.iter().position(|r| !r.is_finite()) {
+            let mut states = self.states;
+            c.write_continuous_states(&mut states);
+            let name = crate::controller::STATE_NAMES[k];
+            let mut msg = format!(
+                "der(states.{name}) = {:?}: a rate beyond the range of a double, from states \
+                 too large to evaluate (states.{name} = {:e})",
+                dx[k], states[k]
+            );
+            if let Some(found) = self.watch.finding() {
+                msg = format!("{msg}; {found}");
+            }
+            return Err(msg);
+        }
+        Ok(())
+    }
+
+    fn watch_derivatives(&mut self, t: f64, dx: &[f64], log: &mut Log) {
+        let (Some(c), Ok(dx)) = (&self.controller, <&[f64; NX]>::try_from(dx)) else {
+            return;
+        };
+        let (filters, n) = crate::step_watch::filters(c.params());
+        if let Some(found) = self.watch.observe(t, dx, &filters[..n]) {
+            log.warning(format_args!("{found}"));
+        }
     }
 
     fn next_time_event(&self, t: f64) -> Option<f64> {

@@ -22,6 +22,7 @@ pub mod protection;
 pub mod reference;
 pub mod spr;
 pub mod spr_verdict;
+pub mod step_watch;
 pub mod variables;
 
 pub use fmu::{AdaptiveController, description, fmu_info};

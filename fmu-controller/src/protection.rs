@@ -24,6 +24,23 @@ pub fn normaliser(phi: f64, phi_n: f64, eps: f64, eps_n: f64) -> f64 {
     (p * p + e * e).max(1.0)
 }
 
+/// gamma phi eps / m^2 for factors whose product overflows a double, computed from the scaled
+/// factors a = phi/phi_n, b = eps/eps_n as gamma phi_n eps_n ab/(a^2 + b^2) (m^2 = a^2 + b^2
+/// there); 0 in the limit of a factor that is itself infinite. Bounded by gamma phi_n eps_n/2.
+pub fn normalised_rate_of_large(
+    gamma: f64,
+    (phi, phi_n): (f64, f64),
+    (eps, eps_n): (f64, f64),
+) -> f64 {
+    let (a, b) = (phi / phi_n, eps / eps_n);
+    let c = a.abs().max(b.abs());
+    if !c.is_finite() || c == 0.0 {
+        return 0.0;
+    }
+    let (a, b) = (a / c, b / c);
+    gamma * phi_n * eps_n * (a * b / (a * a + b * b))
+}
+
 /// The normalisers of eq 17 (regressor r z_hat, error z_m - z_hat) and eq 28 (regressor phi,
 /// measured a).
 pub fn normalisers(p: &ControllerParams, phi1: f64, eps1: f64, phi2: f64, a: f64) -> (f64, f64) {
@@ -104,6 +121,25 @@ mod tests {
                 "{phi} {eps}: {rate}"
             );
         }
+    }
+
+    #[test]
+    fn the_rate_of_large_factors_is_the_normalised_rate() {
+        // Where the product does not overflow both forms agree.
+        let (phi, eps) = ((3e4, 10.0), (7e2, 1e-3));
+        let direct = 5e5 * phi.0 * eps.0 / normaliser(phi.0, phi.1, eps.0, eps.1);
+        let scaled = normalised_rate_of_large(5e5, phi, eps);
+        assert!(
+            (direct - scaled).abs() <= 1e-12 * direct.abs(),
+            "{direct} {scaled}"
+        );
+        // Where it does (a z_m of 1e300): finite, within the bound, and 0 for an infinite factor.
+        let big = normalised_rate_of_large(5e5, (1.5, 10.0), (-1e300, 1e-3));
+        assert!(big.is_finite() && big.abs() <= 5e5 * 10.0 * 1e-3 / 2.0);
+        assert_eq!(
+            normalised_rate_of_large(5e5, (1.5, 10.0), (f64::INFINITY, 1e-3)),
+            0.0
+        );
     }
 
     #[test]

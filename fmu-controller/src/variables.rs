@@ -122,6 +122,47 @@ const D: ControllerParams = ControllerParams::DEFAULT;
 /// Case VI's defaults.
 const VI: crate::params::ViParams = D.vi;
 
+const fn lesser(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
+const fn greater(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
+/// The estimates' declared ranges (min/max): their projection bounds with the default
+/// parameters, so that an importer can check them. An output that means different estimates
+/// in different cases declares the range that holds them all. With other bounds, or a
+/// projection switched off, the estimates follow those instead (README, "Protected
+/// adaptation"); in model exchange a state may pass its bound by the solver's error, as FMI
+/// allows a continuous state to, and acts as the bound.
+const Z_HAT_MAX: f64 = D.Fs / (D.sigma0 * D.theta1_projection.min);
+const THETA1: (f64, f64) = (D.theta1_projection.min, D.theta1_projection.max);
+const THETA2: (f64, f64) = (D.theta2_projection.min, D.theta2_projection.max);
+/// Case VI's theta1_hat = M0/(kF_hat M_hat).
+const THETA1_ANY: (f64, f64) = (
+    lesser(THETA1.0, D.M0 / (VI.kF_max * VI.M_max)),
+    greater(THETA1.1, D.M0 / (VI.kF_min * VI.M_min)),
+);
+/// Case VI's theta2_hat = 1/M_hat.
+const THETA2_ANY: (f64, f64) = (
+    lesser(THETA2.0, 1.0 / VI.M_max),
+    greater(THETA2.1, 1.0 / VI.M_min),
+);
+/// M0 (I-III), M0/theta1_hat (IV), 1/theta2_hat (V), case VI's M_hat.
+const M_ANY: (f64, f64) = (
+    lesser(
+        lesser(D.M0 / THETA1.1, 1.0 / THETA2.1),
+        lesser(VI.M_min, D.M0),
+    ),
+    greater(
+        greater(D.M0 / THETA1.0, 1.0 / THETA2.0),
+        greater(VI.M_max, D.M0),
+    ),
+);
+/// kF_hat is 1 outside case VI.
+const KF_ANY: (f64, f64) = (lesser(VI.kF_min, 1.0), greater(VI.kF_max, 1.0));
+
 /// A Boolean input (discrete, start false).
 const fn input_boolean(name: &'static str, description: &'static str) -> V {
     let mut v = V::input_real(name, 0.0, "", description);
@@ -211,23 +252,24 @@ variables! {
         ZHat => V::output_real("z_hat", "m", "Observed bristle deflection")
             .state_depends(&["states.z_hat"])
             .initial_depends(&["case", "z_hat0"])
-            .nominal(1e-5),
+            .nominal(1e-5)
+            .bounds(Some(-Z_HAT_MAX), Some(Z_HAT_MAX)),
         Theta1Hat => V::output_real("theta1_hat", "1", "Normal-force scale estimate (eq 17)")
             // In case VI, theta1_hat = M0/(kF_hat M_hat) from its own initial estimates.
             .state_depends(&["states.theta1_hat", "states.M_hat", "states.kF_hat"])
             .initial_depends(&["case", "M0", "M_hat0", "kF_hat0", "theta1_hat0"])
-            .nominal(1.0),
-        // theta2_hat and M_hat stay positive (case V refuses a step that would end otherwise).
+            .nominal(1.0)
+            .bounds(Some(THETA1_ANY.0), Some(THETA1_ANY.1)),
         Theta2Hat => V::output_real("theta2_hat", "1/kg", "Inverse-mass estimate (eq 28)")
             .state_depends(&["states.theta2_hat", "states.M_hat"])
             .initial_depends(&["M_hat0", "theta2_hat0"])
             .nominal(1.0)
-            .bounds(Some(0.0), None),
+            .bounds(Some(THETA2_ANY.0), Some(THETA2_ANY.1)),
         MHat => V::output_real("M_hat", "kg", "Mass that scales H(s): M0 (I-III), M0/theta1_hat (IV), 1/theta2_hat (V)")
             .state_depends(&["states.theta1_hat", "states.theta2_hat", "states.M_hat"])
             .initial_depends(&["case", "M0", "M_hat0", "theta1_hat0", "theta2_hat0"])
             .nominal(1.0)
-            .bounds(Some(0.0), None),
+            .bounds(Some(M_ANY.0), Some(M_ANY.1)),
         ZM => V::output_real("z_m", "m", "Filtered bristle model z_m = u_f - a_f (eq 18-19)")
             .depends(&["v"])
             .state_depends(&["states.u_f", "states.q", "states.theta2_hat"])
@@ -289,7 +331,8 @@ variables! {
         KFHat => V::output_real("kF_hat", "1", "Case VI: friction-level estimate, true over nominal friction (1 in I-V)")
             .state_depends(&["states.kF_hat"])
             .initial_depends(&["kF_hat0"])
-            .nominal(1.0),
+            .nominal(1.0)
+            .bounds(Some(KF_ANY.0), Some(KF_ANY.1)),
         CalT => V::parameter_real("cal_T", VI.cal_T, "s",
             "Case VI: calibration window [0, cal_T) in which M = M0 is assumed and kF_hat adapts (the input mass_known also opens it)")
             .bounds(Some(0.0), None),
@@ -346,16 +389,21 @@ variables! {
         // first six, case VI w, z_hat and its own five; the others keep their values. Their
         // initial values come from the parameters (z_hat0, theta1_hat0, ...).
         SW => V::state_real("states.w", "m", "Lag state of Ki/(tau s + 1) acting on e").initial_depends_all().nominal(1e-3),
-        SZHat => V::state_real("states.z_hat", "m", "Observed bristle deflection z_hat (eq 16)").initial_depends_all().nominal(1e-5),
-        STheta1Hat => V::state_real("states.theta1_hat", "1", "Cases I-V: normal-force scale estimate (eq 17)").initial_depends_all().nominal(1.0),
+        SZHat => V::state_real("states.z_hat", "m", "Observed bristle deflection z_hat (eq 16)").initial_depends_all().nominal(1e-5)
+            .bounds(Some(-Z_HAT_MAX), Some(Z_HAT_MAX)),
+        STheta1Hat => V::state_real("states.theta1_hat", "1", "Cases I-V: normal-force scale estimate (eq 17)").initial_depends_all().nominal(1.0)
+            .bounds(Some(THETA1.0), Some(THETA1.1)),
         SUF => V::state_real("states.u_f", "m", "Cases I-V: filtered control u/(sigma1 s + sigma0) (eq 18)").initial_depends_all().nominal(1e-5),
         SQ => V::state_real("states.q", "m/s", "Cases I-V: state of the filtered derivative a_f (eq 19)").initial_depends_all().nominal(0.3),
-        STheta2Hat => V::state_real("states.theta2_hat", "1/kg", "Cases I-V: inverse-mass estimate (eq 28)").initial_depends_all().nominal(1.0),
+        STheta2Hat => V::state_real("states.theta2_hat", "1/kg", "Cases I-V: inverse-mass estimate (eq 28)").initial_depends_all().nominal(1.0)
+            .bounds(Some(THETA2.0), Some(THETA2.1)),
         SYf => V::state_real("states.yf", "N", "Case VI: filtered u - sigma2 v").initial_depends_all().nominal(1.0),
         SAf => V::state_real("states.af", "m/s2", "Case VI: filtered measured acceleration").initial_depends_all().nominal(1.0),
         SFf => V::state_real("states.ff", "N", "Case VI: filtered sliding-friction shape").initial_depends_all().nominal(1.0),
-        SMHat => V::state_real("states.M_hat", "kg", "Case VI: mass estimate").initial_depends_all().nominal(1.0),
-        SKFHat => V::state_real("states.kF_hat", "1", "Case VI: friction-level estimate").initial_depends_all().nominal(1.0),
+        SMHat => V::state_real("states.M_hat", "kg", "Case VI: mass estimate").initial_depends_all().nominal(1.0)
+            .bounds(Some(VI.M_min), Some(VI.M_max)),
+        SKFHat => V::state_real("states.kF_hat", "1", "Case VI: friction-level estimate").initial_depends_all().nominal(1.0)
+            .bounds(Some(VI.kF_min), Some(VI.kF_max)),
         // Their derivatives, in the same order: the state vector.
         DerW => V::derivative("der(states.w)", "states.w", "m/s", "(e - w)/tau")
             .depends(&["x", "x_ref"]).state_depends(&["states.w"]).initial_depends_all(),

@@ -40,8 +40,15 @@ pub struct Normalized {
 
 pub fn normalized(eps: f64, reg: f64, nu: f64) -> Normalized {
     let m2 = 1.0 + nu * reg * reg;
+    let value = eps * reg / m2;
     Normalized {
-        value: eps * reg / m2,
+        // inf/inf for a regressor of 1e200 (a model-exchange state): the same value, eps/(1/reg
+        // + nu reg), which does not overflow.
+        value: if value.is_finite() {
+            value
+        } else {
+            eps / (1.0 / reg + nu * reg)
+        },
         d_eps: reg / m2,
         d_reg: eps * (1.0 - nu * reg * reg) / (m2 * m2),
     }

@@ -7,6 +7,14 @@
 //! One state vector serves every case, so that its length is fixed in the description: the
 //! states of cases I-V and case VI's five own states, [`STATE_NAMES`]. In a case, the states of
 //! the other cases keep their values (their rates are 0).
+//!
+//! The importer's solver owns the states, so a trial or accepted step may put a bounded
+//! estimate (z_hat, theta1_hat, theta2_hat; case VI's M_hat, kF_hat) past its projection bound,
+//! where co-simulation would clamp it after the step. There the law and the observer use the
+//! bound ([`Controller::projected`]), and the estimate's rate is the projected law at the bound
+//! plus a restoring rate [`restoring_rate`] times the excursion, which points back in: every
+//! finite state has finite rates and outputs, and no integrator can hold an estimate outside
+//! for long. Inside the bounds the rates are the adaptation laws as before.
 
 use super::{Controller, check_inputs};
 use crate::case_vi::{self, NV};
@@ -16,6 +24,7 @@ use crate::params::{ControlCase, ControllerParams};
 use crate::protection;
 use nalgebra::SVector;
 use ode::OdeSystem;
+use std::borrow::Cow;
 
 /// Length of the model-exchange state vector.
 pub const NX: usize = 11;
@@ -40,6 +49,13 @@ pub const STATE_NAMES: [&str; NX] = [
 const SLOTS_I_V: [usize; N] = [0, 1, 2, 3, 4, 5];
 /// Where case VI's states ([`case_vi::dynamics`] order) sit: w and z_hat are shared.
 const SLOTS_VI: [usize; NV] = [0, 1, 6, 7, 8, 9, 10];
+
+/// How fast an estimate outside its bounds is brought back (1/s): sigma0/sigma1, the pole of the
+/// filters of eq 18-19, so that the restoring term adds no mode faster than one the importer's
+/// solver must already resolve (an explicit step stays stable up to the same 2 sigma1/sigma0).
+pub fn restoring_rate(p: &ControllerParams) -> f64 {
+    p.sigma0 / p.sigma1
+}
 
 /// Every state's initial value, the other cases' too.
 pub fn initial_continuous_states(p: &ControllerParams) -> [f64; NX] {
@@ -77,7 +93,8 @@ impl Controller {
     }
 
     /// Takes the states of the case in force from their slots. The importer's solver owns them:
-    /// nothing is clamped, the projections act on the rates.
+    /// nothing is clamped (an estimate outside its bounds acts as the bound, see
+    /// [`Controller::projected`]); only a value that is not finite is refused.
     pub fn read_continuous_states(&mut self, x: &[f64; NX]) -> Result<(), String> {
         if let Some(k) = x.iter().position(|v| !v.is_finite()) {
             return Err(format!(
@@ -85,18 +102,87 @@ impl Controller {
                 STATE_NAMES[k], x[k]
             ));
         }
+        self.take_own_states(x);
+        Ok(())
+    }
+
+    fn take_own_states(&mut self, x: &[f64; NX]) {
         match &mut self.vi {
             Some(vi) => *vi = vi.with_states(SLOTS_VI.map(|slot| x[slot])),
             None => self.y = SVector::from(SLOTS_I_V.map(|slot| x[slot])),
         }
-        Ok(())
+    }
+
+    /// The bounded estimates of the case in force: each one's slot and its projection bounds
+    /// (infinite where that projection is switched off).
+    fn bounded_slots(&self) -> [(usize, f64, f64); 3] {
+        let p = &self.params;
+        let z_max = protection::z_hat_bound(p);
+        let z = (1, -z_max, z_max);
+        if self.vi.is_some() {
+            let vi = &p.vi;
+            return [z, (9, vi.M_min, vi.M_max), (10, vi.kF_min, vi.kF_max)];
+        }
+        let range = |pr: &crate::params::Projection| {
+            if pr.enabled {
+                (pr.min, pr.max)
+            } else {
+                (f64::NEG_INFINITY, f64::INFINITY)
+            }
+        };
+        let (t1, t2) = (range(&p.theta1_projection), range(&p.theta2_projection));
+        [z, (2, t1.0, t1.1), (5, t2.0, t2.1)]
+    }
+
+    /// The controller as its law and observer see it: every bounded estimate through its
+    /// projection, so that one outside its bounds acts as the bound. The controller itself
+    /// whenever the estimates are inside, as they always are in co-simulation (clamped after
+    /// each step), so co-simulation's numbers do not depend on it.
+    pub fn projected(&self) -> Cow<'_, Controller> {
+        let mut x = [0.0; NX];
+        self.write_continuous_states(&mut x);
+        let mut inside = x;
+        for (slot, lo, hi) in self.bounded_slots() {
+            inside[slot] = x[slot].clamp(lo, hi);
+        }
+        if inside == x {
+            return Cow::Borrowed(self);
+        }
+        let mut c = self.clone();
+        c.take_own_states(&inside);
+        Cow::Owned(c)
     }
 
     /// The states' rates at `t` for the inputs at `t` (clamped into their validity ranges, as
     /// in co-simulation), 0 for the other cases' states. `stretch_start` is where the stretch
     /// in force began (the last event iteration): case VI's estimator mode is that of the
-    /// stretch, so that the rates stay smooth up to the next time event.
+    /// stretch, so that the rates stay smooth up to the next time event. An estimate outside
+    /// its bounds acts as the bound, and its rate gains [`restoring_rate`] times the way back.
     pub fn continuous_rates(
+        &self,
+        t: f64,
+        raw: &ControllerInputs,
+        stretch_start: f64,
+        dx: &mut [f64; NX],
+    ) -> Result<(), ControllerError> {
+        let view = self.projected();
+        view.rates_inside(t, raw, stretch_start, dx)?;
+        if let Cow::Owned(inside) = &view {
+            let (mut x, mut bound) = ([0.0; NX], [0.0; NX]);
+            self.write_continuous_states(&mut x);
+            inside.write_continuous_states(&mut bound);
+            let lambda = restoring_rate(&self.params);
+            for (slot, _, _) in self.bounded_slots() {
+                if bound[slot] != x[slot] {
+                    dx[slot] += lambda * (bound[slot] - x[slot]);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Controller::continuous_rates`] for states inside their bounds.
+    fn rates_inside(
         &self,
         t: f64,
         raw: &ControllerInputs,
@@ -128,7 +214,8 @@ impl Controller {
     }
 
     /// The estimate that scales H(s) must be positive where the case divides by it (IV, V), as
-    /// at the end of a co-simulation step.
+    /// at the end of a co-simulation step: with the projections on (default) it is, and only a
+    /// user who switched the projection off (or set a bound <= 0) meets this refusal.
     fn check_estimates(&self, t: f64) -> Result<(), ControllerError> {
         let y = &self.y;
         let (name, value) = match self.params.case {
@@ -269,7 +356,16 @@ mod tests {
 
     #[test]
     fn refusals_name_their_cause() {
-        let mut c = controller(ControlCase::AdaptiveScaledGain);
+        // Only with its projection off can the estimate that scales H(s) be non-positive.
+        let mut c = Controller::new(ControllerParams {
+            case: ControlCase::AdaptiveScaledGain,
+            theta1_projection: crate::params::Projection {
+                enabled: false,
+                ..ControllerParams::DEFAULT.theta1_projection
+            },
+            ..Default::default()
+        })
+        .unwrap();
         let mut x = initial_continuous_states(c.params());
         x[2] = -0.1;
         c.read_continuous_states(&x).unwrap();
@@ -295,6 +391,63 @@ mod tests {
             err,
             Err(ControllerError::NonFiniteInput { name: "a", .. })
         ));
+    }
+
+    /// Each bounded estimate of each case moved past either bound (by a little and by 1e12):
+    /// the outputs and every other rate are those with the estimate at the bound, and its own
+    /// rate is the projected law at the bound plus sigma0/sigma1 times the way back, which
+    /// points inward. With the estimates inside, nothing changes.
+    #[test]
+    fn an_estimate_outside_its_bounds_acts_as_the_bound() {
+        let t = 2.3;
+        for case in ControlCase::ALL {
+            for stretch in [0.0, 6.0] {
+                let mut c = controller(case);
+                moved(&mut c);
+                assert!(
+                    matches!(c.projected(), Cow::Borrowed(_)),
+                    "{case:?}: inside"
+                );
+                let lambda = restoring_rate(c.params());
+                for (slot, lo, hi) in c.bounded_slots() {
+                    for (bound, past) in [(lo, -1e-3), (lo, -1e12), (hi, 1e-3), (hi, 1e12)] {
+                        let mut x = [0.0; NX];
+                        c.write_continuous_states(&mut x);
+                        x[slot] = bound;
+                        let mut at = c.clone();
+                        at.read_continuous_states(&x).unwrap();
+                        x[slot] = bound + past * bound.abs().max(1e-6);
+                        let mut out = c.clone();
+                        out.read_continuous_states(&x).unwrap();
+                        assert_eq!(
+                            out.projected().outputs(t, &inputs()),
+                            at.outputs(t, &inputs()),
+                            "{case:?} {}",
+                            STATE_NAMES[slot]
+                        );
+                        let (mut r_at, mut r_out) = ([0.0; NX], [0.0; NX]);
+                        at.continuous_rates(t, &inputs(), stretch, &mut r_at)
+                            .unwrap();
+                        out.continuous_rates(t, &inputs(), stretch, &mut r_out)
+                            .unwrap();
+                        for k in 0..NX {
+                            let expected = if k == slot {
+                                r_at[k] + lambda * (bound - x[slot])
+                            } else {
+                                r_at[k]
+                            };
+                            assert_eq!(r_out[k], expected, "{case:?} {} -> {k}", STATE_NAMES[slot]);
+                        }
+                        assert!(
+                            r_out[slot] * past < 0.0,
+                            "{case:?} {}: {} points back in",
+                            STATE_NAMES[slot],
+                            r_out[slot]
+                        );
+                    }
+                }
+            }
+        }
     }
 
     /// Case VI: the end of calibration is the one time event (none once passed, none while the
