@@ -12,7 +12,10 @@ from default_runs import ESTIMATES, check
 
 VERSIONS = ["2.0", "3.0"]
 CASES = [1, 2, 3, 4, 5, 6]
-# (fmpy interface, solver, step size): fmpy's own defaults but for Euler's step.
+# (fmpy interface, solver, step size): fmpy's own defaults but for Euler's step. fmpy's Euler
+# steps from output point to output point, so its output interval is the step too (left to
+# itself it would take 30/1000 rounded to 32 ms, above the 6.3 ms stability limit of the u_f
+# filter, which the FMU then warns about).
 RUNS = {
     "me-cvode": ("ModelExchange", "CVode", None),
     "me-euler": ("ModelExchange", "Euler", 1e-3),
@@ -42,7 +45,7 @@ def test_default_run(fmu_dir, version, case, run):
 
     kwargs = {"solver": solver} if solver else {}
     if step:
-        kwargs["step_size"] = step
+        kwargs.update(step_size=step, output_interval=step)
     res = simulate_fmu(path, fmi_type=fmi_type, start_values={"case": case},
                        output=["u", *ESTIMATES], logger=logger, **kwargs)
     name = f"fmpy {version} case {case} {run}"

@@ -12,9 +12,14 @@
 //! estimate (z_hat, theta1_hat, theta2_hat; case VI's M_hat, kF_hat) past its projection bound,
 //! where co-simulation would clamp it after the step. There the law and the observer use the
 //! bound ([`Controller::projected`]), and the estimate's rate is the projected law at the bound
-//! plus a restoring rate [`restoring_rate`] times the excursion, which points back in: every
-//! finite state has finite rates and outputs, and no integrator can hold an estimate outside
-//! for long. Inside the bounds the rates are the adaptation laws as before.
+//! (0 while it pushes outward, as at the bound itself) plus, beyond a margin of [`MARGIN`]
+//! times the estimate's scale, a restoring rate [`restoring_rate`] times the excursion past the
+//! margin, which points back in: every finite state has finite rates and outputs, and no
+//! integrator can hold an estimate farther out than the margin for long. Inside the bounds the
+//! rates are the adaptation laws as before. The margin keeps the rates continuous where the
+//! restoring term begins: restoring right from the bound would meet the outward law just
+//! inside it, a switch that an error-controlled solver chases with ever smaller steps (fmpy's
+//! CVode failed so with z_hat held at its bound by k e).
 
 use super::{Controller, check_inputs};
 use crate::case_vi::{self, NV};
@@ -56,6 +61,11 @@ const SLOTS_VI: [usize; NV] = [0, 1, 6, 7, 8, 9, 10];
 pub fn restoring_rate(p: &ControllerParams) -> f64 {
     p.sigma0 / p.sigma1
 }
+
+/// The margin past a bound, relative to the estimate's scale, within which an estimate is only
+/// held (its rate the projected law at the bound) and beyond which it is brought back: 100x the
+/// relative error an importer's solver commits at its default tolerance (1e-5).
+pub const MARGIN: f64 = 1e-3;
 
 /// Every state's initial value, the other cases' too.
 pub fn initial_continuous_states(p: &ControllerParams) -> [f64; NX] {
@@ -113,15 +123,20 @@ impl Controller {
         }
     }
 
-    /// The bounded estimates of the case in force: each one's slot and its projection bounds
-    /// (infinite where that projection is switched off).
-    fn bounded_slots(&self) -> [(usize, f64, f64); 3] {
+    /// The bounded estimates of the case in force: each one's slot, its projection bounds
+    /// (infinite where that projection is switched off) and its scale (that of the
+    /// integrators' tolerances).
+    fn bounded_slots(&self) -> [(usize, f64, f64, f64); 3] {
         let p = &self.params;
         let z_max = protection::z_hat_bound(p);
-        let z = (1, -z_max, z_max);
+        let z = (1, -z_max, z_max, p.Fc / p.sigma0);
         if self.vi.is_some() {
             let vi = &p.vi;
-            return [z, (9, vi.M_min, vi.M_max), (10, vi.kF_min, vi.kF_max)];
+            return [
+                z,
+                (9, vi.M_min, vi.M_max, p.M0),
+                (10, vi.kF_min, vi.kF_max, 1.0),
+            ];
         }
         let range = |pr: &crate::params::Projection| {
             if pr.enabled {
@@ -131,7 +146,7 @@ impl Controller {
             }
         };
         let (t1, t2) = (range(&p.theta1_projection), range(&p.theta2_projection));
-        [z, (2, t1.0, t1.1), (5, t2.0, t2.1)]
+        [z, (2, t1.0, t1.1, 1.0), (5, t2.0, t2.1, p.theta2_hat0)]
     }
 
     /// The controller as its law and observer see it: every bounded estimate through its
@@ -142,7 +157,7 @@ impl Controller {
         let mut x = [0.0; NX];
         self.write_continuous_states(&mut x);
         let mut inside = x;
-        for (slot, lo, hi) in self.bounded_slots() {
+        for (slot, lo, hi, _) in self.bounded_slots() {
             inside[slot] = x[slot].clamp(lo, hi);
         }
         if inside == x {
@@ -157,7 +172,8 @@ impl Controller {
     /// in co-simulation), 0 for the other cases' states. `stretch_start` is where the stretch
     /// in force began (the last event iteration): case VI's estimator mode is that of the
     /// stretch, so that the rates stay smooth up to the next time event. An estimate outside
-    /// its bounds acts as the bound, and its rate gains [`restoring_rate`] times the way back.
+    /// its bounds acts as the bound, and beyond the margin its rate gains [`restoring_rate`]
+    /// times the way back to the margin.
     pub fn continuous_rates(
         &self,
         t: f64,
@@ -172,9 +188,11 @@ impl Controller {
             self.write_continuous_states(&mut x);
             inside.write_continuous_states(&mut bound);
             let lambda = restoring_rate(&self.params);
-            for (slot, _, _) in self.bounded_slots() {
-                if bound[slot] != x[slot] {
-                    dx[slot] += lambda * (bound[slot] - x[slot]);
+            for (slot, lo, hi, scale) in self.bounded_slots() {
+                let margin = MARGIN * scale;
+                let beyond = x[slot].clamp(lo - margin, hi + margin);
+                if beyond != x[slot] {
+                    dx[slot] += lambda * (beyond - x[slot]);
                 }
             }
         }
@@ -393,10 +411,11 @@ mod tests {
         ));
     }
 
-    /// Each bounded estimate of each case moved past either bound (by a little and by 1e12):
-    /// the outputs and every other rate are those with the estimate at the bound, and its own
-    /// rate is the projected law at the bound plus sigma0/sigma1 times the way back, which
-    /// points inward. With the estimates inside, nothing changes.
+    /// Each bounded estimate of each case moved past either bound (within the margin, just
+    /// beyond it and by 1e12): the outputs and every other rate are those with the estimate at
+    /// the bound, and its own rate is the projected law at the bound (never outward) plus,
+    /// beyond the margin, sigma0/sigma1 times the way back to it, which points inward. With the
+    /// estimates inside, nothing changes.
     #[test]
     fn an_estimate_outside_its_bounds_acts_as_the_bound() {
         let t = 2.3;
@@ -409,14 +428,20 @@ mod tests {
                     "{case:?}: inside"
                 );
                 let lambda = restoring_rate(c.params());
-                for (slot, lo, hi) in c.bounded_slots() {
-                    for (bound, past) in [(lo, -1e-3), (lo, -1e12), (hi, 1e-3), (hi, 1e12)] {
+                for (slot, lo, hi, scale) in c.bounded_slots() {
+                    let margin = MARGIN * scale;
+                    let pasts = [0.5, 2.0, 1e12].map(|k| k * margin);
+                    let cases = pasts
+                        .map(|d| (lo, -d))
+                        .into_iter()
+                        .chain(pasts.map(|d| (hi, d)));
+                    for (bound, past) in cases {
                         let mut x = [0.0; NX];
                         c.write_continuous_states(&mut x);
                         x[slot] = bound;
                         let mut at = c.clone();
                         at.read_continuous_states(&x).unwrap();
-                        x[slot] = bound + past * bound.abs().max(1e-6);
+                        x[slot] = bound + past;
                         let mut out = c.clone();
                         out.read_continuous_states(&x).unwrap();
                         assert_eq!(
@@ -431,16 +456,18 @@ mod tests {
                         out.continuous_rates(t, &inputs(), stretch, &mut r_out)
                             .unwrap();
                         for k in 0..NX {
-                            let expected = if k == slot {
-                                r_at[k] + lambda * (bound - x[slot])
+                            let edge = bound + past.signum() * margin;
+                            let expected = if k == slot && past.abs() > margin {
+                                r_at[k] + lambda * (edge - x[slot])
                             } else {
                                 r_at[k]
                             };
                             assert_eq!(r_out[k], expected, "{case:?} {} -> {k}", STATE_NAMES[slot]);
                         }
+                        let back = r_out[slot] * past;
                         assert!(
-                            r_out[slot] * past < 0.0,
-                            "{case:?} {}: {} points back in",
+                            back <= 0.0 && (past.abs() <= margin || back < 0.0),
+                            "{case:?} {} {past:e}: {} points back in",
                             STATE_NAMES[slot],
                             r_out[slot]
                         );
