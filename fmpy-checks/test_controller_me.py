@@ -201,3 +201,47 @@ def test_fmi3_derivatives_are_the_fmi2_ones(archives, case):
     np.testing.assert_array_equal(loops[1][1], loops[0][1])
     print(f"\ncase {case}: FMI 3.0 = FMI 2.0 at {len(ref)} points ({len(STATES)} derivatives, "
           f"{len(OUTPUTS)} outputs), and the two ME loops identical")
+
+
+@pytest.mark.parametrize("case", [5, 6])
+def test_locals_are_those_of_the_instant_also_outside_the_bounds(archives, case):
+    """der(states.*) read by fmi2GetReal equals fmi2GetDerivatives in initialization, event and
+    continuous-time mode, also with estimates set past their bounds (theta2_hat = -3, M_hat =
+    20 kg, z_hat = 1 m), where the outputs are those of the bounds and the states stay as set."""
+    from ctypes import c_double
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Model
+    path = archives["2.0"][1]
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    ders = [vr[f"der(states.{s})"] for s in STATES]
+    n = len(STATES)
+    m = FMU2Model(guid=md.guid, unzipDirectory=extract(path),
+                  modelIdentifier=md.modelExchange.modelIdentifier, instanceName="locals")
+
+    def derivatives():
+        dx = (c_double * n)()
+        m.getDerivatives(dx, n)
+        return list(dx)
+
+    m.instantiate()
+    m.setupExperiment(startTime=0.0)
+    m.setInteger([vr["case"]], [case])
+    m.enterInitializationMode()
+    assert m.getReal(ders) == derivatives()
+    m.exitInitializationMode()
+    m.newDiscreteStates()
+    m.enterContinuousTimeMode()
+    x = (c_double * n)()
+    m.getContinuousStates(x, n)
+    x[STATES.index("theta2_hat")], x[STATES.index("M_hat")], x[STATES.index("z_hat")] = -3.0, 20.0, 1.0
+    m.setTime(0.7)
+    m.setContinuousStates(x, n)
+    dx = derivatives()
+    assert all(np.isfinite(dx)) and m.getReal(ders) == dx
+    outs = m.getReal([vr["theta2_hat"], vr["M_hat"], vr["z_hat"], vr["states.theta2_hat"]])
+    assert outs == [0.1, 10.0, 1.5e-4, -3.0], outs
+    m.enterEventMode()
+    assert m.getReal(ders) == derivatives()
+    m.terminate()
+    m.freeInstance()
