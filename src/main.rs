@@ -114,6 +114,14 @@ enum Command {
         #[arg(long)]
         check: bool,
     },
+    /// Cross-build the platform master (platform-master/) for every cross platform whose
+    /// toolchain is here, as the FMU binaries are built, and copy each to
+    /// <out>/<platform>/platform-master[.exe] (scripts/platforms.sh runs them).
+    CrossMasters {
+        /// Output folder [default: target/platforms/bin].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Memory soak of the packaged FMUs (scripts/valgrind.sh runs it under valgrind): the case V
     /// co-simulation, then instance cycles of each FMU with the binary kept loaded and with it
     /// loaded and unloaded each cycle; fails if the resident set grows.
@@ -239,6 +247,16 @@ fn run(command: Command) -> Result<(), String> {
                 study::check_stream(input, stdout, &fmu_dir, threads)?;
             } else {
                 study::run_stream(input, stdout, &fmu_dir, threads)?;
+            }
+        }
+        Command::CrossMasters { out } => {
+            let out = out.unwrap_or_else(|| package::target_dir().join("platforms/bin"));
+            let (platforms, left_out) = package::cross_platforms()?;
+            for (p, why) in left_out {
+                eprintln!("cross-masters: left out {}: {why}", p.name());
+            }
+            for p in platforms {
+                println!("wrote {}", package::cross::build_master(p, &out)?.display());
             }
         }
         Command::Soak {

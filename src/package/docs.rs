@@ -1,6 +1,7 @@
 //! `documentation/index.html` of an FMU: the model's own text (equations, reference) and a
 //! table of every variable generated from the same declaration as modelDescription.xml.
 
+use super::{Platform, Standard};
 use model_description::{Causality, Kind, ModelDescription};
 
 fn escape(s: &str) -> String {
@@ -25,12 +26,14 @@ fn causality(c: Causality) -> &'static str {
 /// crate); everything from the description is escaped.
 ///
 /// `(standard, token)` say what the archive is and what identifies its build: ("FMI 2.0",
-/// "GUID") or ("FMI 3.0", "instantiationToken"), with `guid` the GUID or the token.
+/// "GUID") or ("FMI 3.0", "instantiationToken"), with `guid` the GUID or the token;
+/// `platforms_html` is [`platforms_html`] of the archive's binaries.
 pub fn index_html(
     md: &ModelDescription,
     (standard, token): (&str, &str),
     guid: &str,
     body_html: &str,
+    platforms_html: &str,
 ) -> String {
     let rows = variable_rows(md);
     let enums = enumeration_sections(md);
@@ -46,6 +49,7 @@ pub fn index_html(
 <p>{description}</p>
 <p>{interfaces}, modelIdentifier <code>{id}</code>, {token} <code>{guid}</code>, version {version}.
 Default experiment: {start:?} s to {stop:?} s, communication step {step:?} s.</p>
+{platforms_html}
 {body_html}
 <h2>Variables</h2>
 <table>
@@ -64,6 +68,37 @@ Default experiment: {start:?} s to {stop:?} s, communication step {step:?} s.</p
         start = de.start_time,
         stop = de.stop_time,
         step = de.step_size,
+    )
+}
+
+/// The section that lists the archive's binaries: each platform's file and how the project
+/// tests it.
+pub fn platforms_html(
+    standard: Standard,
+    model_identifier: &str,
+    platforms: &[Platform],
+) -> String {
+    let mut items = String::new();
+    for p in platforms {
+        if let Some(entry) = p.binary_entry(standard, model_identifier) {
+            items.push_str(&format!(
+                "<li><code>{}</code> ({}): {}</li>\n",
+                escape(&entry),
+                p.name(),
+                escape(p.tested_with())
+            ));
+        }
+    }
+    let aarch64 = match standard {
+        Standard::Fmi2 => {
+            "<p>FMI 2.0 names no aarch64 platform: the aarch64 Linux binary is in the FMI 3.0 \
+             archive only.</p>\n"
+        }
+        Standard::Fmi3 => "",
+    };
+    format!(
+        "<h2>Platforms</h2>\n<p>Binaries, all built from the same sources, exporting the \
+         standard's functions only, linked for glibc 2.17 or later on Linux:</p>\n<ul>\n{items}</ul>\n{aarch64}"
     )
 }
 
@@ -153,7 +188,33 @@ fn interfaces(md: &ModelDescription, standard: &str) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::interfaces;
+    use super::{Platform, Standard, interfaces, platforms_html};
+
+    #[test]
+    fn the_platforms_section_names_each_binary_of_the_archive() {
+        let all = Platform::ALL;
+        let fmi2 = platforms_html(Standard::Fmi2, "M", &all);
+        assert!(
+            fmi2.contains("<code>binaries/linux64/M.so</code>"),
+            "{fmi2}"
+        );
+        assert!(fmi2.contains("<code>binaries/win64/M.dll</code>") && fmi2.contains("wine"));
+        assert!(!fmi2.contains("binaries/aarch64-linux") && fmi2.contains("FMI 3.0 archive only"));
+        let fmi3 = platforms_html(Standard::Fmi3, "M", &all);
+        for entry in [
+            "x86_64-linux/M.so",
+            "x86_64-windows/M.dll",
+            "aarch64-linux/M.so",
+        ] {
+            assert!(
+                fmi3.contains(&format!("<code>binaries/{entry}</code>")),
+                "{fmi3}"
+            );
+        }
+        assert!(fmi3.contains("qemu-aarch64"));
+        let linux_only = platforms_html(Standard::Fmi3, "M", &[Platform::Linux64]);
+        assert!(!linux_only.contains("windows"), "{linux_only}");
+    }
 
     #[test]
     fn every_archive_names_both_interfaces_and_its_states() {

@@ -4,15 +4,21 @@
 //! one its binary checks its GUID or instantiation token against), the binary and
 //! `documentation/index.html`. Entries are written in a fixed order with a fixed timestamp and
 //! permissions, so the same binary always gives a byte-identical archive. Each FMU is packaged
-//! twice from the same declaration and model: as FMI 2.0 (`<dir>/<id>.fmu`, binary
-//! `binaries/linux64/<id>.so` of the `<crate>-cdylib` crate) and as FMI 3.0
-//! (`<dir>/3.0/<id>.fmu`, binary `binaries/x86_64-linux/<id>.so` of `<crate>-cdylib3`).
+//! twice from the same declaration and model: as FMI 2.0 (`<dir>/<id>.fmu`, binaries of the
+//! `<crate>-cdylib` crate) and as FMI 3.0 (`<dir>/3.0/<id>.fmu`, binaries of `<crate>-cdylib3`),
+//! each with the binary of every [`Platform`] its standard names: x86-64 Linux
+//! (`binaries/linux64/<id>.so`, `binaries/x86_64-linux/`), x86-64 Windows (`binaries/win64/<id>.dll`,
+//! `binaries/x86_64-windows/`) and, in FMI 3.0 only, aarch64 Linux (`binaries/aarch64-linux/`).
 
 pub mod archive;
 pub mod binaries;
+pub mod cross;
 pub mod docs;
 pub mod paths;
+pub mod platform;
 pub mod ssp;
+
+pub use platform::Platform;
 
 pub use paths::{target_dir, workspace_root};
 
@@ -91,15 +97,6 @@ impl Standard {
         }
     }
 
-    /// Where in the archive the binary for x86-64 Linux goes: the platform folder names of
-    /// the two standards differ.
-    pub fn binary_entry(self, model_identifier: &str) -> String {
-        match self {
-            Standard::Fmi2 => format!("binaries/linux64/{model_identifier}.so"),
-            Standard::Fmi3 => format!("binaries/x86_64-linux/{model_identifier}.so"),
-        }
-    }
-
     /// The cargo target folder of this standard's binaries: one each, so that neither build
     /// ever rebuilds the other's (their linker flags and fmi-sys features differ).
     fn build_dir(self) -> PathBuf {
@@ -166,23 +163,92 @@ pub fn build_binaries(specs: &[&FmuSpec], standard: Standard) -> Result<PathBuf,
     Ok(stripped)
 }
 
-/// Writes one .fmu archive of `standard` from the cdylib at `so_path`.
+/// Builds the cdylibs of both standards for the cross-built `platform` ([`cross`]) and
+/// returns the folder of their stripped copies (named as cargo names them).
+pub fn build_cross_binaries(specs: &[&FmuSpec], platform: Platform) -> Result<PathBuf, String> {
+    let packages: Vec<String> = platform
+        .standards()
+        .iter()
+        .flat_map(|&standard| specs.iter().map(move |s| s.cdylib_package(standard)))
+        .collect();
+    let start = std::time::Instant::now();
+    let unstripped = cross::build(platform, cross::Output::Libraries(&packages))?;
+    // What the cross builds cost, for the CI log (a figure, never judged).
+    eprintln!(
+        "package: {} binaries built in {:.0} s",
+        platform.name(),
+        start.elapsed().as_secs_f64()
+    );
+    let stripped = cross::build_dir().join("stripped").join(platform.name());
+    std::fs::create_dir_all(&stripped)
+        .map_err(|e| format!("cannot create {}: {e}", stripped.display()))?;
+    for p in &packages {
+        let file = platform.library_file(p);
+        cross::strip(platform, &unstripped.join(&file), &stripped.join(&file))?;
+    }
+    Ok(stripped)
+}
+
+/// Platforms left out of a `package` run, each with the reason.
+pub type LeftOut = Vec<(Platform, String)>;
+
+/// The platforms built besides x86-64 Linux, and those left out with the reason (a cross
+/// toolchain missing). Under `CI=true` a missing toolchain is an error: CI builds them all.
+pub fn cross_platforms() -> Result<(Vec<Platform>, LeftOut), String> {
+    let (mut built, mut left_out) = (Vec::new(), Vec::new());
+    for p in Platform::ALL
+        .into_iter()
+        .filter(|p| *p != Platform::Linux64)
+    {
+        match cross::missing_tools(p) {
+            None => built.push(p),
+            Some(why) => left_out.push((p, why)),
+        }
+    }
+    if !left_out.is_empty() && std::env::var("CI").as_deref() == Ok("true") {
+        return Err(format!(
+            "CI=true and the cross toolchains are missing ({}): run scripts/setup.sh",
+            describe_left_out(&left_out)
+        ));
+    }
+    Ok((built, left_out))
+}
+
+fn describe_left_out(left_out: &[(Platform, String)]) -> String {
+    left_out
+        .iter()
+        .map(|(p, why)| format!("{}: {why}", p.name()))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Writes one .fmu archive of `standard` with the binaries `binaries` (platform, path of its
+/// cdylib), in the order given.
 pub fn write_fmu(
     spec: &FmuSpec,
     standard: Standard,
-    so_path: &Path,
+    binaries: &[(Platform, PathBuf)],
     out: &Path,
 ) -> Result<(), String> {
-    let so =
-        std::fs::read(so_path).map_err(|e| format!("cannot read {}: {e}", so_path.display()))?;
     let id = spec.model_identifier();
+    let mut libraries = Vec::new();
+    for (platform, path) in binaries {
+        let entry = platform
+            .binary_entry(standard, id)
+            .ok_or_else(|| format!("{:?} names no folder for {}", standard, platform.name()))?;
+        let bytes =
+            std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        libraries.push((entry, bytes));
+    }
     let info = (spec.info)();
     let (xml, guid) = standard.description(info)?;
+    let platforms: Vec<Platform> = binaries.iter().map(|b| b.0).collect();
     let doc = docs::index_html(
         &info.description,
         standard.identity(),
         &guid,
         spec.documentation_html,
+        &docs::platforms_html(standard, id, &platforms),
     );
     let entry = |name: String, bytes, mode| archive::Entry {
         name,
@@ -190,19 +256,39 @@ pub fn write_fmu(
         mode,
         compress: true,
     };
-    archive::write(
-        out,
-        &[
-            entry("modelDescription.xml".into(), xml.as_bytes(), 0o644),
-            entry(standard.binary_entry(id), &so, 0o755),
-            entry("documentation/index.html".into(), doc.as_bytes(), 0o644),
-        ],
-    )
+    let mut entries = vec![entry("modelDescription.xml".into(), xml.as_bytes(), 0o644)];
+    for (name, bytes) in &libraries {
+        entries.push(entry(name.clone(), bytes, 0o755));
+    }
+    entries.push(entry(
+        "documentation/index.html".into(),
+        doc.as_bytes(),
+        0o644,
+    ));
+    archive::write(out, &entries)
 }
 
 /// Builds and packages every FMU into `out_dir` (FMI 2.0) and [`fmi3_dir`] of it (FMI 3.0),
-/// then the closed loop of the FMI 2.0 pair as [`ssp::SSP_FILE`]; returns the archive paths.
+/// with the binaries of every platform whose toolchain is here (one line on standard error
+/// names those left out, and why), then the closed loop of the FMI 2.0 pair as
+/// [`ssp::SSP_FILE`]; returns the archive paths.
 pub fn package_all(out_dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let (cross, left_out) = cross_platforms()?;
+    if !left_out.is_empty() {
+        eprintln!(
+            "package: left out {} ({}); scripts/setup.sh installs the cross toolchains",
+            left_out
+                .iter()
+                .map(|(p, _)| p.name())
+                .collect::<Vec<_>>()
+                .join(", "),
+            describe_left_out(&left_out)
+        );
+    }
+    let mut cross_dirs = Vec::new();
+    for p in cross {
+        cross_dirs.push((p, build_cross_binaries(&FMUS, p)?));
+    }
     let mut written = Vec::new();
     for (standard, dir) in [
         (Standard::Fmi2, out_dir.to_path_buf()),
@@ -212,9 +298,15 @@ pub fn package_all(out_dir: &Path) -> Result<Vec<PathBuf>, String> {
         std::fs::create_dir_all(&dir)
             .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
         for spec in FMUS {
-            let so = bin_dir.join(spec.cdylib_file(standard));
+            let package = spec.cdylib_package(standard);
+            let mut binaries = vec![(Platform::Linux64, bin_dir.join(spec.cdylib_file(standard)))];
+            for (p, d) in &cross_dirs {
+                if p.standards().contains(&standard) {
+                    binaries.push((*p, d.join(p.library_file(&package))));
+                }
+            }
             let out = dir.join(spec.archive_name());
-            write_fmu(spec, standard, &so, &out)?;
+            write_fmu(spec, standard, &binaries, &out)?;
             written.push(out);
         }
     }
