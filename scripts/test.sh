@@ -15,6 +15,9 @@ stage fmt cargo fmt --all -- --check
 stage clippy cargo clippy --workspace --all-targets --locked -- -D warnings
 stage cargo-test cargo test --workspace --locked
 stage package cargo run --release --locked -- package
+# The Windows and aarch64 binaries run (wine, qemu-user) by the project's platform master against
+# linux64, the FMU state across platforms, and the FMI Cross-Check bundle.
+stage platforms scripts/platforms.sh
 # valgrind memcheck of the packaged FMUs (co-simulation, instance cycles, RSS) and of the fuzz test.
 stage valgrind scripts/valgrind.sh target/fmu
 # The criterion benches must build; the comparison harness runs in its short mode (figures only,

@@ -1,0 +1,108 @@
+#!/usr/bin/env bash
+# The packaged binaries of every platform, run: the project's platform master (platform-master/),
+# built for x86-64 Linux, x86-64 Windows and aarch64 Linux, loads both FMUs from the archives in
+# target/fmu (FMI 2.0) and target/fmu/3.0 (FMI 3.0) and runs the paper's case V and case VI
+# closed loops (30 s, h = 1 ms): natively, under wine 10 (scripts/wine.sh) and under
+# qemu-aarch64. Every trace is compared with the linux64 run of the same loop:
+#
+# - aarch64-linux must be bit-identical (the same IEEE operations; glibc's libm on both): it is,
+#   every column of every run, and its serialized FMU states equal linux64's byte for byte;
+# - win64 within 1e-5 of each column's largest value. The Windows binaries call mingw-w64's libm
+#   (exp, tanh, ... of mingwex/msvcrt), which rounds some results differently from glibc's in the
+#   last bit; every other operation is the same. The loop does not keep those differences at 1e-16:
+#   the FMUs' error-controlled integrators decide on thresholds (step accepted or not), and case
+#   V's mass estimate does not converge, so they grow to (measured) 6.6e-7 of the largest value in
+#   case V (plant.F, u, F_hat) and 4.9e-11 in case VI (plant.a); x stays within 9.1e-11 (V) and
+#   7.8e-16 (VI). Bit-identical Windows results need one libm for every platform in the models
+#   (for instance the `libm` crate for exp/tanh/sin), not a packaging change.
+#
+# Then the FMU state across platforms: each run serializes both FMUs' states at t = 15 s; the
+# state serialized on linux64 is restored in the win64 and aarch64 binaries and the reverse, each
+# run continued to 30 s and compared, with the same tolerances, with the uninterrupted trace of the
+# platform that serialized it. The serialized form is little-endian (fmi2-slave's snapshot.rs),
+# so the bytes are the same on every platform where the values are: the script reports whether
+# each platform's bytes equal linux64's, and requires equal sizes.
+#
+# Last, the FMI Cross-Check bundle (target/cross-check/, fmpy-checks/cross_check_bundle.py).
+#
+# Usage: scripts/platforms.sh [OUT_DIR] (default target/platforms). Needs what scripts/setup.sh
+# installs (the cross toolchains, qemu-user, the wine folder).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-target/platforms}
+start=$SECONDS
+[ -f target/fmu/3.0/LuGreMover.fmu ] || cargo run --release --locked -- package
+cargo build --release --locked -p lugre-platform-master
+cargo run --release --locked -- cross-masters --out "$out/bin"
+echo "platforms.sh: masters built in $((SECONDS - start)) s"
+mkdir -p "$out/bin/x86_64-linux"
+cp target/release/platform-master "$out/bin/x86_64-linux/"
+
+master() { # platform, arguments...
+  local p=$1; shift
+  case $p in
+    x86_64-linux) "$out/bin/x86_64-linux/platform-master" "$@" ;;
+    x86_64-windows) scripts/wine.sh "$out/bin/x86_64-windows/platform-master.exe" "$@" ;;
+    aarch64-linux) qemu-aarch64 -L /usr/aarch64-linux-gnu "$out/bin/aarch64-linux/platform-master" "$@" ;;
+  esac
+}
+tolerance() { # platform: see the header
+  case $1 in
+    x86_64-windows) echo 1e-5 ;;
+    *) echo 0 ;;
+  esac
+}
+compare() { # reference, run, tolerance
+  "$out/bin/x86_64-linux/platform-master" compare "$1" "$2" --tolerance "$3"
+}
+
+loop="--fmu-dir target/fmu --h 1e-3 --t-end 30"
+status=0
+for fmi in 2 3; do
+  platforms="x86_64-linux x86_64-windows"
+  [ "$fmi" = 2 ] || platforms="$platforms aarch64-linux"
+  for case in 5 6; do
+    name="fmi${fmi}_case${case}"
+    for p in $platforms; do
+      t0=$SECONDS
+      mkdir -p "$out/$p"
+      # shellcheck disable=SC2086
+      master "$p" run $loop --fmi "$fmi" --case "$case" --out "$out/$p/$name.csv" \
+        --save-state-at 15 --state-dir "$out/$p/${name}_state" || { status=1; continue; }
+      echo "platforms.sh: $p $name took $((SECONDS - t0)) s"
+    done
+    for p in $platforms; do
+      [ "$p" != x86_64-linux ] || continue
+      tol=$(tolerance "$p")
+      compare "$out/x86_64-linux/$name.csv" "$out/$p/$name.csv" "$tol" || status=1
+      for who in plant controller; do
+        a="$out/x86_64-linux/${name}_state/$who.fmustate" b="$out/$p/${name}_state/$who.fmustate"
+        if cmp -s "$a" "$b"; then
+          echo "platforms.sh: $name $who state at 15 s: $p's bytes equal linux64's"
+        elif [ "$(stat -c %s "$a")" = "$(stat -c %s "$b")" ]; then
+          echo "platforms.sh: $name $who state at 15 s: $p's bytes differ from linux64's" \
+            "in $(cmp -l "$a" "$b" | wc -l) of $(stat -c %s "$a") (the values' last bits)"
+        else
+          echo "platforms.sh: $name $who state: $p's size differs from linux64's" >&2
+          status=1
+        fi
+      done
+      # linux64's state restored on $p, and $p's on linux64.
+      # shellcheck disable=SC2086
+      master "$p" resume $loop --fmi "$fmi" --case "$case" --from 15 \
+        --state-dir "$out/x86_64-linux/${name}_state" --out "$out/$p/${name}_from_linux64.csv" \
+        && compare "$out/x86_64-linux/$name.csv" "$out/$p/${name}_from_linux64.csv" "$tol" \
+        || status=1
+      # shellcheck disable=SC2086
+      master x86_64-linux resume $loop --fmi "$fmi" --case "$case" --from 15 \
+        --state-dir "$out/$p/${name}_state" --out "$out/x86_64-linux/${name}_from_$p.csv" \
+        && compare "$out/$p/$name.csv" "$out/x86_64-linux/${name}_from_$p.csv" "$tol" \
+        || status=1
+    done
+  done
+done
+# The FMI Cross-Check bundle of every archive and platform, from the linux64 case V run.
+fmpy-checks/.venv/bin/python fmpy-checks/cross_check_bundle.py "$out/x86_64-linux/fmi2_case5.csv" \
+  target/fmu target/cross-check || status=1
+echo "platforms.sh: took $((SECONDS - start)) s"
+exit $status
