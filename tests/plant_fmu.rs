@@ -112,14 +112,17 @@ fn archive_has_the_standard_layout_and_the_binary_guid() {
     let names: Vec<String> = (0..zip.len())
         .map(|i| zip.by_index(i).unwrap().name().unwrap().into_owned())
         .collect();
-    assert_eq!(
-        names,
-        [
-            "modelDescription.xml",
-            "binaries/linux64/LuGreMover.so",
-            "documentation/index.html"
-        ]
-    );
+    // The binaries of every platform built here (all of them under CI, see portable_binaries).
+    let (cross, _) = lugre_servo::package::cross_platforms().expect("cross toolchains");
+    let binaries = std::iter::once(lugre_servo::package::Platform::Linux64)
+        .chain(cross)
+        .filter_map(|p| p.binary_entry(lugre_servo::package::Standard::Fmi2, "LuGreMover"));
+    let expected: Vec<String> = std::iter::once("modelDescription.xml".to_owned())
+        .chain(binaries)
+        .chain(["documentation/index.html".to_owned()])
+        .collect();
+    assert_eq!(names, expected);
+    assert!(names.contains(&"binaries/linux64/LuGreMover.so".to_owned()));
     let mut xml = String::new();
     zip.by_name("modelDescription.xml")
         .unwrap()

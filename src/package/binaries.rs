@@ -179,12 +179,19 @@ pub fn zigbuild(build_dir: &Path, packages: &[String], exports: &str) -> Result<
 
 /// `objcopy --strip-debug` of `from` into `to`.
 pub fn strip_debug(from: &Path, to: &Path) -> Result<(), String> {
-    strip_with("objcopy", "--strip-debug", from, to)
+    strip_with("objcopy", "--strip-debug", &[], from, to)
 }
 
-/// `<objcopy> <how> from to`, with the objcopy of the binary's target.
-pub fn strip_with(objcopy: &str, how: &str, from: &Path, to: &Path) -> Result<(), String> {
+/// `<objcopy> <how> from to` with `env`, with the objcopy of the binary's target.
+pub fn strip_with(
+    objcopy: &str,
+    how: &str,
+    env: &[(&str, &str)],
+    from: &Path,
+    to: &Path,
+) -> Result<(), String> {
     let status = Command::new(objcopy)
+        .envs(env.iter().copied())
         .arg(how)
         .arg(from)
         .arg(to)

@@ -182,15 +182,21 @@ pub fn build(platform: Platform, output: Output<'_>) -> Result<PathBuf, String> 
     }
 }
 
-/// Strips `from` into `to` with the objcopy of `platform`'s target.
+/// Strips `from` into `to` with the objcopy of `platform`'s target. objcopy writes a PE file's
+/// header with the time of writing unless `SOURCE_DATE_EPOCH` says otherwise: 0, so that the
+/// same DLL always gives the same bytes (and the archives stay reproducible).
 pub fn strip(platform: Platform, from: &Path, to: &Path) -> Result<(), String> {
     match platform {
         Platform::Linux64 => binaries::strip_debug(from, to),
-        Platform::Win64 => {
-            binaries::strip_with("x86_64-w64-mingw32-objcopy", "--strip-all", from, to)
-        }
+        Platform::Win64 => binaries::strip_with(
+            "x86_64-w64-mingw32-objcopy",
+            "--strip-all",
+            &[("SOURCE_DATE_EPOCH", "0")],
+            from,
+            to,
+        ),
         Platform::Aarch64Linux => {
-            binaries::strip_with("aarch64-linux-gnu-objcopy", "--strip-debug", from, to)
+            binaries::strip_with("aarch64-linux-gnu-objcopy", "--strip-debug", &[], from, to)
         }
     }
 }
