@@ -276,12 +276,7 @@ pub fn package_all(out_dir: &Path) -> Result<Vec<PathBuf>, String> {
     let (cross, left_out) = cross_platforms()?;
     if !left_out.is_empty() {
         eprintln!(
-            "package: left out {} ({}); scripts/setup.sh installs the cross toolchains",
-            left_out
-                .iter()
-                .map(|(p, _)| p.name())
-                .collect::<Vec<_>>()
-                .join(", "),
+            "package: left out {}; scripts/setup.sh installs the cross toolchains",
             describe_left_out(&left_out)
         );
     }
