@@ -23,7 +23,8 @@
 # so the bytes are the same on every platform where the values are: the script reports whether
 # each platform's bytes equal linux64's, and requires equal sizes.
 #
-# Last, the FMI Cross-Check bundle (target/cross-check/, fmpy-checks/cross_check_bundle.py).
+# The linux64 traces must equal the project's own master's (`paper`) bit for bit, so that the
+# comparisons measure the binaries. Last, the FMI Cross-Check bundle (target/cross-check/, fmpy-checks/cross_check_bundle.py).
 #
 # Usage: scripts/platforms.sh [OUT_DIR] (default target/platforms). Needs what scripts/setup.sh
 # installs (the cross toolchains, qemu-user, the wine folder).
@@ -99,6 +100,14 @@ for fmi in 2 3; do
         && compare "$out/$p/$name.csv" "$out/x86_64-linux/${name}_from_$p.csv" "$tol" \
         || status=1
     done
+  done
+done
+# The linux64 runs against the project's own master (the paper command, the `fmi` importer).
+cargo run --release --locked --quiet -- paper --cases 5,6 --out "$out/paper" >/dev/null
+for case in 5 6; do
+  for fmi in 2 3; do
+    fmpy-checks/.venv/bin/python fmpy-checks/platform_master_vs_paper.py "$out/paper/case$case.csv" \
+      "$out/x86_64-linux/fmi${fmi}_case$case.csv" || status=1
   done
 done
 # The FMI Cross-Check bundle of every archive and platform, from the linux64 case V run.
