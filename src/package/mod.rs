@@ -17,10 +17,12 @@ pub mod docs;
 pub mod paths;
 pub mod platform;
 pub mod ssp;
+mod standard;
 
 pub use platform::Platform;
 
 pub use paths::{target_dir, workspace_root};
+pub use standard::Standard;
 
 use fmi2_slave::FmuInfo;
 use std::path::{Path, PathBuf};
@@ -72,61 +74,6 @@ pub const CONTROLLER: FmuSpec = FmuSpec {
 
 /// Every FMU of the project.
 pub const FMUS: [&FmuSpec; 2] = [&PLANT, &CONTROLLER];
-
-/// The FMI version an archive is packaged for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Standard {
-    Fmi2,
-    Fmi3,
-}
-
-impl Standard {
-    /// The cdylib crate of an FMU is `<crate>-<suffix>`.
-    fn cdylib_suffix(self) -> &'static str {
-        match self {
-            Standard::Fmi2 => "cdylib",
-            Standard::Fmi3 => "cdylib3",
-        }
-    }
-
-    /// The prefix of the symbols the binary exports.
-    fn exports(self) -> &'static str {
-        match self {
-            Standard::Fmi2 => "fmi2",
-            Standard::Fmi3 => "fmi3",
-        }
-    }
-
-    /// The cargo target folder of this standard's binaries: one each, so that neither build
-    /// ever rebuilds the other's (their linker flags and fmi-sys features differ).
-    fn build_dir(self) -> PathBuf {
-        match self {
-            Standard::Fmi2 => target_dir().join("fmu-build"),
-            Standard::Fmi3 => target_dir().join("fmu-build3"),
-        }
-    }
-
-    /// The FMU's modelDescription.xml and the GUID or token in it.
-    fn description(self, info: &FmuInfo) -> Result<(String, String), String> {
-        match self {
-            Standard::Fmi2 => Ok((info.xml.clone(), info.guid.clone())),
-            Standard::Fmi3 => {
-                let md = &info.description;
-                let xml = md.to_fmi3_xml().map_err(|e| e.to_string())?;
-                let token = md.instantiation_token().map_err(|e| e.to_string())?;
-                Ok((xml, token))
-            }
-        }
-    }
-
-    /// What `documentation/index.html` says the archive is, and what identifies its build.
-    fn identity(self) -> (&'static str, &'static str) {
-        match self {
-            Standard::Fmi2 => ("FMI 2.0", "GUID"),
-            Standard::Fmi3 => ("FMI 3.0", "instantiationToken"),
-        }
-    }
-}
 
 /// Where the FMI 3.0 archives go, inside the folder of the FMI 2.0 ones.
 pub fn fmi3_dir(fmu_dir: &Path) -> PathBuf {
