@@ -46,7 +46,11 @@ if [ ! -f "$wine_root/.complete" ]; then
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
   $SUDO rm -rf "$wine_root.partial"
   $SUDO mkdir -p "$cache"
-  $SUDO debootstrap --variant=minbase trixie "$wine_root.partial" http://deb.debian.org/debian \
+  # The Debian mirror this machine's apt already uses (deb822 sources or the classic list).
+  mirror=$(awk '/^URIs:/ && $2 !~ /security/ {print $2; exit}' /etc/apt/sources.list.d/*.sources 2>/dev/null || true)
+  [ -n "$mirror" ] || mirror=$(awk '$1 == "deb" && $0 !~ /security/ {print ($2 ~ /^\[/ ? $3 : $2); exit}' /etc/apt/sources.list 2>/dev/null || true)
+  [ -n "$mirror" ] || { echo "setup: no Debian mirror found in /etc/apt/sources.list{,.d} for debootstrap" >&2; exit 1; }
+  $SUDO debootstrap --variant=minbase trixie "$wine_root.partial" "$mirror" \
     >"$cache/debootstrap.log" 2>&1 || { echo "setup: debootstrap failed, see $cache/debootstrap.log" >&2; exit 1; }
   $SUDO cp /etc/ssl/certs/ca-certificates.crt "$wine_root.partial/etc/ssl/certs/" 2>/dev/null || true
   # /proc and /dev only inside a private mount namespace, so nothing stays mounted.
