@@ -40,12 +40,12 @@ impl<M: Model> Core<M> {
     }
 
     /// Brings what a get of `vrs` reads up to date: the outputs when an input or the state
-    /// changed since they were computed, and the model's on-demand locals
+    /// changed since they were computed (those `vrs` reads, at least: [`Model::refresh_outputs`]),
+    /// and the model's on-demand locals
     /// ([`Model::update_locals`]) when `vrs` asks for a local variable.
     pub fn refresh(&mut self, vrs: &[u32]) {
         if self.outputs_stale {
-            self.model.update_outputs(self.time);
-            self.outputs_stale = false;
+            self.outputs_stale = !self.model.refresh_outputs(self.time, vrs);
             self.locals_stale = true;
         }
         if self.locals_stale && vrs.iter().any(|&vr| Self::is_local(vr)) {

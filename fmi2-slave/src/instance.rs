@@ -275,13 +275,19 @@ impl<M: Model> Instance<M> {
                 self.finish()
             }
             Err(msg) => {
+                let status = self.core.model.step_failure();
+                let what = if status == Status::Discard {
+                    "discarded"
+                } else {
+                    "failed"
+                };
                 self.log.status(
-                    Status::Discard,
-                    format_args!("{CALL} from t = {t:?} with h = {h:?} discarded: {msg}"),
+                    status,
+                    format_args!("{CALL} from t = {t:?} with h = {h:?} {what}: {msg}"),
                 );
                 self.log.take_worst();
                 self.core.state = SlaveState::StepFailed;
-                Status::Discard
+                status
             }
         }
     }

@@ -131,6 +131,18 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// inputs.
     fn update_outputs(&mut self, t: f64);
 
+    /// Brings the outputs a get of `vrs` reads up to date after an input or the state changed,
+    /// at `t`, and says whether it brought all of them (as [`Model::update_outputs`] does). A
+    /// model whose outputs include plain copies of its state may copy only those when only
+    /// those are read (a master reads the position after every step), leaving the computed ones
+    /// to the next get that asks for one: it returns false, and the layer calls again then.
+    /// `vrs` empty asks for all of them. Default: all.
+    fn refresh_outputs(&mut self, t: f64, vrs: &[u32]) -> bool {
+        let _ = vrs;
+        self.update_outputs(t);
+        true
+    }
+
     /// Recomputes the local variables that cost more than the outputs and that a master
     /// seldom reads (state derivatives of a co-simulation instance), at time `t`, after
     /// [`Model::update_outputs`]: the layer calls it before a get that asks for a local.
@@ -138,8 +150,17 @@ pub trait Model: Sized + Send + Clone + 'static {
     fn update_locals(&mut self, _t: f64) {}
 
     /// Advances the internal state from `t` to `t + h` with the inputs held. On `Err` the
-    /// state must be as it was at `t`; the layer answers fmi2Discard with the message.
+    /// state must be as it was at `t`; the layer answers [`Model::step_failure`] with the
+    /// message.
     fn do_step(&mut self, t: f64, h: f64, log: &mut Log) -> Result<(), String>;
+
+    /// The status of a failed [`Model::do_step`]: fmi2Discard by default (the master may retry
+    /// with a smaller step), or fmi2Error for a model that promises never to discard (a
+    /// fixed-cost step: a failure there is an overflow a retry would meet again). Either way
+    /// the state stays at the step's start and the instance accepts what follows a discard.
+    fn step_failure(&self) -> crate::Status {
+        crate::Status::Discard
+    }
 
     /// Appends the state beyond the value table that a serialized FMU state must carry
     /// (integrator states, the step-size memory) to `out`; nothing before configure.

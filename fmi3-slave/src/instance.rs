@@ -229,14 +229,20 @@ impl<M: Model> Instance<M> {
                 (self.finish(), at(self.core.time))
             }
             Err(msg) => {
+                let status = self.core.model.step_failure();
+                let what = if status == Status::Discard {
+                    "discarded"
+                } else {
+                    "failed"
+                };
                 let text = format_args!(
-                    "{} from t = {t:?} with h = {h:?} discarded: {msg}",
+                    "{} from t = {t:?} with h = {h:?} {what}: {msg}",
                     CALL.c_name()
                 );
-                self.log.status(Status::Discard, text);
+                self.log.status(status, text);
                 self.log.take_worst();
                 self.core.state = SlaveState::StepFailed;
-                (Status::Discard, at(t))
+                (status, at(t))
             }
         }
     }

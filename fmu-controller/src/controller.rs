@@ -64,7 +64,7 @@ impl Controller {
             vi,
             friction: NominalFriction::from_params(&params),
             y: initial_state(&params),
-            solver: Rosenbrock::new(),
+            solver: Rosenbrock::with_stepping(params.stepping),
             tol,
             limits,
             params,

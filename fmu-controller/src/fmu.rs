@@ -8,7 +8,9 @@ use crate::params::{
 };
 use crate::protection;
 use crate::spr_verdict::{SprCheck, SprVerdict};
-use crate::variables::{CASE_TYPE, ControllerVar as C, HOLD_TYPE, REGRESSOR_TYPE, SPR_CHECK_TYPE};
+use crate::variables::{
+    CASE_TYPE, ControllerVar as C, HOLD_TYPE, REGRESSOR_TYPE, SOLVER_TYPE, SPR_CHECK_TYPE,
+};
 use fmi2_slave::{FmuInfo, Log, Model, ModelExchange};
 
 fmi2_slave::fmu_description! {
@@ -17,7 +19,7 @@ fmi2_slave::fmu_description! {
                   adaptation and mass estimator: cases I-V of 'A Design of Adaptive Controller \
                   for Transportation System with Dynamic Friction', and case VI, a mass \
                   estimator on the sliding-friction regression that converges",
-    enumerations: [CASE_TYPE, REGRESSOR_TYPE, HOLD_TYPE, SPR_CHECK_TYPE],
+    enumerations: [CASE_TYPE, REGRESSOR_TYPE, HOLD_TYPE, SPR_CHECK_TYPE, SOLVER_TYPE],
     experiment: (0.0, 30.0, 1e-3),
     variables: C::table(),
     // No directional derivative: in model exchange u(t) feeds back into the filter and the
@@ -158,6 +160,7 @@ impl AdaptiveController {
             theta2_hat0: self.get(C::Theta2Hat0),
             rtol: self.get(C::Rtol),
             max_substeps: self.get(C::MaxSubsteps) as u32,
+            stepping: crate::variables::stepping(self.get(C::Solver), self.get(C::FixedSubsteps)),
             vi: self.vi_params(),
             spr_check: SprCheck::from_item(self.get(C::SprCheck) as i64)?,
             protection: self.protection(),
@@ -330,6 +333,16 @@ impl Model for AdaptiveController {
             .map_err(|e| e.to_string())?;
         self.notices.clamped(report.clamped, t, log);
         Ok(())
+    }
+
+    /// Fixed-cost stepping never discards: its step fails only when a RODAS4 step overflows
+    /// f64 or meets a singular matrix, or an estimate leaves its range with the projection off,
+    /// which the same step would meet again (fmi2Error, the state left at the step's start).
+    fn step_failure(&self) -> fmi2_slave::Status {
+        match self.controller.as_ref().map(|c| c.params().stepping) {
+            Some(ode::Stepping::Fixed { .. }) => fmi2_slave::Status::Error,
+            _ => fmi2_slave::Status::Discard,
+        }
     }
 
     fn save_internal(&self, out: &mut Vec<f64>) {

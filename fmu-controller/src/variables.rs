@@ -166,6 +166,37 @@ pub const HOLD_TYPE: EnumerationType = EnumerationType {
     ],
 };
 
+/// `solver`: how doStep integrates the controller states (README, "Fixed-cost stepping").
+pub const SOLVER_TYPE: EnumerationType = EnumerationType {
+    name: "Solver",
+    description: "How doStep integrates over a communication step",
+    items: &[
+        (
+            "adaptive",
+            "RODAS4 with error control at rtol: the cost follows the trajectory (default)",
+        ),
+        (
+            "fixed",
+            "fixed_substeps equal RODAS4 steps, no error control, no rejected step: a fixed cost per doStep",
+        ),
+    ],
+};
+
+/// The enumeration item of `solver` (1 adaptive, 2 fixed) and `fixed_substeps` as the
+/// integrator's stepping; the layer has checked both against their declarations.
+pub fn stepping(solver: f64, fixed_substeps: f64) -> ode::Stepping {
+    if solver == 2.0 {
+        ode::Stepping::Fixed {
+            substeps: fixed_substeps as u32,
+        }
+    } else {
+        ode::Stepping::Adaptive
+    }
+}
+
+/// Start value of `fixed_substeps`: what the README's accuracy table recommends.
+const FIXED_SUBSTEPS_START: i32 = 2;
+
 /// `spr_check`: how a failed SPR condition is reported.
 pub const SPR_CHECK_TYPE: EnumerationType = EnumerationType {
     name: "SprCheck",
@@ -381,5 +412,12 @@ variables! {
             .depends(&["v"]).state_depends(VI_LAW_STATES).initial_depends_all(),
         DerKFHat => V::derivative("der(states.kF_hat)", "states.kF_hat", "1/s", "Case VI's friction-level law while calibrating (0 otherwise)")
             .depends(&["v"]).state_depends(VI_LAW_STATES).initial_depends_all(),
+        // Fixed-cost stepping (README, "Fixed-cost stepping"); last, so that every earlier value
+        // reference stays as it was.
+        Solver => V::parameter_enumeration("solver", "Solver", 1,
+            "adaptive: error-controlled RODAS4 at rtol (default); fixed: fixed_substeps RODAS4 steps per doStep, no error control, one more at the end of case VI's calibration inside the step"),
+        FixedSubsteps => V::parameter_integer("fixed_substeps", FIXED_SUBSTEPS_START,
+            "RODAS4 steps per doStep with solver = fixed (cost independent of the state)")
+            .bounds(Some(1.0), Some(crate::params::MAX_FIXED_SUBSTEPS as f64)),
     }
 }

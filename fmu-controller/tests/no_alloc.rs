@@ -40,6 +40,11 @@ fn outputs_and_step_do_not_allocate() {
             theta2_projection: projection,
             ..ControllerParams::default()
         });
+        configs.push(ControllerParams {
+            case,
+            stepping: ode::Stepping::Fixed { substeps: 2 },
+            ..ControllerParams::default()
+        });
     }
     for params in configs {
         let label = format!("{:?}", params.case);

@@ -13,7 +13,7 @@ fmi2_slave::fmu_description! {
     description: "Linear-servo mover with LuGre dynamic friction and a load-dependent mass \
                   (Table 1 and eq. 1-6 of 'A Design of Adaptive Controller for Transportation \
                   System with Dynamic Friction')",
-    enumerations: [],
+    enumerations: [crate::variables::SOLVER_TYPE],
     experiment: (0.0, 30.0, 1e-3),
     variables: P::table(),
     model_exchange: fmi2_slave::__model_description::ModelExchangeCapabilities {
@@ -70,6 +70,7 @@ impl LuGreMover {
             z0: self.get(P::Z0),
             rtol: self.get(P::Rtol),
             max_substeps: self.get(P::MaxSubsteps) as u32,
+            stepping: crate::variables::stepping(self.get(P::Solver), self.get(P::FixedSubsteps)),
         }
     }
 }
@@ -108,8 +109,17 @@ impl Model for LuGreMover {
         let p = plant.params();
         let [s1, s2] = p.load.steps;
         log.event(format_args!(
-            "LuGreMover configured: M0 = {} kg, load {:+} kg at {} s and {:+} kg at {} s, rtol = {:e}",
-            p.m0, s1.mass, s1.time, s2.mass, s2.time, p.rtol
+            "LuGreMover configured: M0 = {} kg, load {:+} kg at {} s and {:+} kg at {} s, {}",
+            p.m0,
+            s1.mass,
+            s1.time,
+            s2.mass,
+            s2.time,
+            match p.stepping {
+                ode::Stepping::Adaptive => format!("rtol = {:e}", p.rtol),
+                ode::Stepping::Fixed { substeps } =>
+                    format!("fixed-cost stepping, {substeps} RODAS4 steps per doStep"),
+            }
         ));
         self.plant = Some(plant);
         self.stretch_time = None;
@@ -134,6 +144,26 @@ impl Model for LuGreMover {
         v[P::DerZ.index()] = out.z_dot;
     }
 
+    /// x, v and z are the state itself: a get of only those (the master's read after every
+    /// step) copies them and leaves a, F, M, theta and the derivatives to the next get that
+    /// asks for one, which saves evaluating the friction law.
+    fn refresh_outputs(&mut self, t: f64, vrs: &[u32]) -> bool {
+        const STATE: [u32; 3] = [P::X.vr(), P::Vel.vr(), P::Z.vr()];
+        if let Some(plant) = &self.plant
+            && !vrs.is_empty()
+            && vrs.iter().all(|vr| STATE.contains(vr))
+        {
+            let [x, v, z] = plant.state();
+            let values = &mut self.values;
+            values[P::X.index()] = x;
+            values[P::Vel.index()] = v;
+            values[P::Z.index()] = z;
+            return false;
+        }
+        self.update_outputs(t);
+        true
+    }
+
     fn do_step(&mut self, t: f64, h: f64, log: &mut Log) -> Result<(), String> {
         let Some(plant) = &mut self.plant else {
             return Err("the plant is not initialized".into());
@@ -148,6 +178,16 @@ impl Model for LuGreMover {
             ));
         }
         Ok(())
+    }
+
+    /// Fixed-cost stepping never discards: its step fails only when a RODAS4 step overflows
+    /// f64 or meets a singular matrix, which the same step would meet again (fmi2Error, the
+    /// state left at the step's start).
+    fn step_failure(&self) -> fmi2_slave::Status {
+        match self.plant.as_ref().map(|p| p.params().stepping) {
+            Some(ode::Stepping::Fixed { .. }) => fmi2_slave::Status::Error,
+            _ => fmi2_slave::Status::Discard,
+        }
     }
 
     fn save_internal(&self, out: &mut Vec<f64>) {

@@ -14,7 +14,7 @@ use crate::load::LoadSchedule;
 use crate::lugre::LugreParams;
 use nalgebra::{Matrix3, SVector, Vector3};
 use ode::{
-    EventError, OdeError, OdeSystem, Rosenbrock, Stats, TimeEventSystem, Tolerance,
+    EventError, OdeError, OdeSystem, Rosenbrock, Stats, Stepping, TimeEventSystem, Tolerance,
     integrate_across_events,
 };
 use std::fmt;
@@ -43,6 +43,10 @@ pub const V_SCALE: f64 = 1e-2;
 /// Tighter (1) cost 10% more steps at 10 ms for no gain in x or v.
 pub const Z_SCALE_FACTOR: f64 = 10.0;
 
+/// Most steps per doStep that fixed-cost stepping accepts: a bound on the work of one call
+/// that a master cannot lift by a parameter (1000 RODAS4 steps of the plant take about 0.4 ms).
+pub const MAX_FIXED_SUBSTEPS: u32 = 1000;
+
 /// Plant parameters; `Default` is the paper's Table 1 and sec. 4 scenario.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlantParams {
@@ -58,8 +62,11 @@ pub struct PlantParams {
     pub z0: f64,
     /// Relative tolerance of the integrator; absolute tolerances follow from it.
     pub rtol: f64,
-    /// Most integrator steps (accepted + rejected) in one communication step.
+    /// Most integrator steps (accepted + rejected) in one communication step (error-controlled
+    /// stepping only).
     pub max_substeps: u32,
+    /// Error-controlled (default) or fixed-cost stepping inside a communication step.
+    pub stepping: Stepping,
 }
 
 impl Default for PlantParams {
@@ -80,6 +87,7 @@ impl PlantParams {
         z0: 0.0,
         rtol: DEFAULT_RTOL,
         max_substeps: 100_000,
+        stepping: Stepping::Adaptive,
     };
 
     /// Checks every parameter; the message names the parameter and its value.
@@ -96,6 +104,13 @@ impl PlantParams {
         }
         if self.max_substeps == 0 {
             return Err("max_substeps = 0: must be >= 1".into());
+        }
+        if let Stepping::Fixed { substeps } = self.stepping
+            && !(1..=MAX_FIXED_SUBSTEPS).contains(&substeps)
+        {
+            return Err(format!(
+                "fixed_substeps = {substeps}: must be in [1, {MAX_FIXED_SUBSTEPS}]"
+            ));
         }
         Ok(())
     }
@@ -292,7 +307,7 @@ impl Plant {
             params,
             tol: params.tolerance(),
             y: Vector3::new(params.x0, params.v0, params.z0),
-            solver: Rosenbrock::new(),
+            solver: Rosenbrock::with_stepping(params.stepping),
         })
     }
 
@@ -372,6 +387,10 @@ impl Plant {
     }
 
     /// Integrates over [t, t + h] with u and m_ext held. On `Err` the state is unchanged.
+    ///
+    /// Fixed-cost stepping takes `substeps` equal RODAS4 steps, one more for a load step inside
+    /// the interval (it splits the cell it falls in); it fails only when a step overflows f64
+    /// or meets a singular iteration matrix, at once and the same way every time.
     pub fn step(&mut self, t: f64, h: f64, u: f64, m_ext: f64) -> Result<StepReport, PlantError> {
         for (name, value) in [("t", t), ("h", h), ("u", u), ("m_load", m_ext)] {
             if !value.is_finite() {

@@ -1,8 +1,9 @@
 //! The plant FMU's variables, declared once: the runtime's value table and the
 //! modelDescription.xml both come from here.
 
-use crate::model::PlantParams;
-use model_description::{DependencyKind::Constant, Variable as V, variables};
+use crate::model::{MAX_FIXED_SUBSTEPS, PlantParams};
+use model_description::{DependencyKind::Constant, EnumerationType, Variable as V, variables};
+use ode::Stepping;
 
 /// What the friction force (and with it a) is computed from at the start: the LuGre parameters,
 /// the initial v and z, and theta = M0/M(t0).
@@ -42,6 +43,37 @@ const MASS_INITIAL: &[&str] = &["M0", "load1_time", "load1_mass", "load2_time", 
 /// The parameters' start values: the plant's defaults, so that an FMU left at its start values
 /// simulates `PlantParams::default()`.
 const D: PlantParams = PlantParams::DEFAULT;
+
+/// `solver`: how doStep integrates (README, "Fixed-cost stepping").
+pub const SOLVER_TYPE: EnumerationType = EnumerationType {
+    name: "Solver",
+    description: "How doStep integrates over a communication step",
+    items: &[
+        (
+            "adaptive",
+            "RODAS4 with error control at rtol: the cost follows the trajectory (default)",
+        ),
+        (
+            "fixed",
+            "fixed_substeps equal RODAS4 steps, no error control, no rejected step: a fixed cost per doStep",
+        ),
+    ],
+};
+
+/// The enumeration item of `solver` (1 adaptive, 2 fixed) and `fixed_substeps` as the
+/// integrator's stepping; the layer has checked both against their declarations.
+pub fn stepping(solver: f64, fixed_substeps: f64) -> Stepping {
+    if solver == 2.0 {
+        Stepping::Fixed {
+            substeps: fixed_substeps as u32,
+        }
+    } else {
+        Stepping::Adaptive
+    }
+}
+
+/// Start value of `fixed_substeps`: what the README's accuracy table recommends.
+const FIXED_SUBSTEPS_START: i32 = 2;
 
 // Nominal values of the inputs and outputs: the paper's scenario (|u| <= 4.4 N, loads of 1 kg,
 // x in [0, 2] m, |v| <= 0.35 m/s, |a| <= 2.5 m/s2, |F| ~ 1 N, |z| <= 4e-5 m, M 1-3 kg). No
@@ -128,5 +160,12 @@ variables! {
             .state_depends(&["v", "z"])
             .initial_depends(Z_DOT_INITIAL)
             .nominal(0.3),
+        // Fixed-cost stepping (README, "Fixed-cost stepping"); after the derivatives so that
+        // every earlier value reference stays as it was.
+        Solver => V::parameter_enumeration("solver", "Solver", 1,
+            "adaptive: error-controlled RODAS4 at rtol (default); fixed: fixed_substeps RODAS4 steps per doStep, no error control, one more at a load step inside the step"),
+        FixedSubsteps => V::parameter_integer("fixed_substeps", FIXED_SUBSTEPS_START,
+            "RODAS4 steps per doStep with solver = fixed (cost independent of the state)")
+            .bounds(Some(1.0), Some(MAX_FIXED_SUBSTEPS as f64)),
     }
 }

@@ -3,7 +3,8 @@
 //! the model-exchange front end hands its derivatives, Jacobian and next event time to the
 //! importer's solver.
 
-use crate::{Limits, OdeError, OdeSystem, Rosenbrock, Stats, Tolerance};
+use crate::fixed::{self, Grid};
+use crate::{Limits, OdeError, OdeSystem, Rosenbrock, Stats, Stepping, Tolerance};
 use nalgebra::SVector;
 
 /// A continuous-time system whose right-hand side changes only at time events (a load step, a
@@ -53,6 +54,10 @@ pub enum EventError<E> {
 /// Integrates `sys` from `t` to `t_end` with RODAS4, restarting at every time event inside the
 /// interval, with at most `max_steps` integrator steps in all. On `Err`, `y` and the solver's
 /// step-size memory are left as they were.
+///
+/// With [`Stepping::Fixed`] the grid of `substeps` equal cells is laid over the whole interval
+/// [t, t_end], not over each stretch: an event splits the cell it falls in, so the call takes
+/// `substeps` + (events inside) steps; `tol` and `max_steps` are not used.
 pub fn integrate_across_events<S: TimeEventSystem<N>, const N: usize>(
     solver: &mut Rosenbrock<N>,
     sys: &S,
@@ -83,7 +88,13 @@ pub fn integrate_across_events<S: TimeEventSystem<N>, const N: usize>(
             max_steps: budget,
             h_min: 0.0,
         };
-        match solver.integrate(&stretch, s, e, y, tol, &limits) {
+        let done = match solver.stepping() {
+            Stepping::Adaptive => solver.integrate(&stretch, s, e, y, tol, &limits),
+            Stepping::Fixed { substeps } => {
+                fixed::integrate(&stretch, (s, e), Grid::new(t, t_end, substeps), y)
+            }
+        };
+        match done {
             Ok(stats) => {
                 budget = budget.saturating_sub(stats.steps());
                 report.stats.accumulate(&stats);

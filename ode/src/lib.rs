@@ -3,8 +3,9 @@
 //! API contract (shared by fmu-plant and fmu-controller; keep these signatures).
 //!
 //! - [`Rosenbrock`]: RODAS4 (Hairer & Wanner), a 6-stage, order 4(3), L-stable and stiffly
-//!   accurate Rosenbrock method with error control. Linear algebra on nalgebra static matrices,
-//!   so `integrate` never touches the heap.
+//!   accurate Rosenbrock method with error control, or ([`Stepping::Fixed`]) without it: a fixed
+//!   number of equal steps, so a cost per call that does not depend on the solution. Linear
+//!   algebra on nalgebra static matrices, so `integrate` never touches the heap.
 //! - [`dopri5::dopri5`]: an explicit Dormand-Prince 5(4) integrator for tests: a different
 //!   method family, so agreement between the two is evidence, not a tautology.
 
@@ -12,6 +13,7 @@ use nalgebra::{SMatrix, SVector};
 use std::fmt;
 
 pub mod dopri5;
+mod fixed;
 mod hybrid;
 mod linalg;
 mod rodas4;
@@ -119,9 +121,26 @@ impl fmt::Display for OdeError {
 
 impl std::error::Error for OdeError {}
 
+/// How [`Rosenbrock::integrate`] (and [`integrate_across_events`]) advances.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Stepping {
+    /// Error control: steps sized to the tolerance, rejected and retried when too large, the
+    /// step size carried from one call to the next. The cost follows the solution.
+    #[default]
+    Adaptive,
+    /// `substeps` equal RODAS4 steps per call (at least 1), no error estimate, no rejection, no
+    /// retry: the same work whatever the state, for real-time targets budgeted by their worst
+    /// case. RODAS4 stays L-stable without its error control, so the stiff modes are damped at
+    /// any step size. A time event inside the call splits the one grid cell it falls in (one
+    /// extra step per event). The tolerance and the step limit are not used.
+    Fixed { substeps: u32 },
+}
+
 /// Error-controlled, L-stable Rosenbrock integrator. Holds the step-size suggestion carried
-/// from one call to the next (part of the FMU state: Clone it for rollback).
+/// from one call to the next (part of the FMU state: Clone it for rollback) and the
+/// [`Stepping`] it was made with.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Rosenbrock<const N: usize> {
     h_next: Option<f64>,
+    stepping: Stepping,
 }

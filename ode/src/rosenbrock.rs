@@ -2,7 +2,7 @@
 
 use crate::linalg::Lu;
 use crate::rodas4::{A, C, CC, D, GAMMA, STAGES};
-use crate::{Limits, OdeError, OdeSystem, Rosenbrock, Stats, Tolerance};
+use crate::{Limits, OdeError, OdeSystem, Rosenbrock, Stats, Stepping, Tolerance};
 use nalgebra::{SMatrix, SVector};
 
 /// Step-size controller constants (HW II, sec. IV.8): h_new = h * clamp(SAFETY err^(-1/4)).
@@ -20,7 +20,7 @@ const FAC_FAILURE: f64 = 0.25;
 const MAX_FAILURES: u32 = 8;
 
 /// Why one step attempt produced no usable result.
-enum AttemptFailure {
+pub(crate) enum AttemptFailure {
     NonFinite,
     Singular,
 }
@@ -32,8 +32,20 @@ impl<const N: usize> Default for Rosenbrock<N> {
 }
 
 impl<const N: usize> Rosenbrock<N> {
+    /// Error-controlled ([`Stepping::Adaptive`]).
     pub fn new() -> Self {
-        Self { h_next: None }
+        Self::with_stepping(Stepping::Adaptive)
+    }
+
+    pub fn with_stepping(stepping: Stepping) -> Self {
+        Self {
+            h_next: None,
+            stepping,
+        }
+    }
+
+    pub fn stepping(&self) -> Stepping {
+        self.stepping
     }
 
     /// Forgets the carried step size: the next call starts with an initial-step estimate.
@@ -54,7 +66,8 @@ impl<const N: usize> Rosenbrock<N> {
 
     /// Integrates from t0 to t1 (either direction), landing exactly on t1.
     ///
-    /// Starts with the step size carried from the previous call (or an estimate after `new` /
+    /// [`Stepping::Fixed`]: `substeps` equal steps, `tol` and `limits` unused; an attempt that
+    /// is not finite or meets a singular matrix is an error at once (no retry). Adaptive: starts with the step size carried from the previous call (or an estimate after `new` /
     /// `reset`) and carries the last one on. Errors: more than `limits.max_steps` attempts
     /// (`TooManySteps`); error control asking for a step below `limits.h_min`, or one that no
     /// longer moves t (`StepTooSmall`; the last step, shortened to land on t1, may be smaller
@@ -71,6 +84,10 @@ impl<const N: usize> Rosenbrock<N> {
         tol: &Tolerance<N>,
         limits: &Limits,
     ) -> Result<Stats, OdeError> {
+        if let Stepping::Fixed { substeps } = self.stepping {
+            let grid = crate::fixed::Grid::new(t0, t1, substeps);
+            return crate::fixed::integrate(sys, (t0, t1), grid, y);
+        }
         let mut stats = Stats::default();
         if !(t0.is_finite() && t1.is_finite() && all_finite(y)) {
             return Err(OdeError::NonFinite { t: t0 });
@@ -312,6 +329,24 @@ fn attempt<S: OdeSystem<N>, const N: usize>(
     tol: &Tolerance<N>,
     stats: &mut Stats,
 ) -> Result<(SVector<f64, N>, f64), AttemptFailure> {
+    let (y_new, err_vec) = rodas4_step(sys, t, y, (f0, jac, f_t), h, stats)?;
+    let err = error_norm(y, &y_new, &err_vec, tol);
+    if !err.is_finite() {
+        return Err(AttemptFailure::NonFinite);
+    }
+    Ok((y_new, err))
+}
+
+/// The six RODAS4 stages of one step of signed size `h` from (t, y), with f, J and df/dt at
+/// (t, y): the new y and the local error estimate u_6 (what error control, when used, weighs).
+pub(crate) fn rodas4_step<S: OdeSystem<N>, const N: usize>(
+    sys: &S,
+    t: f64,
+    y: &SVector<f64, N>,
+    (f0, jac, f_t): (&SVector<f64, N>, &SMatrix<f64, N, N>, &SVector<f64, N>),
+    h: f64,
+    stats: &mut Stats,
+) -> Result<(SVector<f64, N>, SVector<f64, N>), AttemptFailure> {
     let w = SMatrix::<f64, N, N>::identity() * (1.0 / (h * GAMMA)) - jac;
     // Autonomous systems (held inputs) have df/dt = 0: skip its terms rather than add zeros.
     let non_autonomous = f_t.iter().any(|&x| x != 0.0);
@@ -343,11 +378,10 @@ fn attempt<S: OdeSystem<N>, const N: usize>(
     // Stiffly accurate: y1 = stage-6 argument + u6, the embedded solution is that argument.
     let err_vec = u[STAGES - 1];
     let y_new = arg + err_vec;
-    let err = error_norm(y, &y_new, &err_vec, tol);
-    if !err.is_finite() || !all_finite(&y_new) {
+    if !all_finite(&y_new) {
         return Err(AttemptFailure::NonFinite);
     }
-    Ok((y_new, err))
+    Ok((y_new, err_vec))
 }
 
 /// Root-mean-square of err_i / (atol_i + rtol max(|y0_i|, |y1_i|)).
@@ -414,12 +448,12 @@ fn scale_only<const N: usize>(y: &SVector<f64, N>, tol: &Tolerance<N>) -> Tolera
     Tolerance { rtol: 0.0, atol }
 }
 
-fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
+pub(crate) fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
 /// Counters saturate rather than wrap or panic on overflow.
-fn bump(counter: &mut u32) {
+pub(crate) fn bump(counter: &mut u32) {
     *counter = counter.saturating_add(1);
 }
 

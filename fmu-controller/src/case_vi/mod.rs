@@ -35,7 +35,7 @@ impl CaseVi {
     pub fn new(p: &ControllerParams) -> Self {
         CaseVi {
             y: initial_state(&p.vi),
-            solver: Rosenbrock::new(),
+            solver: Rosenbrock::with_stepping(p.stepping),
             tol: dynamics::tolerance(p),
             mass_known: false,
         }

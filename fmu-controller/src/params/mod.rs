@@ -216,6 +216,10 @@ impl Projection {
     }
 }
 
+/// Most steps per doStep that fixed-cost stepping accepts: a bound on the work of one call
+/// that a master cannot lift by a parameter (1000 RODAS4 steps take about 1 ms).
+pub const MAX_FIXED_SUBSTEPS: u32 = 1000;
+
 /// All parameters of the controller. `Default` is the paper's scenario (Table 1, sec. 4) with the
 /// default readings of README, "Readings of the paper".
 #[allow(non_snake_case)]
@@ -275,8 +279,11 @@ pub struct ControllerParams {
     // Integration of the controller states within a communication step.
     /// Relative tolerance; absolute tolerances are `rtol` times each state's nominal scale.
     pub rtol: f64,
-    /// Most Rosenbrock steps (accepted + rejected) in one communication step.
+    /// Most Rosenbrock steps (accepted + rejected) in one communication step (error-controlled
+    /// stepping only).
     pub max_substeps: u32,
+    /// Error-controlled (default) or fixed-cost stepping inside a communication step.
+    pub stepping: ode::Stepping,
 
     /// Case VI's estimator (unused in I-V).
     pub vi: ViParams,
@@ -323,6 +330,7 @@ impl ControllerParams {
         theta2_hat0: 1.0,
         rtol: 1e-6,
         max_substeps: 100_000,
+        stepping: ode::Stepping::Adaptive,
         vi: ViParams::DEFAULT,
         spr_check: SprCheck::Inform,
         protection: Protection::DEFAULT,
@@ -418,6 +426,13 @@ impl ControllerParams {
         )?;
         if self.max_substeps == 0 {
             return Err("max_substeps = 0: expected >= 1".to_string());
+        }
+        if let ode::Stepping::Fixed { substeps } = self.stepping
+            && !(1..=MAX_FIXED_SUBSTEPS).contains(&substeps)
+        {
+            return Err(format!(
+                "fixed_substeps = {substeps}: expected 1 to {MAX_FIXED_SUBSTEPS}"
+            ));
         }
         self.vi.validate()?;
         self.protection.validate()?;
