@@ -44,11 +44,19 @@ impl<M: Model> Core<M> {
     /// and the model's on-demand locals
     /// ([`Model::update_locals`]) when `vrs` asks for a local variable.
     pub fn refresh(&mut self, vrs: &[u32]) {
+        let wants_local = vrs.iter().any(|&vr| Self::is_local(vr));
+        self.refresh_looked_up(vrs, wants_local);
+    }
+
+    /// [`Core::refresh`] for a get whose value references were looked up already, which said
+    /// whether one of them is a local.
+    #[inline]
+    pub fn refresh_looked_up(&mut self, vrs: &[u32], wants_local: bool) {
         if self.outputs_stale {
             self.outputs_stale = !self.model.refresh_outputs(self.time, vrs);
             self.locals_stale = true;
         }
-        if self.locals_stale && vrs.iter().any(|&vr| Self::is_local(vr)) {
+        if self.locals_stale && wants_local {
             self.model.update_locals(self.time);
             self.locals_stale = false;
         }

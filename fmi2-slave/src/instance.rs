@@ -45,7 +45,19 @@ impl<M: Model> Instance<M> {
     }
 
     /// Refuses `call` (fmi2Error, with the reason in the log) unless the state allows it.
+    #[inline]
     pub(crate) fn guard(&mut self, call: Call) -> Result<(), Status> {
+        if call.belongs_to(self.core.interface) && call.allowed_in(self.core.state) {
+            return Ok(());
+        }
+        self.refuse_out_of_order(call)
+    }
+
+    /// [`Instance::guard`]'s refusal, with its reason in the log (kept out of the checks that
+    /// every call makes).
+    #[cold]
+    #[inline(never)]
+    fn refuse_out_of_order(&mut self, call: Call) -> Result<(), Status> {
         let interface = self.core.interface;
         if !call.belongs_to(interface) {
             self.log.error(format_args!(

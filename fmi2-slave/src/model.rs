@@ -51,7 +51,21 @@ impl InfoCell {
 
     /// The description, built by `build` if there is none yet (if two threads race, one build
     /// wins and the other is dropped).
+    #[inline]
     pub fn get_or_init(&'static self, build: impl FnOnce() -> FmuInfo) -> &'static FmuInfo {
+        let p = self.ptr.load(Ordering::Acquire);
+        if p.is_null() {
+            return self.init(build);
+        }
+        // SAFETY: as in `init`: a stored pointer is a leaked Box, freed only by `release`.
+        unsafe { &*p }
+    }
+
+    /// The first use: builds the description and stores it (every C call asks for it, so the
+    /// fast path above is kept small enough to inline).
+    #[cold]
+    #[inline(never)]
+    fn init(&'static self, build: impl FnOnce() -> FmuInfo) -> &'static FmuInfo {
         let mut p = self.ptr.load(Ordering::Acquire);
         if p.is_null() {
             let new = Box::into_raw(Box::new(build()));

@@ -171,11 +171,13 @@ const STATUS: u8 = STEP | FAIL | TERM;
 
 impl Call {
     /// Whether the call is allowed in `state`.
+    #[inline]
     pub const fn allowed_in(self, state: SlaveState) -> bool {
         self.mask() & state.bit() != 0
     }
 
     /// Whether the call is a function of `interface`.
+    #[inline]
     pub const fn belongs_to(self, interface: Interface) -> bool {
         matches!(
             (self.of(), interface),

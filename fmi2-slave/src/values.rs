@@ -24,8 +24,16 @@ impl BaseType {
         }
     }
 
+    /// Whether `kind`'s values go through this type's calls (Kind::base_type, without
+    /// comparing its name: this runs for every value reference of every get and set).
+    #[inline]
     fn matches(self, kind: Kind) -> bool {
-        kind.base_type() == self.name()
+        matches!(
+            (self, kind),
+            (BaseType::Real, Kind::Real { .. })
+                | (BaseType::Integer, Kind::Integer | Kind::Enumeration { .. })
+                | (BaseType::Boolean, Kind::Boolean)
+        )
     }
 }
 
@@ -53,7 +61,23 @@ impl BaseType {
 
 impl<M: Model> Instance<M> {
     /// Checks every value reference of a get/set call: known, of the right base type.
+    #[inline]
     fn lookup(&mut self, call: &str, ty: BaseType, vr: u32) -> Result<&'static Variable, Status> {
+        match M::info().description.variable(vr) {
+            Some(var) if ty.matches(var.kind) => Ok(var),
+            _ => self.refuse_reference(call, ty, vr),
+        }
+    }
+
+    /// [`Instance::lookup`]'s refusal, with its reason in the log.
+    #[cold]
+    #[inline(never)]
+    fn refuse_reference(
+        &mut self,
+        call: &str,
+        ty: BaseType,
+        vr: u32,
+    ) -> Result<&'static Variable, Status> {
         let info = M::info();
         let Some(var) = info.description.variable(vr) else {
             self.log
@@ -78,9 +102,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.guard(ty.get_call()) {
             return s;
         }
+        let mut wants_local = false;
         for &vr in vrs {
-            if let Err(s) = self.lookup(call, ty, vr) {
-                return s;
+            match self.lookup(call, ty, vr) {
+                Ok(var) => wants_local |= var.causality == Causality::Local,
+                Err(s) => return s,
             }
         }
         if self.core.state == SlaveState::InitializationMode
@@ -89,7 +115,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         if !vrs.is_empty() {
-            self.core.refresh(vrs);
+            self.core.refresh_looked_up(vrs, wants_local);
         }
         let values = self.core.model.values();
         // A non-finite value is never handed out: the inputs or the state are outside what the
@@ -174,6 +200,7 @@ impl<M: Model> Instance<M> {
 
 /// Whether a master may set `var`, before or during initialization, or after it (`after_init`:
 /// in the step mode of either standard, where only inputs and tunable parameters change).
+#[inline]
 pub fn settable(var: &Variable, after_init: bool) -> Result<(), &'static str> {
     if !var.is_settable() {
         return Err(match var.causality {
@@ -193,6 +220,7 @@ pub fn settable(var: &Variable, after_init: bool) -> Result<(), &'static str> {
 }
 
 /// The value rules of a variable: finite, within declared bounds, an enumeration item.
+#[inline]
 pub fn check_value(md: &ModelDescription, var: &Variable, x: f64) -> Result<(), String> {
     if !x.is_finite() {
         return Err("not a finite number".into());

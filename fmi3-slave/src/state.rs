@@ -165,6 +165,7 @@ calls! {
 
 impl Call {
     /// Whether the call is allowed in `state`.
+    #[inline]
     pub const fn allowed_in(self, state: SlaveState) -> bool {
         self.mask() & bit(state) != 0
     }
@@ -176,6 +177,7 @@ impl Call {
     }
 
     /// Whether the call is a function of `interface`.
+    #[inline]
     pub const fn belongs_to(self, interface: Interface) -> bool {
         matches!(
             (self.of(), interface),

@@ -30,7 +30,7 @@ impl NominalFriction {
     /// Stribeck curve g(v) = Fc + (Fs - Fc) exp(-(v/vs)^2), eq 4.
     pub fn g(&self, v: f64) -> f64 {
         let s = v / self.vs;
-        self.Fc + (self.Fs - self.Fc) * (-s * s).exp()
+        self.Fc + (self.Fs - self.Fc) * exp_neg(s * s)
     }
 
     /// Bristle relaxation rate at theta = 1: r(v) = sigma0 |v| / g(v) (1/s).
@@ -44,7 +44,7 @@ impl NominalFriction {
     pub fn rate_slope(&self, v: f64) -> f64 {
         let s = v / self.vs;
         let g = self.g(v);
-        let dg = -2.0 * (self.Fs - self.Fc) * s / self.vs * (-s * s).exp();
+        let dg = -2.0 * (self.Fs - self.Fc) * s / self.vs * exp_neg(s * s);
         self.sigma0 * (v.signum() / g - v.abs() * dg / (g * g)) * f64::from(v != 0.0)
     }
 
@@ -62,6 +62,13 @@ impl NominalFriction {
 /// dtheta1_hat/dt = -gamma1 r(v) z_hat (z_m - z_hat), eq 17.
 pub fn theta1_hat_dot(gamma1: f64, r: f64, z_hat: f64, z_m: f64) -> f64 {
     -gamma1 * r * z_hat * (z_m - z_hat)
+}
+
+/// exp(-a), the same bits as `(-a).exp()`: beyond a = 746 that is 0, and returning it directly
+/// skips libm's underflow path (errno and all), costly when sliding (|v| / vs = 300: a = 9e4).
+#[inline]
+fn exp_neg(a: f64) -> f64 {
+    if a > 746.0 { 0.0 } else { (-a).exp() }
 }
 
 #[cfg(test)]

@@ -50,6 +50,10 @@ typedef struct {
 
 /* RODAS4, transformed coefficients (Hairer & Wanner, RODAS METH = 1). */
 #define STAGES 6
+/* exp(-a), the same bits as exp(-a): beyond a = 746 that is 0, returned without libm's
+ * underflow path (errno), as the Rust plant does. */
+static double exp_neg(double a) { return a > 746.0 ? 0.0 : exp(-a); }
+
 static const double GAMMA = 0.25;
 static const double A[STAGES][STAGES - 1] = {
     {0, 0, 0, 0, 0},
@@ -80,7 +84,7 @@ static double sgn(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
 
 static double g_of(const lp_plant *p, double v) {
     double r = v / p->vs;
-    return p->fc + (p->fs - p->fc) * exp(-(r * r));
+    return p->fc + (p->fs - p->fc) * exp_neg(r * r);
 }
 
 static double bristle_rate(const lp_plant *p, double theta, double v) {
@@ -102,7 +106,7 @@ static void jacobian(const sys_t *s, const double y[3], double j[3][3]) {
     double v = y[1], z = y[2], th = s->theta;
     double g = g_of(p, v);
     double r = v / p->vs;
-    double dg = -2.0 * r / p->vs * (p->fs - p->fc) * exp(-r * r);
+    double dg = -2.0 * r / p->vs * (p->fs - p->fc) * exp_neg(r * r);
     double drate = th * p->sigma0 * (sgn(v) * g - fabs(v) * dg) / (g * g);
     double dzd_dv = 1.0 - drate * z;
     double dzd_dz = -bristle_rate(p, th, v);

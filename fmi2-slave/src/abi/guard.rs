@@ -129,6 +129,7 @@ pub(super) unsafe fn with<M: Model>(
 ///
 /// # Safety
 /// `c` as the [module](self) says of a component.
+#[inline]
 pub(super) unsafe fn with_slot<M: Model>(
     c: fmi2Component,
     body: impl FnOnce(&mut Slot<M>) -> Status,
@@ -196,6 +197,7 @@ impl PanicDefault for () {
 
 /// Runs the body of an exported function; a panic that escapes it (one with no live instance to
 /// mark Fatal, as in fmi2Instantiate) ends as the return type's [`PanicDefault`].
+#[inline]
 pub fn panic_boundary<R: PanicDefault>(body: impl FnOnce() -> R) -> R {
     catch_unwind(AssertUnwindSafe(body)).unwrap_or_else(|_| R::on_panic())
 }
