@@ -21,7 +21,7 @@ stage valgrind scripts/valgrind.sh target/fmu
 # it fails on errors, never on speed).
 stage bench-build cargo bench -p lugre-perf --no-run --locked
 stage bench-compare cargo run --release --locked -p lugre-perf -- bench-compare --short
-stage hil cargo run --release --locked -p lugre-perf -- hil --period 1e-3 --seconds 1
+stage hil cargo run --release --locked -p lugre-perf -- hil --period 1e-3 --seconds 1 --repeats 1
 # The study driver: the shipped example spec is accepted (by the descriptions and by the FMUs),
 # and the engines' benchmark runs in a short mode (figures only, never judged on speed).
 stage study-check env PYTHONPATH=study fmpy-checks/.venv/bin/python -m lugre_study check study/examples/friction_load.toml

@@ -1,6 +1,8 @@
 //! fmi2DoStep of both packaged FMUs through their C ABI (the .so extracted from the .fmu archive
 //! and dlopen'ed), at h = 1e-4, 1e-3 and 1e-2 s, in the stick, slip and reversal phases of the
-//! paper's loop (perf/src/phases.rs): both FMUs on case I, the controller on case V too.
+//! paper's loop (perf/src/phases.rs): both FMUs on case I, the controller on case V too; in the
+//! default error-controlled mode and in fixed-cost mode (`solver` = fixed, `fixed_substeps` = 2),
+//! whose cost must not depend on the phase.
 //!
 //! Each sample restores an FMU state saved just before a step of that phase on the real
 //! trajectory (fmi2SetFMUstate, not timed), then times that one fmi2DoStep. The states are up to
@@ -12,6 +14,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use fmu_controller::params::ControlCase;
 use fmu_controller::variables::ControllerVar as C;
 use fmu_plant::variables::PlantVar as P;
+use lugre_perf::accuracy::Mode;
 use lugre_perf::ffi::{FmuInstance, FmuState};
 use lugre_perf::phases::{self, Phase};
 use lugre_perf::plain_loop::LoopStep;
@@ -137,44 +140,53 @@ fn do_step(c: &mut Criterion) {
     // Case I (PID, no friction compensation) sticks at every reversal of the reference, so its
     // loop has all three phases; case V, the adaptive controller, never sticks for a whole step,
     // and its controller is the costliest: both FMUs on case I, the controller on case V too.
-    for h in [1e-4, 1e-3, 1e-2] {
-        for (case, with_plant) in [
-            (ControlCase::Pid, true),
-            (ControlCase::MassEstimator, false),
-        ] {
-            let traj = phases::trajectory(case, h, 30.0).expect("plain-Rust loop");
-            let count = |p| traj.iter().filter(|(_, q)| *q == p).count();
-            let name = case.roman();
-            eprintln!(
-                "case {name}, h = {h:e}: {} steps, stick {}, slip {}, reversal {}",
-                traj.len(),
-                count(Phase::Stick),
-                count(Phase::Slip),
-                count(Phase::Reversal)
-            );
-            if with_plant {
-                let plant = plant_lib.instantiate("plant").expect("instantiate");
-                plant.initialize(&[], &[]).expect("initialize");
-                let pv = [P::U.vr()];
-                let saved = snapshots(&plant, &pv, &traj, h, |k| [traj[k].0.u, 0.0, 0.0]);
-                let group = format!("plant_doStep/case_{name}/h={h:e}");
-                bench_fmu(c, &group, &plant, &pv, &saved, overhead);
-                for s in saved {
-                    plant.free_states(s.into_iter().map(|x| x.state).collect());
+    for mode in [Mode::Adaptive, Mode::Fixed(2)] {
+        let (plant_mode, ctrl_mode) = mode.integers();
+        let tag = match mode {
+            Mode::Adaptive => String::new(),
+            Mode::Fixed(n) => format!("/fixed_N={n}"),
+        };
+        for h in [1e-4, 1e-3, 1e-2] {
+            for (case, with_plant) in [
+                (ControlCase::Pid, true),
+                (ControlCase::MassEstimator, false),
+            ] {
+                // The phases of the default loop: the same trajectory in both modes.
+                let traj = phases::trajectory(case, h, 30.0).expect("plain-Rust loop");
+                let count = |p| traj.iter().filter(|(_, q)| *q == p).count();
+                let name = case.roman();
+                eprintln!(
+                    "case {name}, h = {h:e}: {} steps, stick {}, slip {}, reversal {}",
+                    traj.len(),
+                    count(Phase::Stick),
+                    count(Phase::Slip),
+                    count(Phase::Reversal)
+                );
+                if with_plant {
+                    let plant = plant_lib.instantiate("plant").expect("instantiate");
+                    plant.initialize(&[], &plant_mode).expect("initialize");
+                    let pv = [P::U.vr()];
+                    let saved = snapshots(&plant, &pv, &traj, h, |k| [traj[k].0.u, 0.0, 0.0]);
+                    let group = format!("plant_doStep{tag}/case_{name}/h={h:e}");
+                    bench_fmu(c, &group, &plant, &pv, &saved, overhead);
+                    for s in saved {
+                        plant.free_states(s.into_iter().map(|x| x.state).collect());
+                    }
                 }
-            }
-            let ctrl = ctrl_lib.instantiate("controller").expect("instantiate");
-            ctrl.initialize(&[], &scenario::controller_integers(case))
-                .expect("initialize");
-            let cv = [C::X.vr(), C::Vel.vr(), C::A.vr()];
-            let saved = snapshots(&ctrl, &cv, &traj, h, |k| {
-                let i = traj[k].0.inputs;
-                [i.x, i.v, i.a]
-            });
-            let group = format!("controller_doStep/case_{name}/h={h:e}");
-            bench_fmu(c, &group, &ctrl, &cv, &saved, overhead);
-            for s in saved {
-                ctrl.free_states(s.into_iter().map(|x| x.state).collect());
+                let ctrl = ctrl_lib.instantiate("controller").expect("instantiate");
+                let mut integers = ctrl_mode.clone();
+                integers.extend(scenario::controller_integers(case));
+                ctrl.initialize(&[], &integers).expect("initialize");
+                let cv = [C::X.vr(), C::Vel.vr(), C::A.vr()];
+                let saved = snapshots(&ctrl, &cv, &traj, h, |k| {
+                    let i = traj[k].0.inputs;
+                    [i.x, i.v, i.a]
+                });
+                let group = format!("controller_doStep{tag}/case_{name}/h={h:e}");
+                bench_fmu(c, &group, &ctrl, &cv, &saved, overhead);
+                for s in saved {
+                    ctrl.free_states(s.into_iter().map(|x| x.state).collect());
+                }
             }
         }
     }

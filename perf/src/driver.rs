@@ -83,7 +83,9 @@ impl PlantStepper for CFirstOrder<'_> {
 }
 
 /// Steps `plant` from t = 0 with `us[k]` held over [k h, (k + 1) h], writing x(t_{k+1}) into
-/// `xs[k]`; returns the wall time of the loop. No allocation inside.
+/// `xs[k]`; returns the wall time of the loop. No allocation inside. Never inlined, so that a
+/// profiler can collect this function alone (callgrind's --toggle-collect).
+#[inline(never)]
 pub fn drive<S: PlantStepper>(
     plant: &mut S,
     h: f64,
@@ -170,4 +172,38 @@ pub fn median(xs: &mut [f64]) -> f64 {
     } else {
         0.5 * (xs[n / 2 - 1] + xs[n / 2])
     }
+}
+
+/// `lugre-perf drive-plant`: the FMU (`fmu`) or the plain-Rust plant stepped over case V's
+/// thrust at h = 1 ms for `seconds`; the report says ns per doStep (under a profiler, the
+/// instruction counts are the figure).
+pub fn drive_for_profile(fmu: bool, seconds: f64) -> Result<String, String> {
+    let h = 1e-3;
+    let us: Vec<f64> = crate::plain_loop::plain_loop(
+        fmu_controller::params::ControlCase::MassEstimator,
+        h,
+        seconds,
+    )?
+    .iter()
+    .map(|s| s.u)
+    .collect();
+    let mut xs = vec![0.0; us.len()];
+    let elapsed = if fmu {
+        let dir = lugre_servo::package::default_fmu_dir();
+        lugre_servo::package::package_all(&dir)?;
+        let lib =
+            crate::ffi::FmuLibrary::load(&dir.join(lugre_servo::package::PLANT.archive_name()))?;
+        let inst = lib.instantiate("plant")?;
+        inst.initialize(&[], &[])?;
+        drive(&mut FmuPlant { inst }, h, &us, &mut xs)?
+    } else {
+        let plant = Plant::new(PlantParams::default(), 0.0, 0.0)?;
+        drive(&mut RustPlant(plant), h, &us, &mut xs)?
+    };
+    Ok(format!(
+        "{} doSteps, {:.1} ns each, x(end) = {:e}\n",
+        us.len(),
+        elapsed.as_nanos() as f64 / us.len() as f64,
+        xs.last().copied().unwrap_or(f64::NAN)
+    ))
 }

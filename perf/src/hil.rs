@@ -1,7 +1,7 @@
 //! `lugre-perf hil`: the closed loop stepped against the wall clock at a fixed period, as a
 //! hardware-in-the-loop rig would run it, with the doStep latency distribution and the deadline
-//! misses; and the work bound per step (worst substep count and latency) over the paper's
-//! scenario.
+//! misses; then, per stepping mode (adaptive, fixed with N = 1, 2, 4), the distribution of the
+//! work per step over the paper's whole scenario through the C ABI, and the substeps per step.
 //!
 //! Period k is released at start + k T. The loop sleeps until `spin` before the release, then
 //! spins to it, does the period's work (the master's Gauss-Seidel exchange, then the plant's and
@@ -10,7 +10,9 @@
 //! release of period k + 1; a late period does not shift the schedule (the next one starts at
 //! once if its release has passed).
 
-use crate::plain_loop::plain_loop;
+use crate::accuracy::{MODES, Mode};
+use crate::ffi::FmuLibrary;
+use crate::plain_loop::plain_loop_stepping;
 use crate::scenario;
 use fmu_controller::params::ControlCase;
 use lugre_servo::master::{self, Slave};
@@ -28,6 +30,10 @@ pub struct Options {
     pub case: ControlCase,
     /// How long before each release the loop stops sleeping and spins.
     pub spin: Duration,
+    /// Stepping of both FMUs in the real-time loop.
+    pub mode: Mode,
+    /// Runs of the whole scenario per mode for the work distribution.
+    pub repeats: usize,
 }
 
 /// The 1-minute load average of the machine, as /proc/loadavg has it ("?" elsewhere).
@@ -175,6 +181,8 @@ pub fn run(opts: Options) -> Result<String, String> {
         seconds,
         case,
         spin,
+        mode,
+        repeats,
     } = opts;
     if !(h > 0.0 && h.is_finite() && seconds > 0.0 && seconds.is_finite()) {
         return Err(format!(
@@ -187,8 +195,10 @@ pub fn run(opts: Options) -> Result<String, String> {
     let (plant_lib, ctrl_lib) = scenario::load_raw(&fmu_dir)?;
     let mut plant = plant_lib.instantiate("plant")?;
     let mut ctrl = ctrl_lib.instantiate("controller")?;
-    plant.initialize(&[], &[])?;
-    ctrl.initialize(&[], &scenario::controller_integers(case))?;
+    let (plant_mode, mut ctrl_params) = mode.integers();
+    ctrl_params.extend(scenario::controller_integers(case));
+    plant.initialize(&[], &plant_mode)?;
+    ctrl.initialize(&[], &ctrl_params)?;
 
     let n = (seconds / h).round() as usize;
     let baseline = clock_gaps(Duration::from_secs(2));
@@ -198,7 +208,8 @@ pub fn run(opts: Options) -> Result<String, String> {
     );
     let load_before = load_average();
     let mut measured = real_time_loop(&mut plant, &mut ctrl, h, n, spin)?;
-    let mut s = render(&mut measured, case, h, &load_before, baseline);
+    let mut s = render(&mut measured, case, mode, h, &load_before, baseline);
+    s.push_str(&work_distribution(&plant_lib, &ctrl_lib, h, repeats)?);
     s.push_str(&work_bound(h)?);
     Ok(s)
 }
@@ -207,6 +218,7 @@ pub fn run(opts: Options) -> Result<String, String> {
 fn render(
     m: &mut RealTimeRun,
     case: ControlCase,
+    mode: Mode,
     h: f64,
     load_before: &str,
     baseline: (Duration, usize),
@@ -216,8 +228,9 @@ fn render(
     let periods = m.series[0].ns.len();
     let _ = writeln!(
         w,
-        "## Real-time stepping: case {}, period {} us, {periods} periods ({:.1} s wall clock)\n",
+        "## Real-time stepping: case {}, {}, period {} us, {periods} periods ({:.1} s wall clock)\n",
         case.index(),
+        mode.name(),
         h * 1e6,
         m.wall.as_secs_f64()
     );
@@ -253,46 +266,164 @@ fn render(
     s
 }
 
-/// Worst-case and mean substeps per doStep, and the worst step latency, of the plant and the
-/// controller in plain Rust over the paper's scenario (5 cases x 30 s) at step `h`.
+/// Work per step [ns] of one run of the whole scenario, every case after the other: the plant's
+/// and the controller's fmi2DoStep and the period's work (exchange + both doSteps).
+fn scenario_work(
+    plant_lib: &FmuLibrary,
+    ctrl_lib: &FmuLibrary,
+    h: f64,
+    mode: Mode,
+    out: &mut [Vec<u32>; 3],
+) -> Result<(), String> {
+    let n = (30.0 / h).round() as usize;
+    let mut at = 0;
+    for case in ControlCase::ALL {
+        let mut plant = plant_lib.instantiate("plant")?;
+        let mut ctrl = ctrl_lib.instantiate("controller")?;
+        let (plant_mode, mut ctrl_params) = mode.integers();
+        ctrl_params.extend(scenario::controller_integers(case));
+        plant.initialize(&[], &plant_mode)?;
+        ctrl.initialize(&[], &ctrl_params)?;
+        for k in 0..n {
+            let (t, dt) = (master::communication_point(k, h), master::step_size(k, h));
+            let t0 = Instant::now();
+            let exchanged = master::exchange(&mut plant, &mut ctrl);
+            let t1 = Instant::now();
+            let plant_step = plant.do_step(t, dt);
+            let t2 = Instant::now();
+            let controller_step = ctrl.do_step(t, dt);
+            let t3 = Instant::now();
+            exchanged
+                .and(plant_step)
+                .and(controller_step)
+                .map_err(|e| format!("case {case}, {}, t = {t}: {e}", mode.name()))?;
+            for (series, d) in out.iter_mut().zip([t2 - t1, t3 - t2, t3 - t0]) {
+                series[at] = to_ns(d);
+            }
+            at += 1;
+        }
+    }
+    Ok(())
+}
+
+/// Per stepping mode, the distribution of the work per step over the paper's whole scenario
+/// (six cases x 30 s at step `h`) through the C ABI, back to back (not against the clock). The
+/// scenario is run `repeats` times; the FMUs are deterministic, so step k does the same work in
+/// every run, and the least of its times is its work outside the machine's stalls (a stall
+/// lands on one run's step k, hardly on all). The single-run max beside it keeps the stalls.
+pub fn work_distribution(
+    plant_lib: &FmuLibrary,
+    ctrl_lib: &FmuLibrary,
+    h: f64,
+    repeats: usize,
+) -> Result<String, String> {
+    let per_case = (30.0 / h).round() as usize;
+    let n = per_case * ControlCase::ALL.len();
+    let mut s = String::new();
+    let w = &mut s;
+    let _ = writeln!(
+        w,
+        "## Work per step over the paper's scenario, per stepping mode (6 cases x 30 s, h = {} us, \
+         C ABI, least of {repeats} runs per step)\n",
+        h * 1e6
+    );
+    let _ = writeln!(
+        w,
+        "| mode | work [us] | median | p99 | p99.9 | max | max / median | max of one run (stalls included) |"
+    );
+    let _ = writeln!(w, "|---|---|---:|---:|---:|---:|---:|---:|");
+    for mode in MODES {
+        eprintln!("hil: work distribution, {}", mode.name());
+        let mut least: [Vec<u32>; 3] = std::array::from_fn(|_| vec![u32::MAX; n]);
+        let mut run: [Vec<u32>; 3] = std::array::from_fn(|_| vec![u32::MAX; n]);
+        let mut single_max = [0u32; 3];
+        let baseline = clock_gaps(Duration::from_millis(500));
+        for _ in 0..repeats {
+            scenario_work(plant_lib, ctrl_lib, h, mode, &mut run)?;
+            for ((l, r), m) in least.iter_mut().zip(&run).zip(&mut single_max) {
+                for (a, &b) in l.iter_mut().zip(r) {
+                    *a = (*a).min(b);
+                }
+                *m = (*m).max(r.iter().copied().max().unwrap_or(0));
+            }
+        }
+        for ((name, l), m) in ["plant doStep", "controller doStep", "period work"]
+            .iter()
+            .zip(least.iter_mut())
+            .zip(single_max)
+        {
+            let [med, p99, p999, max] = quantiles(l);
+            let _ = writeln!(
+                w,
+                "| {} | {name} | {med:.2} | {p99:.2} | {p999:.2} | {max:.2} | {:.2} | {:.1} |",
+                mode.name(),
+                max / med,
+                f64::from(m) * 1e-3
+            );
+        }
+        let _ = writeln!(
+            w,
+            "| {} | machine baseline: longest clock gap in 0.5 s | | | | {:.1} | | |",
+            mode.name(),
+            baseline.0.as_secs_f64() * 1e6
+        );
+    }
+    let _ = writeln!(w);
+    Ok(s)
+}
+
+/// Worst-case and mean substeps per doStep of the plant and the controller in plain Rust (the
+/// FMUs' own code) over the paper's scenario (six cases x 30 s) at step `h`, per stepping mode.
 pub fn work_bound(h: f64) -> Result<String, String> {
     let mut s = String::new();
     let w = &mut s;
     let _ = writeln!(
         w,
-        "## Work per step over the paper's scenario (5 cases x 30 s, h = {} us, plain Rust)\n",
+        "## Substeps per doStep over the paper's scenario (6 cases x 30 s, h = {} us, plain Rust)\n",
         h * 1e6
     );
     let _ = writeln!(
         w,
-        "| case | plant substeps max | plant mean | controller substeps max | controller mean | worst step (both) [us] | p99.9 [us] |"
+        "| mode | plant substeps max, cases I-VI | plant mean | controller substeps max, cases I-VI | controller mean |"
     );
-    let _ = writeln!(w, "|---|---:|---:|---:|---:|---:|---:|");
-    for case in ControlCase::ALL {
-        let steps = plain_loop(case, h, 30.0)?;
-        let n = steps.len().max(1) as f64;
-        let pmax = steps.iter().map(|x| x.plant_substeps).max().unwrap_or(0);
-        let cmax = steps
-            .iter()
-            .map(|x| x.controller_substeps)
-            .max()
-            .unwrap_or(0);
-        let pmean = steps
-            .iter()
-            .map(|x| f64::from(x.plant_substeps))
-            .sum::<f64>()
-            / n;
-        let cmean = steps
-            .iter()
-            .map(|x| f64::from(x.controller_substeps))
-            .sum::<f64>()
-            / n;
-        let mut ns: Vec<u32> = steps.iter().map(|x| x.step_ns).collect();
-        let [_, _, p999, max] = quantiles(&mut ns);
+    let _ = writeln!(w, "|---|---|---:|---|---:|");
+    for mode in MODES {
+        let stepping = match mode {
+            Mode::Adaptive => ode::Stepping::Adaptive,
+            Mode::Fixed(substeps) => ode::Stepping::Fixed { substeps },
+        };
+        let (mut pmax, mut cmax) = (Vec::new(), Vec::new());
+        let (mut psum, mut csum, mut count) = (0.0, 0.0, 0usize);
+        for case in ControlCase::ALL {
+            let steps = plain_loop_stepping(case, h, 30.0, stepping)?;
+            pmax.push(steps.iter().map(|x| x.plant_substeps).max().unwrap_or(0));
+            cmax.push(
+                steps
+                    .iter()
+                    .map(|x| x.controller_substeps)
+                    .max()
+                    .unwrap_or(0),
+            );
+            psum += steps
+                .iter()
+                .map(|x| f64::from(x.plant_substeps))
+                .sum::<f64>();
+            csum += steps
+                .iter()
+                .map(|x| f64::from(x.controller_substeps))
+                .sum::<f64>();
+            count += steps.len();
+        }
+        let join = |v: &[u32]| v.iter().map(u32::to_string).collect::<Vec<_>>().join(" / ");
+        let n = count.max(1) as f64;
         let _ = writeln!(
             w,
-            "| {} | {pmax} | {pmean:.3} | {cmax} | {cmean:.3} | {max:.1} | {p999:.1} |",
-            case.roman()
+            "| {} | {} | {:.3} | {} | {:.3} |",
+            mode.name(),
+            join(&pmax),
+            psum / n,
+            join(&cmax),
+            csum / n
         );
     }
     Ok(s)

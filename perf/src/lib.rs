@@ -4,6 +4,7 @@
 //! of `lugre_servo::master`. Figures, never timed assertions: nothing here fails because
 //! something is slow.
 
+pub mod accuracy;
 pub mod compare;
 pub mod driver;
 pub mod ffi;

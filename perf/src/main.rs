@@ -3,7 +3,8 @@
 
 use clap::{Parser, Subcommand};
 use fmu_controller::params::ControlCase;
-use lugre_perf::{compare, hil};
+use lugre_perf::accuracy::Mode;
+use lugre_perf::{accuracy, compare, hil};
 use lugre_servo::master::fmu_log;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -47,6 +48,31 @@ enum Command {
         /// How long before each release the loop stops sleeping and spins [us].
         #[arg(long, default_value_t = 200.0, value_parser = parse_spin_us)]
         spin_us: f64,
+        /// Stepping of both FMUs in the real-time loop: adaptive (default) or fixed.
+        #[arg(long, default_value = "adaptive", value_parser = ["adaptive", "fixed"])]
+        solver: String,
+        /// RODAS4 steps per doStep with --solver fixed.
+        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=1000))]
+        fixed_substeps: u32,
+        /// Repeats of the whole scenario per mode for the work distribution (the least time of
+        /// each step over the repeats is its work outside the machine's stalls).
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=20))]
+        repeats: u32,
+    },
+    /// The accuracy of fixed-cost stepping: the paper's six cases at h = 1 ms and 100 us, both
+    /// FMUs adaptive or fixed with N = 1, 2, 4 steps per doStep, against the continuous loop;
+    /// print the table and write target/bench/fixed-accuracy.md.
+    FixedAccuracy,
+    /// Drive one plant implementation over case V's recorded thrust at h = 1 ms and print the
+    /// time per doStep: a workload for profilers (valgrind --tool=callgrind counts instructions,
+    /// so the FMI layer's share is the difference of the `fmu` and `rust` runs).
+    DrivePlant {
+        /// fmu (the packaged FMU through its C ABI) or rust (plain Rust, no FMI layer).
+        #[arg(long, value_parser = ["fmu", "rust"])]
+        implementation: String,
+        /// Simulated time [s].
+        #[arg(long, default_value_t = 3.0)]
+        seconds: f64,
     },
 }
 
@@ -71,12 +97,26 @@ fn run(command: Command) -> Result<String, String> {
             seconds,
             case,
             spin_us,
+            solver,
+            fixed_substeps,
+            repeats,
         } => hil::run(hil::Options {
             period,
             seconds,
             case,
             spin: Duration::from_secs_f64(spin_us * 1e-6),
+            mode: if solver == "fixed" {
+                Mode::Fixed(fixed_substeps)
+            } else {
+                Mode::Adaptive
+            },
+            repeats: repeats as usize,
         }),
+        Command::FixedAccuracy => accuracy::run(),
+        Command::DrivePlant {
+            implementation,
+            seconds,
+        } => lugre_perf::driver::drive_for_profile(implementation == "fmu", seconds),
     }
 }
 

@@ -48,6 +48,8 @@ pub struct PlainPlant {
     /// Integrator substeps and wall time of the last `do_step`.
     pub last_substeps: u32,
     pub last_step: Duration,
+    /// Whether `do_step` reads the clock (not when the loop's own time is the figure).
+    pub timed: bool,
 }
 
 impl PlainPlant {
@@ -58,6 +60,7 @@ impl PlainPlant {
             u: 0.0,
             last_substeps: 0,
             last_step: Duration::ZERO,
+            timed: true,
         }
     }
 }
@@ -87,12 +90,12 @@ impl Slave for PlainPlant {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
-        let start = Instant::now();
+        let start = self.timed.then(Instant::now);
         let report = self
             .plant
             .step(t, h, self.u, 0.0)
             .map_err(|e| e.to_string())?;
-        self.last_step = start.elapsed();
+        self.last_step = start.map_or(Duration::ZERO, |s| s.elapsed());
         self.last_substeps = report.substeps();
         self.t = t + h;
         Ok(())
@@ -108,6 +111,8 @@ pub struct PlainController {
     /// Integrator substeps and wall time of the last `do_step`.
     pub last_substeps: u32,
     pub last_step: Duration,
+    /// Whether `do_step` reads the clock.
+    pub timed: bool,
 }
 
 impl PlainController {
@@ -119,6 +124,7 @@ impl PlainController {
             u: 0.0,
             last_substeps: 0,
             last_step: Duration::ZERO,
+            timed: true,
         }
     }
 }
@@ -150,12 +156,12 @@ impl Slave for PlainController {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
-        let start = Instant::now();
+        let start = self.timed.then(Instant::now);
         let report = self
             .controller
             .step(t, h, &self.inputs, self.u)
             .map_err(|e| format!("controller at t = {t}: {e}"))?;
-        self.last_step = start.elapsed();
+        self.last_step = start.map_or(Duration::ZERO, |s| s.elapsed());
         self.last_substeps = report.stats.steps();
         self.t = t + h;
         Ok(())
@@ -169,9 +175,24 @@ fn to_ns(d: Duration) -> u32 {
 /// The paper's closed loop for `case` over `t_end` at step `h`; one [`LoopStep`] per
 /// communication step (the step from t_k is recorded at t_{k+1}, when its end is known).
 pub fn plain_loop(case: ControlCase, h: f64, t_end: f64) -> Result<Vec<LoopStep>, String> {
-    let mut plant = PlainPlant::new(Plant::new(PlantParams::default(), 0.0, 0.0)?);
+    plain_loop_stepping(case, h, t_end, ode::Stepping::Adaptive)
+}
+
+/// [`plain_loop`] with both models integrating by `stepping`.
+pub fn plain_loop_stepping(
+    case: ControlCase,
+    h: f64,
+    t_end: f64,
+    stepping: ode::Stepping,
+) -> Result<Vec<LoopStep>, String> {
+    let pp = PlantParams {
+        stepping,
+        ..Default::default()
+    };
+    let mut plant = PlainPlant::new(Plant::new(pp, 0.0, 0.0)?);
     let mut controller = PlainController::new(Controller::new(ControllerParams {
         case,
+        stepping,
         ..Default::default()
     })?);
     let n = (t_end / h).round() as usize;
@@ -203,4 +224,34 @@ pub fn plain_loop(case: ControlCase, h: f64, t_end: f64) -> Result<Vec<LoopStep>
         },
     )?;
     Ok(out)
+}
+
+/// The scenario of [`crate::scenario::raw_c_abi`] with the plain-Rust models behind the same
+/// master (no FMI layer, nothing to load, no clock read): x(t_k) for k = 0..=n per case.
+pub fn plain_scenario(cases: &[ControlCase], h: f64, t_end: f64) -> Result<Vec<Vec<f64>>, String> {
+    let n = master::steps(h, t_end)?;
+    cases
+        .iter()
+        .map(|&case| {
+            let mut plant = PlainPlant::new(Plant::new(PlantParams::default(), 0.0, 0.0)?);
+            let mut controller = PlainController::new(Controller::new(ControllerParams {
+                case,
+                ..Default::default()
+            })?);
+            plant.timed = false;
+            controller.timed = false;
+            let mut xs = Vec::with_capacity(n + 1);
+            master::run(
+                &mut plant,
+                &mut controller,
+                h,
+                n,
+                |_, _, _, _, exchanged| {
+                    xs.push(exchanged.x);
+                    Ok(())
+                },
+            )?;
+            Ok(xs)
+        })
+        .collect()
 }

@@ -93,8 +93,10 @@ fn scenario_table(w: &mut String, r: &Report<'_>) {
     );
 }
 
-/// (1) the FMU against the C RODAS4, (2) against the C first-order scheme at the accuracy
-/// target, (3) the fastest scipy run at least as accurate as the co-simulation.
+/// (1) the FMU against the C RODAS4 and (1') the FMI layer's share, (2) against the C
+/// first-order scheme at the accuracy target, (4) the closed loop through the C ABI against the
+/// same models in plain Rust; then scipy as a comparison (a retired target: it set a 1 ms
+/// co-simulation against a loose adaptive solve of a different problem).
 fn targets(w: &mut String, r: &Report<'_>) {
     let fmu = &r.plant[0];
     let _ = writeln!(w, "## Targets\n");
@@ -103,8 +105,20 @@ fn targets(w: &mut String, r: &Report<'_>) {
         let fastest = fmu.ns_min / c.ns_min;
         let _ = writeln!(
             w,
-            "- (1) FMU doStep / C RODAS4 = {ratio:.2} on the medians, {fastest:.2} on the fastest rounds (target <= 1.2): {}",
-            verdict(ratio <= 1.2)
+            "- (1) FMU doStep / C RODAS4 = {ratio:.3} on the medians, {fastest:.3} on the fastest rounds (target <= 1.0): {}",
+            verdict(ratio <= 1.0)
+        );
+    }
+    if let Some(p) = r.plant.iter().find(|row| row.name.starts_with("(a')")) {
+        let share = (fmu.ns_per_step - p.ns_per_step) / p.ns_per_step;
+        let fastest = (fmu.ns_min - p.ns_min) / p.ns_min;
+        let _ = writeln!(
+            w,
+            "- (1') FMI layer (C ABI - plain Rust) / plain Rust = {:.1} % on the medians ({:.0} ns), {:.1} % on the fastest rounds (target <= 10 %): {}",
+            100.0 * share,
+            fmu.ns_per_step - p.ns_per_step,
+            100.0 * fastest,
+            verdict(share <= 0.10)
         );
     }
     if let Some(f) = r.plant.iter().find(|row| row.name.starts_with("(b')")) {
@@ -120,6 +134,14 @@ fn targets(w: &mut String, r: &Report<'_>) {
         );
     }
     let project = &r.scenario[0];
+    if let Some(plain) = r.scenario.iter().find(|row| row.name.starts_with("(a')")) {
+        let ratio = project.seconds / plain.seconds;
+        let _ = writeln!(
+            w,
+            "- (4) closed loop through the raw C ABI (loading included) / the same models in plain Rust = {ratio:.3} (target <= 1.2): {}",
+            verdict(ratio <= 1.2)
+        );
+    }
     let comparable = r
         .scenario
         .iter()
@@ -128,16 +150,15 @@ fn targets(w: &mut String, r: &Report<'_>) {
     let _ = match comparable {
         Some(row) => writeln!(
             w,
-            "- (3) fastest scipy run at least as accurate as the co-simulation ({:.1e} m <= {:.1e} m): {}, {:.3}x the project's time (target >= 300x): {}",
+            "- comparison, not a target: the fastest scipy run at least as accurate as the co-simulation ({:.1e} m <= {:.1e} m), {}, takes {:.3}x the raw C-ABI co-simulation's time (it solves the continuous loop adaptively, the co-simulation is bound to 1 ms communication points)",
             row.max_dx,
             project.max_dx,
             row.name,
             row.seconds / project.seconds,
-            verdict(row.seconds / project.seconds >= 300.0)
         ),
         None => writeln!(
             w,
-            "- (3) no scipy run reached the co-simulation's accuracy ({:.1e} m): not decided",
+            "- comparison: no scipy run reached the co-simulation's accuracy ({:.1e} m)",
             project.max_dx
         ),
     };

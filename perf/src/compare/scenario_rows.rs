@@ -94,6 +94,9 @@ pub fn measure(harness: &Harness, notes: &mut Vec<String>) -> Result<Vec<Scenari
     let (raw_secs, raw_dx) = time_cosimulation(repeats, &x_cont, || {
         scenario::raw_c_abi(fmu_dir, &cases, h, t_end)
     })?;
+    let (plain_secs, plain_dx) = time_cosimulation(repeats, &x_cont, || {
+        crate::plain_loop::plain_scenario(&cases, h, t_end)
+    })?;
     let with_vi = harness.cases_with_vi();
     let x_cont_vi = continuous_reference(harness, &with_vi)?;
     let (vi_secs, vi_dx) = time_cosimulation(repeats, &x_cont_vi, || {
@@ -112,6 +115,13 @@ pub fn measure(harness: &Harness, notes: &mut Vec<String>) -> Result<Vec<Scenari
             cases: cases.len(),
             seconds: importer_secs,
             max_dx: importer_dx,
+        },
+        ScenarioRow {
+            name: "(a') the same plant and controller in plain Rust, same master (no FMI layer)"
+                .into(),
+            cases: cases.len(),
+            seconds: plain_secs,
+            max_dx: plain_dx,
         },
         ScenarioRow {
             name: "(a) project FMUs, raw C ABI master, with case VI, loading included".into(),
