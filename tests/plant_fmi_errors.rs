@@ -255,3 +255,41 @@ fn instances_are_independent_and_thread_safe() {
         );
     }
 }
+
+#[test]
+fn fixed_cost_stepping_never_discards() {
+    let import = import("LuGreMover");
+    let name = unique_name("fixed");
+    let (solver, n) = (vr(&import, "solver"), vr(&import, "fixed_substeps"));
+    let mut inst = import.instantiate_cs(&name, false, true).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.set_integer(&[solver, n], &[2, 2]).unwrap();
+    inst.set_integer(&[vr(&import, "max_substeps")], &[3])
+        .unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    // The step the adaptive mode discards above (max_substeps 3) costs 2 steps here: done,
+    // however coarse (max_substeps is not used).
+    inst.set_real(&[vr(&import, "u")], &[3.0]).unwrap();
+    inst.do_step(0.0, 1.0, true).unwrap();
+    assert_eq!(inst.last_successful_time().unwrap(), 1.0);
+    assert!(get(&mut inst, vr(&import, "x")).is_finite());
+    // A thrust near f64::MAX overflows the state within a few steps: fmi2Error, not fmi2Discard,
+    // the state left at the start of the failed step.
+    inst.set_real(&[vr(&import, "u")], &[0.5 * f64::MAX])
+        .unwrap();
+    let mut t = 1.0;
+    let failed = loop {
+        assert!(t < 1.1, "no overflow in 100 steps");
+        let x = get(&mut inst, vr(&import, "x"));
+        match inst.do_step(t, 1e-3, true) {
+            Ok(_) => t += 1e-3,
+            Err(e) => break (e, x),
+        }
+    };
+    assert!(matches!(failed.0, Fmi2Error::Error), "{:?}", failed.0);
+    assert_logged(&name, "failed: integration over");
+    assert_eq!(inst.last_successful_time().unwrap(), t);
+    assert_eq!(get(&mut inst, vr(&import, "x")), failed.1);
+    inst.terminate().unwrap();
+}
