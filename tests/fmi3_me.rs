@@ -792,7 +792,9 @@ fn the_controllers_fmi3_model_exchange_is_its_fmi2_one_without_allocating() {
     );
     let three = Me3Of::<AdaptiveController>::new();
     let case = [i64::from(case)];
-    let refs = ([C::Case.vr()].as_ptr(), 1);
+    // Bound to a name: a temporary array's pointer would dangle by the call.
+    let case_vr = [C::Case.vr()];
+    let refs = (case_vr.as_ptr(), 1);
     // SAFETY: one value reference and one value that live across the call; a live instance.
     let s = unsafe {
         abi::set_values::<AdaptiveController, i64>(
@@ -803,7 +805,7 @@ fn the_controllers_fmi3_model_exchange_is_its_fmi2_one_without_allocating() {
             |x| x as f64,
         )
     };
-    assert_eq!(s, OK);
+    assert_eq!(s, OK, "{}", three.last_message());
     // SAFETY: a live instance.
     let s =
         unsafe { abi::enter_initialization_mode::<AdaptiveController>(three.c, 0.0, false, 0.0) };
