@@ -56,7 +56,9 @@ struct Signals {
     e: f64,
     e_rate: f64,
     theta1: f64,
+    /// Projected observer rate, and whether the projection acted.
     z_hat_dot: f64,
+    z_projected: bool,
     /// phi = af + kF_hat ff / M0 (m/s2) and the error eps = yf - M_hat phi (N).
     phi: f64,
     eps: f64,
@@ -83,18 +85,19 @@ impl<'a> ViOde<'a> {
         let e = ms.x - rs.xd;
         let theta1 = theta1_hat(p.M0, y);
         let phi = y[AF] + y[KF_HAT] * y[FF] / p.M0;
+        let (z_hat_dot, z_projected) = crate::protection::project_z_hat(
+            self.z_max,
+            y[Z_HAT],
+            self.f.z_hat_dot(ms.v, r, theta1, y[Z_HAT], p.k, e),
+        );
         Signals {
             v: ms.v,
             r,
             e,
             e_rate: h.measured.x_rate(t) - rs.xd_dot,
             theta1,
-            z_hat_dot: crate::protection::project_z_hat(
-                self.z_max,
-                y[Z_HAT],
-                self.f.z_hat_dot(ms.v, r, theta1, y[Z_HAT], p.k, e),
-            )
-            .0,
+            z_hat_dot,
+            z_projected,
             phi,
             eps: y[YF] - y[M_HAT] * phi,
             gate: law::gate(ms.v, self.vi.v_dz),
@@ -186,11 +189,16 @@ impl ode::OdeSystem<NV> for ViOde<'_> {
         let s = self.signals(t, y);
         let mut jac = SMatrix::<f64, NV, NV>::zeros();
         jac[(W, W)] = -1.0 / self.p.tau;
-        // z_hat' = v - theta1 r z_hat - k e, theta1 = M0 / (kF_hat M_hat).
-        let c = s.theta1 * s.r * y[Z_HAT];
-        jac[(Z_HAT, Z_HAT)] = -s.theta1 * s.r;
-        jac[(Z_HAT, M_HAT)] = c / y[M_HAT];
-        jac[(Z_HAT, KF_HAT)] = c / y[KF_HAT];
+        // z_hat' = v - theta1 r z_hat - k e, theta1 = M0 / (kF_hat M_hat); 0 where projected.
+        // The row must be zero there as the rate is: a row of the free law lets the stages of a
+        // step leave the bound, where the free rate (k e) is large, and the error estimate of
+        // the step is then that rate (the steps collapsed to 1e-10 s under zero inputs).
+        if !s.z_projected {
+            let c = s.theta1 * s.r * y[Z_HAT];
+            jac[(Z_HAT, Z_HAT)] = -s.theta1 * s.r;
+            jac[(Z_HAT, M_HAT)] = c / y[M_HAT];
+            jac[(Z_HAT, KF_HAT)] = c / y[KF_HAT];
+        }
         for i in [YF, AF, FF] {
             jac[(i, i)] = -1.0 / self.vi.Tf;
         }
@@ -213,7 +221,8 @@ impl ode::OdeSystem<NV> for ViOde<'_> {
         };
         let mut dt = SVector::<f64, NV>::zeros();
         dt[W] = s.e_rate / p.tau;
-        dt[Z_HAT] = dv - s.theta1 * y[Z_HAT] * dr - p.k * s.e_rate;
+        // d/dt of z_hat' = v - theta1 r z_hat - k e, and 0 where projected (see `jacobian`).
+        dt[Z_HAT] = (dv - s.theta1 * y[Z_HAT] * dr - p.k * s.e_rate) * f64::from(!s.z_projected);
         dt[YF] = -f.sigma2 * dv / vi.Tf;
         dt[FF] = law::sliding_shape_slope(f, s.v, vi.v_eps) * dv / vi.Tf;
         dt

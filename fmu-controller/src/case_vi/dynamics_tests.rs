@@ -91,3 +91,28 @@ fn the_mass_law_has_the_true_mass_as_its_fixed_point() {
     y[M_HAT] = 4.0;
     assert!(sys.rhs(1.0, &y)[M_HAT] < 0.0);
 }
+
+#[test]
+fn at_the_z_hat_bound_the_rate_its_row_and_its_time_derivative_are_zero_together() {
+    // The mover stuck (v = 0) far from xd: z_hat' = -k e pushes z_hat out through its bound.
+    let p = params();
+    let z_max = crate::protection::z_hat_bound(&p);
+    let sys = ViOde::new(&p, &p.vi, held(MeasurementHold::Extrapolated, 0.0), false);
+    let mut y = state();
+    y[Z_HAT] = z_max;
+    let t = 12.3;
+    let e = 1.31 - (1.0 - (0.1 * std::f64::consts::PI * t).cos());
+    assert!(
+        -p.k * e > 0.1,
+        "the free rate points out and is large: {}",
+        -p.k * e
+    );
+    let f = sys.rhs(t, &y);
+    assert_eq!(f[Z_HAT], 0.0);
+    let jac = sys.jacobian(t, &y);
+    assert!((0..NV).all(|j| jac[(Z_HAT, j)] == 0.0), "{jac}");
+    assert_eq!(sys.time_derivative(t, &y)[Z_HAT], 0.0);
+    // Just inside the bound the free law holds again, with its row.
+    y[Z_HAT] = z_max * (1.0 - 1e-9);
+    assert!(sys.rhs(t, &y)[Z_HAT] != 0.0);
+}

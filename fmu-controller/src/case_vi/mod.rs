@@ -257,3 +257,7 @@ fn initial_state(vi: &ViParams) -> SVector<f64, NV> {
     y[KF_HAT] = vi.kF_hat0;
     y
 }
+
+#[cfg(test)]
+#[path = "step_tests.rs"]
+mod step_tests;
