@@ -1,9 +1,8 @@
 //! The controller FMU alone under any finite inputs (issue 9): random input sequences (values
 //! far outside the declared ranges, steps, sign flips, constant zero, white noise, x, v and a
-//! inconsistent with each other) at random communication steps from 1e-5 s to 1 s, cases I-V,
-//! driven in-process through the exported C functions. (Case VI is not covered yet: on such
-//! inputs it can still answer fmi2Discard, e.g. a_ref = -1e3 at h = 1 s.) Every call must return fmi2OK
-//! and every output must be finite and inside the bounds the protection guarantees.
+//! inconsistent with each other) at random communication steps from 1e-5 s to 1 s, cases I-VI,
+//! driven in-process through the exported C functions. Every call must return fmi2OK and every
+//! output must be finite and inside the bounds the protection guarantees.
 //!
 //! Cases: `PROPTEST_CASES`, or [`DEFAULT_CASES`] (what CI runs, ~10-20 s in a debug build).
 //! Longer: `PROPTEST_CASES=100000 cargo test --release --test controller_inputs -- --nocapture`.
@@ -157,7 +156,7 @@ struct Case {
 fn case() -> impl Strategy<Value = Case> {
     let step = (-5.0f64..=0.0, proptest::array::uniform6(draw()));
     (
-        1i32..=5,
+        1i32..=6,
         1i32..=2,
         1i32..=2,
         any::<bool>(),
@@ -176,6 +175,9 @@ fn case() -> impl Strategy<Value = Case> {
 #[derive(Default)]
 struct Totals {
     cases: Cell<u64>,
+    /// Of them case VI's, and their doSteps.
+    vi_cases: Cell<u64>,
+    vi_steps: Cell<u64>,
     calls: Cell<u64>,
     steps: Cell<u64>,
     max_abs_u: Cell<f64>,
@@ -194,9 +196,13 @@ const OUTPUTS: [C; 9] = [
     C::ZM,
 ];
 
-/// The bounds every output keeps with the default protection, derived from its parameters.
-fn bounds() -> [(f64, f64); 9] {
+/// The bounds every output of `case` keeps with the default protection, derived from its
+/// parameters.
+fn bounds(case: i32) -> [(f64, f64); 9] {
     let p = ControllerParams::default();
+    if case == 6 {
+        return case_vi_bounds(&p);
+    }
     let pr = p.protection;
     let z_max = protection::z_hat_bound(&p);
     let (t1, t2) = (p.theta1_projection, p.theta2_projection);
@@ -220,6 +226,30 @@ fn bounds() -> [(f64, f64); 9] {
         (t2.min, t2.max),
         (p.M0 * t1.min.min(t2.min), m_max * p.M0),
         (-z_m, z_m),
+    ]
+}
+
+/// Case VI: theta1_hat = M0 / (kF_hat M_hat) and theta2_hat = 1 / M_hat from the projected
+/// estimates, z_m = 0; the observer's rate bound as in the other cases with that theta1_hat.
+fn case_vi_bounds(p: &ControllerParams) -> [(f64, f64); 9] {
+    let (pr, vi) = (p.protection, p.vi);
+    let z_max = protection::z_hat_bound(p);
+    let e_max = 2.0 * pr.x_max;
+    let v_in = pr.v_max + pr.a_max;
+    let r_max = p.sigma0 * v_in / p.Fc;
+    let t1 = (p.M0 / (vi.kF_max * vi.M_max), p.M0 / (vi.kF_min * vi.M_min));
+    let zd_max = v_in + t1.1 * r_max * z_max + p.k * e_max;
+    let f_hat = p.sigma0 * z_max + p.sigma1 * zd_max + p.sigma2 * pr.v_max;
+    [
+        (-pr.u_max, pr.u_max),
+        (-e_max, e_max),
+        (-pr.x_max, pr.x_max),
+        (-f_hat, f_hat),
+        (-z_max, z_max),
+        t1,
+        (1.0 / vi.M_max, 1.0 / vi.M_min),
+        (vi.M_min, vi.M_max),
+        (0.0, 0.0),
     ]
 }
 
@@ -250,7 +280,7 @@ fn run_case(c: &Case, totals: &Totals) -> Result<(), TestCaseError> {
     let nominal = [1.0, 0.3, 1.0, 1.0, 0.3, 0.1];
     let inputs = [C::X, C::Vel, C::A, C::XRef, C::VRef, C::ARef].map(C::vr);
     let out_vrs = OUTPUTS.map(C::vr);
-    let bounds = bounds();
+    let bounds = bounds(c.case);
     let (mut values, mut t) = ([0.0; 6], 0.0);
     for (log_h, draws) in &c.steps {
         for i in 0..6 {
@@ -290,6 +320,12 @@ fn run_case(c: &Case, totals: &Totals) -> Result<(), TestCaseError> {
         totals.steps.set(totals.steps.get() + 1);
     }
     totals.cases.set(totals.cases.get() + 1);
+    if c.case == 6 {
+        totals.vi_cases.set(totals.vi_cases.get() + 1);
+        totals
+            .vi_steps
+            .set(totals.vi_steps.get() + c.steps.len() as u64);
+    }
     totals.calls.set(totals.calls.get() + calls.get());
     totals.simulated.set(totals.simulated.get() + t);
     // Each cause is logged once: no line twice.
@@ -315,9 +351,11 @@ fn any_finite_inputs_give_ok_and_bounded_outputs() {
     let t0 = Instant::now();
     let result = runner.run(&case(), |c| run_case(&c, &totals));
     println!(
-        "controller_inputs: {} cases, {} FMI calls, {} doSteps over {:.3e} s simulated in {:.1} s; \
-         every call fmi2OK; largest |u| = {:.6e} N",
+        "controller_inputs: {} cases ({} of case VI, {} doSteps), {} FMI calls, {} doSteps over \
+         {:.3e} s simulated in {:.1} s; every call fmi2OK; largest |u| = {:.6e} N",
         totals.cases.get(),
+        totals.vi_cases.get(),
+        totals.vi_steps.get(),
         totals.calls.get(),
         totals.steps.get(),
         totals.simulated.get(),
