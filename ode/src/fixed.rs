@@ -1,7 +1,7 @@
 //! RODAS4 without error control ([`crate::Stepping::Fixed`]): equal steps on a grid laid over
 //! the whole call, so that the work of a call is known before it starts.
 
-use crate::rosenbrock::{AttemptFailure, all_finite, bump, rodas4_step};
+use crate::rodas4::{AttemptFailure, all_finite, bump, rodas4_step};
 use crate::{OdeError, OdeSystem, Stats};
 use nalgebra::SVector;
 

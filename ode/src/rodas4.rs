@@ -1,5 +1,6 @@
-//! RODAS4 tableau: Hairer & Wanner, "Solving Ordinary Differential Equations II" (2nd ed.,
-//! sec. VI.4, Table 4.2 and their code RODAS, METH = 1). Six stages, order 4 with an embedded
+//! RODAS4: its tableau and one step of it, shared by the error-controlled integrator and the
+//! fixed-cost one. The tableau: Hairer & Wanner, "Solving Ordinary Differential Equations II"
+//! (2nd ed., sec. VI.4, Table 4.2 and their code RODAS, METH = 1). Six stages, order 4 with an embedded
 //! order-3 solution, L-stable and stiffly accurate, gamma = 1/4.
 //!
 //! The coefficients are in the transformed form u_i = sum_j gamma_ij k_j (their eq. IV.7.4'):
@@ -12,6 +13,10 @@
 //!
 //! which needs no product with J. Stiff accuracy shows as m = (a_6j, 1): y1 is the stage-6
 //! argument plus u_6, the embedded solution is the stage-6 argument, so the error estimate is u_6.
+
+use crate::linalg::Lu;
+use crate::{OdeSystem, Stats};
+use nalgebra::{SMatrix, SVector};
 
 /// Number of stages.
 pub(crate) const STAGES: usize = 6;
@@ -93,6 +98,68 @@ pub(crate) const M: [f64; STAGES] = [A51, A52, A53, A54, 1.0, 1.0];
 /// Weights of the embedded order-3 solution (the stage-6 argument).
 #[cfg(test)]
 pub(crate) const M_HAT: [f64; STAGES] = [A51, A52, A53, A54, 1.0, 0.0];
+
+/// Why one step attempt produced no usable result.
+pub(crate) enum AttemptFailure {
+    NonFinite,
+    Singular,
+}
+
+/// The six RODAS4 stages of one step of signed size `h` from (t, y), with f, J and df/dt at
+/// (t, y): the new y and the local error estimate u_6 (what error control, when used, weighs).
+pub(crate) fn rodas4_step<S: OdeSystem<N>, const N: usize>(
+    sys: &S,
+    t: f64,
+    y: &SVector<f64, N>,
+    (f0, jac, f_t): (&SVector<f64, N>, &SMatrix<f64, N, N>, &SVector<f64, N>),
+    h: f64,
+    stats: &mut Stats,
+) -> Result<(SVector<f64, N>, SVector<f64, N>), AttemptFailure> {
+    let w = SMatrix::<f64, N, N>::identity() * (1.0 / (h * GAMMA)) - jac;
+    // Autonomous systems (held inputs) have df/dt = 0: skip its terms rather than add zeros.
+    let non_autonomous = f_t.iter().any(|&x| x != 0.0);
+    let lu = Lu::factor(w).ok_or(AttemptFailure::Singular)?;
+    let mut u = [SVector::<f64, N>::zeros(); STAGES];
+    let mut arg = *y;
+    for i in 0..STAGES {
+        let mut rhs = if i == 0 {
+            *f0
+        } else {
+            arg = *y;
+            for (j, uj) in u.iter().enumerate().take(i) {
+                arg += uj * A[i][j];
+            }
+            bump(&mut stats.rhs_evals);
+            sys.rhs(t + C[i] * h, &arg)
+        };
+        for (j, uj) in u.iter().enumerate().take(i) {
+            rhs += uj * (CC[i][j] / h);
+        }
+        if non_autonomous && D[i] != 0.0 {
+            rhs += f_t * (D[i] * h);
+        }
+        u[i] = lu.solve(&rhs);
+        if !all_finite(&u[i]) {
+            return Err(AttemptFailure::NonFinite);
+        }
+    }
+    // Stiffly accurate: y1 = stage-6 argument + u6, the embedded solution is that argument.
+    let err_vec = u[STAGES - 1];
+    let y_new = arg + err_vec;
+    if !all_finite(&y_new) {
+        return Err(AttemptFailure::NonFinite);
+    }
+    Ok((y_new, err_vec))
+}
+
+pub(crate) fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Counters saturate rather than wrap or panic on overflow.
+pub(crate) fn bump(counter: &mut u32) {
+    *counter = counter.saturating_add(1);
+}
 
 #[cfg(test)]
 mod tests {

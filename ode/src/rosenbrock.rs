@@ -1,7 +1,6 @@
 //! Error-controlled RODAS4 integration on static nalgebra types (no heap).
 
-use crate::linalg::Lu;
-use crate::rodas4::{A, C, CC, D, GAMMA, STAGES};
+use crate::rodas4::{AttemptFailure, all_finite, bump, rodas4_step};
 use crate::{Limits, OdeError, OdeSystem, Rosenbrock, Stats, Stepping, Tolerance};
 use nalgebra::{SMatrix, SVector};
 
@@ -18,12 +17,6 @@ const ERR_EXPONENT: f64 = 0.25;
 const FAC_FAILURE: f64 = 0.25;
 /// Consecutive failed attempts of that kind before giving up: the fault is then not the step.
 const MAX_FAILURES: u32 = 8;
-
-/// Why one step attempt produced no usable result.
-pub(crate) enum AttemptFailure {
-    NonFinite,
-    Singular,
-}
 
 impl<const N: usize> Default for Rosenbrock<N> {
     fn default() -> Self {
@@ -337,53 +330,6 @@ fn attempt<S: OdeSystem<N>, const N: usize>(
     Ok((y_new, err))
 }
 
-/// The six RODAS4 stages of one step of signed size `h` from (t, y), with f, J and df/dt at
-/// (t, y): the new y and the local error estimate u_6 (what error control, when used, weighs).
-pub(crate) fn rodas4_step<S: OdeSystem<N>, const N: usize>(
-    sys: &S,
-    t: f64,
-    y: &SVector<f64, N>,
-    (f0, jac, f_t): (&SVector<f64, N>, &SMatrix<f64, N, N>, &SVector<f64, N>),
-    h: f64,
-    stats: &mut Stats,
-) -> Result<(SVector<f64, N>, SVector<f64, N>), AttemptFailure> {
-    let w = SMatrix::<f64, N, N>::identity() * (1.0 / (h * GAMMA)) - jac;
-    // Autonomous systems (held inputs) have df/dt = 0: skip its terms rather than add zeros.
-    let non_autonomous = f_t.iter().any(|&x| x != 0.0);
-    let lu = Lu::factor(w).ok_or(AttemptFailure::Singular)?;
-    let mut u = [SVector::<f64, N>::zeros(); STAGES];
-    let mut arg = *y;
-    for i in 0..STAGES {
-        let mut rhs = if i == 0 {
-            *f0
-        } else {
-            arg = *y;
-            for (j, uj) in u.iter().enumerate().take(i) {
-                arg += uj * A[i][j];
-            }
-            bump(&mut stats.rhs_evals);
-            sys.rhs(t + C[i] * h, &arg)
-        };
-        for (j, uj) in u.iter().enumerate().take(i) {
-            rhs += uj * (CC[i][j] / h);
-        }
-        if non_autonomous && D[i] != 0.0 {
-            rhs += f_t * (D[i] * h);
-        }
-        u[i] = lu.solve(&rhs);
-        if !all_finite(&u[i]) {
-            return Err(AttemptFailure::NonFinite);
-        }
-    }
-    // Stiffly accurate: y1 = stage-6 argument + u6, the embedded solution is that argument.
-    let err_vec = u[STAGES - 1];
-    let y_new = arg + err_vec;
-    if !all_finite(&y_new) {
-        return Err(AttemptFailure::NonFinite);
-    }
-    Ok((y_new, err_vec))
-}
-
 /// Root-mean-square of err_i / (atol_i + rtol max(|y0_i|, |y1_i|)).
 pub(crate) fn error_norm<const N: usize>(
     y0: &SVector<f64, N>,
@@ -446,15 +392,6 @@ fn scale_only<const N: usize>(y: &SVector<f64, N>, tol: &Tolerance<N>) -> Tolera
         *a += tol.rtol * yi.abs();
     }
     Tolerance { rtol: 0.0, atol }
-}
-
-pub(crate) fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
-    v.iter().all(|x| x.is_finite())
-}
-
-/// Counters saturate rather than wrap or panic on overflow.
-pub(crate) fn bump(counter: &mut u32) {
-    *counter = counter.saturating_add(1);
 }
 
 #[cfg(test)]
