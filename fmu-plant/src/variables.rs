@@ -48,28 +48,13 @@ const D: PlantParams = PlantParams::DEFAULT;
 pub const SOLVER_TYPE: EnumerationType = EnumerationType {
     name: "Solver",
     description: "How doStep integrates over a communication step",
-    items: &[
-        (
-            "adaptive",
-            "RODAS4 with error control at rtol: the cost follows the trajectory (default)",
-        ),
-        (
-            "fixed",
-            "fixed_substeps equal RODAS4 steps, no error control, no rejected step: a fixed cost per doStep",
-        ),
-    ],
+    items: &ode::Stepping::ITEMS,
 };
 
 /// The enumeration item of `solver` (1 adaptive, 2 fixed) and `fixed_substeps` as the
 /// integrator's stepping; the layer has checked both against their declarations.
 pub fn stepping(solver: f64, fixed_substeps: f64) -> Stepping {
-    if solver == 2.0 {
-        Stepping::Fixed {
-            substeps: fixed_substeps as u32,
-        }
-    } else {
-        Stepping::Adaptive
-    }
+    Stepping::from_item(solver as i64, fixed_substeps as u32)
 }
 
 /// Start value of `fixed_substeps`: what the README's accuracy table recommends.

@@ -118,6 +118,15 @@ mod tests {
     };
     use nalgebra::{Matrix2, SMatrix, SVector, Vector1, Vector2};
 
+    /// The enumeration an FMU declares and the decoding of its items agree: item 1 is the
+    /// first name, item 2 the second.
+    #[test]
+    fn the_declared_items_decode_to_their_modes() {
+        assert_eq!(Stepping::ITEMS.map(|(name, _)| name), ["adaptive", "fixed"]);
+        assert_eq!(Stepping::from_item(1, 3), Stepping::Adaptive);
+        assert_eq!(Stepping::from_item(2, 3), Stepping::Fixed { substeps: 3 });
+    }
+
     /// Eigenvalues -1 and -1000: u = 2 e^-t - e^-1000t, v = -e^-t + e^-1000t from (1, 0).
     struct StiffLinear;
 

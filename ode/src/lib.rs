@@ -136,6 +136,34 @@ pub enum Stepping {
     Fixed { substeps: u32 },
 }
 
+impl Stepping {
+    /// The modes as an FMU's `solver` enumeration offers them, (name, description), item value
+    /// = position + 1: declared here once so that every FMU names and decodes them alike.
+    pub const ITEMS: [(&'static str, &'static str); 2] = [
+        (
+            "adaptive",
+            "RODAS4 with error control at rtol: the cost follows the trajectory (default)",
+        ),
+        (
+            "fixed",
+            "fixed_substeps equal RODAS4 steps, no error control, no rejected step: a fixed cost per doStep",
+        ),
+    ];
+
+    /// The stepping of enumeration item `item` of [`Stepping::ITEMS`] (1 adaptive, 2 fixed)
+    /// with `fixed_substeps` steps when fixed; the caller has checked both against its
+    /// declaration.
+    pub fn from_item(item: i64, fixed_substeps: u32) -> Stepping {
+        if item == 2 {
+            Stepping::Fixed {
+                substeps: fixed_substeps,
+            }
+        } else {
+            Stepping::Adaptive
+        }
+    }
+}
+
 /// Error-controlled, L-stable Rosenbrock integrator. Holds the step-size suggestion carried
 /// from one call to the next (part of the FMU state: Clone it for rollback) and the
 /// [`Stepping`] it was made with.
