@@ -13,7 +13,8 @@ stage setup scripts/setup.sh
 
 stage fmt cargo fmt --all -- --check
 stage clippy cargo clippy --workspace --all-targets --locked -- -D warnings
-stage cargo-test cargo test --workspace --locked
+# --no-fail-fast: one run reports every failing test binary, not only the first.
+stage cargo-test cargo test --workspace --locked --no-fail-fast
 stage package cargo run --release --locked -- package
 # The Windows and aarch64 binaries run (wine, qemu-user) by the project's platform master against
 # linux64, the FMU state across platforms, and the FMI Cross-Check bundle.
