@@ -112,11 +112,12 @@ fn step<S: OdeSystem<N>, const N: usize>(
 
 #[cfg(test)]
 mod tests {
+    use crate::test_systems::StiffLinear;
     use crate::{
         OdeError, OdeSystem, Rosenbrock, Stepping, TimeEventSystem, Tolerance,
         integrate_across_events,
     };
-    use nalgebra::{Matrix2, SMatrix, SVector, Vector1, Vector2};
+    use nalgebra::{SMatrix, SVector, Vector1, Vector2};
 
     /// The enumeration an FMU declares and the decoding of its items agree: item 1 is the
     /// first name, item 2 the second.
@@ -125,28 +126,6 @@ mod tests {
         assert_eq!(Stepping::ITEMS.map(|(name, _)| name), ["adaptive", "fixed"]);
         assert_eq!(Stepping::from_item(1, 3), Stepping::Adaptive);
         assert_eq!(Stepping::from_item(2, 3), Stepping::Fixed { substeps: 3 });
-    }
-
-    /// Eigenvalues -1 and -1000: u = 2 e^-t - e^-1000t, v = -e^-t + e^-1000t from (1, 0).
-    struct StiffLinear;
-
-    impl OdeSystem<2> for StiffLinear {
-        fn rhs(&self, _t: f64, y: &Vector2<f64>) -> Vector2<f64> {
-            self.jacobian(0.0, y) * y
-        }
-        fn jacobian(&self, _t: f64, _y: &Vector2<f64>) -> Matrix2<f64> {
-            Matrix2::new(998.0, 1998.0, -999.0, -1999.0)
-        }
-        fn time_derivative(&self, _t: f64, _y: &Vector2<f64>) -> Vector2<f64> {
-            Vector2::zeros()
-        }
-    }
-
-    fn exact(t: f64) -> Vector2<f64> {
-        Vector2::new(
-            2.0 * (-t).exp() - (-1000.0 * t).exp(),
-            -(-t).exp() + (-1000.0 * t).exp(),
-        )
     }
 
     fn fixed(n: u32) -> Rosenbrock<2> {
@@ -198,14 +177,14 @@ mod tests {
                 )
                 .unwrap();
         }
-        let err = (y - exact(1.0)).amax();
+        let err = (y - StiffLinear::exact(1.0)).amax();
         assert!(err < 1e-6, "{err:e}");
     }
 
     #[test]
     fn order_four_on_the_smooth_part() {
         // From t = 0.1 the fast mode has died out; halving h divides the error by about 16.
-        let y0 = exact(0.1);
+        let y0 = StiffLinear::exact(0.1);
         let err = |n: u32| {
             let mut y = y0;
             fixed(n)
@@ -218,7 +197,7 @@ mod tests {
                     &Default::default(),
                 )
                 .unwrap();
-            (y - exact(2.1)).amax()
+            (y - StiffLinear::exact(2.1)).amax()
         };
         let (e1, e2) = (err(10), err(20));
         let order = (e1 / e2).log2();

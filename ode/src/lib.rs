@@ -18,6 +18,8 @@ mod hybrid;
 mod linalg;
 mod rodas4;
 mod rosenbrock;
+#[cfg(test)]
+mod test_systems;
 
 pub use hybrid::{EventError, EventStats, TimeEventSystem, integrate_across_events};
 

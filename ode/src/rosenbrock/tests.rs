@@ -1,4 +1,5 @@
 use crate::dopri5::dopri5;
+use crate::test_systems::StiffLinear;
 use crate::{Limits, OdeError, OdeSystem, Rosenbrock, Tolerance};
 use nalgebra::{Matrix2, SMatrix, SVector, Vector1, Vector2};
 
@@ -22,22 +23,6 @@ impl OdeSystem<1> for ProtheroRobinson {
             let dt = f64::EPSILON.sqrt() * t.abs().max(1.0);
             (self.rhs(t + dt, y) - self.rhs(t, y)) / dt
         }
-    }
-}
-
-/// Linear system with eigenvalues -1 and -1000:
-/// u = 2 e^-t - e^-1000t, v = -e^-t + e^-1000t for u(0) = 1, v(0) = 0.
-struct StiffLinear;
-
-impl OdeSystem<2> for StiffLinear {
-    fn rhs(&self, _t: f64, y: &Vector2<f64>) -> Vector2<f64> {
-        self.jacobian(0.0, y) * y
-    }
-    fn jacobian(&self, _t: f64, _y: &Vector2<f64>) -> Matrix2<f64> {
-        Matrix2::new(998.0, 1998.0, -999.0, -1999.0)
-    }
-    fn time_derivative(&self, _t: f64, _y: &Vector2<f64>) -> Vector2<f64> {
-        Vector2::zeros()
     }
 }
 
@@ -128,8 +113,7 @@ fn stiff_linear_system_matches_exact_solution() {
             .integrate(&StiffLinear, t, t1, &mut y, &tol, &limits())
             .unwrap();
         t = t1;
-        let (e1, e1000) = ((-t).exp(), (-1000.0 * t).exp());
-        let exact = Vector2::new(2.0 * e1 - e1000, -e1 + e1000);
+        let exact = StiffLinear::exact(t);
         assert!((y - exact).amax() < 1e-7, "t = {t}: {y:?} vs {exact:?}");
     }
 }
