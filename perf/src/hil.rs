@@ -122,6 +122,26 @@ fn wait_for(release: Instant, spin: Duration) {
     }
 }
 
+/// One period of the closed loop from `t`: the master's exchange, then the plant's and the
+/// controller's doStep over `dt`; the instants at which each of the three ended. Every part runs
+/// even when an earlier one failed (the period's work is the same), and the first error is
+/// returned.
+fn timed_period<Pl: Slave, Co: Slave>(
+    plant: &mut Pl,
+    controller: &mut Co,
+    t: f64,
+    dt: f64,
+) -> Result<[Instant; 3], String> {
+    let exchanged = master::exchange(plant, controller);
+    let t1 = Instant::now();
+    let plant_step = plant.do_step(t, dt);
+    let t2 = Instant::now();
+    let controller_step = controller.do_step(t, dt);
+    let t3 = Instant::now();
+    exchanged.and(plant_step).and(controller_step)?;
+    Ok([t1, t2, t3])
+}
+
 /// `n` periods of `h` against the wall clock: at each release the master's exchange, then the
 /// plant's and the controller's doStep, each timed.
 fn real_time_loop<Pl: Slave, Co: Slave>(
@@ -140,15 +160,7 @@ fn real_time_loop<Pl: Slave, Co: Slave>(
         wait_for(release, spin);
         let t0 = Instant::now();
         let (t, dt) = (master::communication_point(k, h), master::step_size(k, h));
-        let exchanged = master::exchange(plant, controller);
-        let t1 = Instant::now();
-        let plant_step = plant.do_step(t, dt);
-        let t2 = Instant::now();
-        let controller_step = controller.do_step(t, dt);
-        let t3 = Instant::now();
-        exchanged
-            .and(plant_step)
-            .and(controller_step)
+        let [t1, t2, t3] = timed_period(plant, controller, t, dt)
             .map_err(|e| format!("the loop failed at t = {t}: {e}"))?;
         for (sr, d) in
             series
@@ -287,15 +299,7 @@ fn scenario_work(
         for k in 0..n {
             let (t, dt) = (master::communication_point(k, h), master::step_size(k, h));
             let t0 = Instant::now();
-            let exchanged = master::exchange(&mut plant, &mut ctrl);
-            let t1 = Instant::now();
-            let plant_step = plant.do_step(t, dt);
-            let t2 = Instant::now();
-            let controller_step = ctrl.do_step(t, dt);
-            let t3 = Instant::now();
-            exchanged
-                .and(plant_step)
-                .and(controller_step)
+            let [t1, t2, t3] = timed_period(&mut plant, &mut ctrl, t, dt)
                 .map_err(|e| format!("case {case}, {}, t = {t}: {e}", mode.name()))?;
             for (series, d) in out.iter_mut().zip([t2 - t1, t3 - t2, t3 - t0]) {
                 series[at] = to_ns(d);
