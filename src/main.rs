@@ -13,9 +13,17 @@ use std::process::ExitCode;
     version,
     about = "LuGre servo plant and adaptive controller as FMI 2.0 and 3.0 FMUs: package them, \
              co-simulate the paper's scenario, sweep its readings, run the samples of a study, \
-             soak them for memory checks"
+             soak them for memory checks",
+    after_help = "Outputs go to target/... of the current directory unless --out says otherwise \
+                  (each command's --help names its folder). The commands that build the FMUs \
+                  (package, paper, sweep, cross-masters) build them from the lugre-servo \
+                  checkout the current directory is in, or the one --workspace names."
 )]
 struct Cli {
+    /// The lugre-servo checkout to build the FMUs from [default: the one the current directory
+    /// is in].
+    #[arg(long, global = true, value_name = "DIR")]
+    workspace: Option<PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -24,7 +32,7 @@ struct Cli {
 enum Command {
     /// Build both FMU cdylibs and write <out>/<modelIdentifier>.fmu and the SSP of the loop.
     Package {
-        /// Output folder [default: target/fmu].
+        /// Output folder [default: target/fmu in the current directory].
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -38,7 +46,7 @@ enum Command {
         /// End time [s].
         #[arg(long, default_value_t = 6.0)]
         t_end: f64,
-        /// The plant FMU [default: target/fmu/LuGreMover.fmu].
+        /// The plant FMU [default: target/fmu/LuGreMover.fmu in the current directory].
         #[arg(long)]
         fmu: Option<PathBuf>,
         /// CSV file [default: standard output].
@@ -48,7 +56,8 @@ enum Command {
     /// Package both FMUs, co-simulate the paper's scenario (30 s), integrate the continuous loop
     /// for comparison; write CSV tables, Figs 5-12 (PNG) and report.md.
     Paper {
-        /// Output folder [default: target/paper].
+        /// Output folder [default: target/paper in the current directory; the FMUs are packaged
+        /// into target/fmu there].
         #[arg(long)]
         out: Option<PathBuf>,
         /// Communication step [s].
@@ -90,7 +99,8 @@ enum Command {
     /// Co-simulate every case for variations of the paper's ambiguous choices (observer gain k,
     /// initial estimates, regressor, z_m, measurement hold, step h).
     Sweep {
-        /// Output folder [default: target/sweep].
+        /// Output folder [default: target/sweep in the current directory; the FMUs are packaged
+        /// into target/fmu there].
         #[arg(long)]
         out: Option<PathBuf>,
         /// Worker threads.
@@ -104,7 +114,7 @@ enum Command {
         /// Samples file [default: standard input].
         #[arg(long)]
         input: Option<PathBuf>,
-        /// Folder of the packaged FMUs [default: target/fmu].
+        /// Folder of the packaged FMUs [default: target/fmu in the current directory].
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
         /// Worker threads [default: every core].
@@ -118,7 +128,7 @@ enum Command {
     /// toolchain is here, as the FMU binaries are built, and copy each to
     /// <out>/<platform>/platform-master[.exe] (scripts/platforms.sh runs them).
     CrossMasters {
-        /// Output folder [default: target/platforms/bin].
+        /// Output folder [default: target/platforms/bin in the current directory].
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -126,7 +136,7 @@ enum Command {
     /// co-simulation, then instance cycles of each FMU with the binary kept loaded and with it
     /// loaded and unloaded each cycle; fails if the resident set grows.
     Soak {
-        /// Folder of the packaged FMUs [default: target/fmu].
+        /// Folder of the packaged FMUs [default: target/fmu in the current directory].
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
         /// Length of the co-simulation [s].
@@ -186,7 +196,7 @@ fn run(command: Command) -> Result<(), String> {
             write_or_print(out, &open_loop::run(&fmu, profile, h, t_end)?)?;
         }
         Command::Paper { out, h, cases } => {
-            let dir = out.unwrap_or_else(|| package::target_dir().join("paper"));
+            let dir = out.unwrap_or_else(|| PathBuf::from("target/paper"));
             let cases = if cases.is_empty() {
                 ControlCase::ALL.to_vec()
             } else {
@@ -220,7 +230,7 @@ fn run(command: Command) -> Result<(), String> {
             write_or_print(out, &continuous::table::csv(&scenario)?)?;
         }
         Command::Sweep { out, threads } => {
-            let dir = out.unwrap_or_else(|| package::target_dir().join("sweep"));
+            let dir = out.unwrap_or_else(|| PathBuf::from("target/sweep"));
             let fmu_dir = package_into_default()?;
             for f in paper::sweep::run_and_write(&fmu_dir, &dir, usize::from(threads))? {
                 println!("wrote {}", f.display());
@@ -250,7 +260,7 @@ fn run(command: Command) -> Result<(), String> {
             }
         }
         Command::CrossMasters { out } => {
-            let out = out.unwrap_or_else(|| package::target_dir().join("platforms/bin"));
+            let out = out.unwrap_or_else(|| PathBuf::from("target/platforms/bin"));
             let (platforms, left_out) = package::cross_platforms()?;
             for (p, why) in left_out {
                 eprintln!("cross-masters: left out {}: {why}", p.name());
@@ -284,7 +294,11 @@ fn run(command: Command) -> Result<(), String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     fmu_log::init();
-    match run(cli.command) {
+    let chosen = cli
+        .workspace
+        .as_deref()
+        .map_or(Ok(()), package::choose_workspace);
+    match chosen.and_then(|()| run(cli.command)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");

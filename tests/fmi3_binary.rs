@@ -44,7 +44,9 @@ fn load() -> Fmi3Binding {
         .expect("binary")
         .read_to_end(&mut so)
         .unwrap();
-    let path = lugre_servo::package::target_dir().join("tmp/fmi3_binary_LuGreMover.so");
+    let path = lugre_servo::package::target_dir()
+        .expect("the workspace")
+        .join("tmp/fmi3_binary_LuGreMover.so");
     std::fs::create_dir_all(path.parent().unwrap()).unwrap();
     std::fs::write(&path, so).unwrap();
     // SAFETY: loading the FMU binary runs no initialisation code beyond the Rust runtime's.

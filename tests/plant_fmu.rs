@@ -156,7 +156,9 @@ fn archive_has_the_standard_layout_and_the_binary_guid() {
 #[test]
 fn packaging_is_reproducible() {
     let dir = fmu_dir();
-    let again = lugre_servo::package::target_dir().join("fmu-test-again");
+    let again = lugre_servo::package::target_dir()
+        .expect("the workspace")
+        .join("fmu-test-again");
     lugre_servo::package::package_all(&again).unwrap();
     let fmi3 = lugre_servo::package::fmi3_dir;
     for (first, second) in [(dir.clone(), again.clone()), (fmi3(&dir), fmi3(&again))] {

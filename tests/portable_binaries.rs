@@ -187,7 +187,9 @@ fn binary(model_identifier: &str, standard: Standard, platform: Platform) -> Vec
 
 /// (exported symbols, imported DLLs) of a PE file, from `objdump -p`.
 fn pe_interface(dll: &[u8], name: &str) -> (Vec<String>, Vec<String>) {
-    let path = lugre_servo::package::target_dir().join(format!("tmp/portable_{name}.dll"));
+    let path = lugre_servo::package::target_dir()
+        .expect("the workspace")
+        .join(format!("tmp/portable_{name}.dll"));
     std::fs::create_dir_all(path.parent().unwrap()).unwrap();
     std::fs::write(&path, dll).unwrap();
     let out = Command::new("x86_64-w64-mingw32-objdump")
@@ -271,7 +273,10 @@ enum Api {
 /// Paths of the build machine a binary must not name (panic locations are remapped).
 fn build_paths() -> Vec<String> {
     let mut paths = vec![
-        lugre_servo::package::workspace_root().display().to_string(),
+        lugre_servo::package::workspace_root()
+            .expect("the workspace")
+            .display()
+            .to_string(),
         "/usr/lib/rustlib/src".to_owned(),
     ];
     if let Some(home) = std::env::var_os("HOME") {

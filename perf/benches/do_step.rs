@@ -129,7 +129,9 @@ fn bench_fmu(
 }
 
 fn do_step(c: &mut Criterion) {
-    let dir = package::target_dir().join("fmu-bench");
+    let dir = package::target_dir()
+        .expect("the workspace")
+        .join("fmu-bench");
     package::package_all(&dir).expect("packaging the FMUs");
     let (plant_lib, ctrl_lib) = scenario::load_raw(&dir).expect("loading the FMUs");
     let overhead = timer_overhead();

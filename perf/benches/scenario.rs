@@ -10,7 +10,9 @@ use lugre_servo::package;
 use std::time::Duration;
 
 fn scenario(c: &mut Criterion) {
-    let dir = package::target_dir().join("fmu-bench");
+    let dir = package::target_dir()
+        .expect("the workspace")
+        .join("fmu-bench");
     package::package_all(&dir).expect("packaging the FMUs");
     let cases = ControlCase::ALL;
     let mut g = c.benchmark_group("paper_scenario_5_cases_30s_h1ms");

@@ -145,7 +145,7 @@ pub fn run() -> Result<String, String> {
         }
         let _ = writeln!(w);
     }
-    let dir = package::target_dir().join("bench");
+    let dir = package::target_dir()?.join("bench");
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let path = dir.join("fixed-accuracy.md");
     std::fs::write(&path, &s).map_err(|e| format!("{}: {e}", path.display()))?;

@@ -19,7 +19,9 @@ use std::sync::OnceLock;
 fn fmu_dir() -> PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let dir = lugre_servo::package::target_dir().join("perf-test-c");
+        let dir = lugre_servo::package::target_dir()
+            .expect("the workspace")
+            .join("perf-test-c");
         lugre_servo::package::package_all(&dir).expect("packaging the FMUs");
         dir
     })
@@ -32,7 +34,9 @@ fn c_rodas4_fmu_and_plain_rust_take_the_same_steps_and_the_first_order_scheme_co
     let loop_steps = plain_loop(ControlCase::MassEstimator, h, 2.0).unwrap();
     let us: Vec<f64> = loop_steps.iter().map(|s| s.u).collect();
     let params = PlantParams::default();
-    let dir = lugre_servo::package::target_dir().join("perf-test-c");
+    let dir = lugre_servo::package::target_dir()
+        .expect("the workspace")
+        .join("perf-test-c");
     let c_path = lugre_perf::compare::build_c_library(&dir).unwrap();
     let c_lib = CPlantLibrary::load(&c_path).unwrap();
     std::fs::remove_file(&c_path).unwrap();

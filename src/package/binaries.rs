@@ -40,13 +40,13 @@ fn cargo_wrapper(target: &str) -> String {
 }
 
 /// The venv whose `bin/` holds cargo-zigbuild and the python that runs ziglang.
-pub fn venv_bin() -> PathBuf {
-    super::paths::workspace_root().join("fmpy-checks/.venv/bin")
+pub fn venv_bin() -> Result<PathBuf, String> {
+    Ok(super::paths::workspace_root()?.join("fmpy-checks/.venv/bin"))
 }
 
 /// cargo-zigbuild, if installed.
 pub fn zigbuild_program() -> Option<PathBuf> {
-    Some(venv_bin().join("cargo-zigbuild")).filter(|p| p.is_file())
+    Some(venv_bin().ok()?.join("cargo-zigbuild")).filter(|p| p.is_file())
 }
 
 pub fn write_file(path: &Path, text: &str, mode: u32) -> Result<(), String> {
@@ -59,10 +59,10 @@ pub fn write_file(path: &Path, text: &str, mode: u32) -> Result<(), String> {
 /// `--remap-path-prefix` flags that replace the checkout's, cargo's registry's and the standard
 /// library's source folders in panic locations by fixed names: the binaries then name no path
 /// of the machine that built them, and are the same from any checkout.
-pub fn remap_flags() -> Vec<String> {
+pub fn remap_flags() -> Result<Vec<String>, String> {
     let mut flags = vec![format!(
         "--remap-path-prefix={}=lugre-servo",
-        super::paths::workspace_root().display()
+        super::paths::workspace_root()?.display()
     )];
     let cargo_home = std::env::var_os("CARGO_HOME")
         .map(PathBuf::from)
@@ -74,7 +74,7 @@ pub fn remap_flags() -> Vec<String> {
         ));
     }
     flags.push("--remap-path-prefix=/usr/lib/rustlib/src/rust=rust".into());
-    flags
+    Ok(flags)
 }
 
 /// One run of cargo-zigbuild.
@@ -98,7 +98,7 @@ pub struct ZigBuild<'a> {
 /// Runs cargo-zigbuild as `build` says for glibc [`GLIBC`]; returns the folder of the
 /// unstripped output.
 pub fn zigbuild_with(build: &ZigBuild<'_>) -> Result<PathBuf, String> {
-    let bin = venv_bin();
+    let bin = venv_bin()?;
     let zigbuild = zigbuild_program().ok_or_else(|| {
         format!(
             "{} not found: the FMU binaries are linked for glibc {GLIBC} with cargo-zigbuild and \
@@ -127,9 +127,9 @@ pub fn zigbuild_with(build: &ZigBuild<'_>) -> Result<PathBuf, String> {
         "-C".to_owned(),
         "strip=none".to_owned(),
     ];
-    flags.extend(remap_flags());
+    flags.extend(remap_flags()?);
     let mut cmd = Command::new(&zigbuild);
-    cmd.current_dir(super::paths::workspace_root())
+    cmd.current_dir(super::paths::workspace_root()?)
         .args(["zigbuild", "--release", "--locked"])
         .args(build.kind)
         .arg("--target")

@@ -64,8 +64,8 @@ fn on_path(tool: &str) -> bool {
 }
 
 /// The target folder of every cross build.
-pub fn build_dir() -> PathBuf {
-    super::target_dir().join("fmu-cross")
+pub fn build_dir() -> Result<PathBuf, String> {
+    Ok(super::target_dir()?.join("fmu-cross"))
 }
 
 /// clang's own headers for bindgen's parse of the FMI headers against mingw's: without them
@@ -114,7 +114,7 @@ pub enum Output<'a> {
 
 /// Builds `output` for `platform` (not [`Platform::Linux64`]); returns cargo's output folder.
 pub fn build(platform: Platform, output: Output<'_>) -> Result<PathBuf, String> {
-    let dir = build_dir();
+    let dir = build_dir()?;
     std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let (kind, packages): (Vec<&str>, Vec<String>) = match output {
         Output::Libraries(p) => (vec!["--lib"], p.to_vec()),
@@ -144,9 +144,9 @@ pub fn build(platform: Platform, output: Output<'_>) -> Result<PathBuf, String> 
                  (libclang-dev)",
             )?;
             let mut flags = vec!["-C".to_owned(), "strip=none".to_owned()];
-            flags.extend(binaries::remap_flags());
+            flags.extend(binaries::remap_flags()?);
             let mut cmd = Command::new(DEBIAN_CARGO);
-            cmd.current_dir(super::paths::workspace_root())
+            cmd.current_dir(super::paths::workspace_root()?)
                 .args([
                     "build",
                     "--release",

@@ -21,7 +21,7 @@ mod standard;
 
 pub use platform::Platform;
 
-pub use paths::{target_dir, workspace_root};
+pub use paths::{choose_workspace, target_dir, workspace_root};
 pub use standard::Standard;
 
 use fmi2_slave::FmuInfo;
@@ -80,10 +80,13 @@ pub fn fmi3_dir(fmu_dir: &Path) -> PathBuf {
     fmu_dir.join("3.0")
 }
 
-/// Where packaged archives go by default.
+/// Where packaged archives go by default: `target/fmu` of the current directory.
 pub fn default_fmu_dir() -> PathBuf {
-    target_dir().join("fmu")
+    PathBuf::from(DEFAULT_FMU_DIR)
 }
+
+/// [`default_fmu_dir`] as `--help` says it.
+pub const DEFAULT_FMU_DIR: &str = "target/fmu";
 
 /// Where `spec`'s archive is packaged by default.
 pub fn default_fmu_path(spec: &FmuSpec) -> PathBuf {
@@ -95,7 +98,7 @@ pub fn default_fmu_path(spec: &FmuSpec) -> PathBuf {
 /// holds the copies stripped of debug info (the unstripped ones stay in the cargo output for
 /// debugging).
 pub fn build_binaries(specs: &[&FmuSpec], standard: Standard) -> Result<PathBuf, String> {
-    let build_dir = standard.build_dir();
+    let build_dir = standard.build_dir()?;
     let packages: Vec<String> = specs.iter().map(|s| s.cdylib_package(standard)).collect();
     let unstripped = binaries::zigbuild(&build_dir, &packages, standard.exports())?;
     let stripped = build_dir.join("stripped");
@@ -126,7 +129,7 @@ pub fn build_cross_binaries(specs: &[&FmuSpec], platform: Platform) -> Result<Pa
         platform.name(),
         start.elapsed().as_secs_f64()
     );
-    let stripped = cross::build_dir().join("stripped").join(platform.name());
+    let stripped = cross::build_dir()?.join("stripped").join(platform.name());
     std::fs::create_dir_all(&stripped)
         .map_err(|e| format!("cannot create {}: {e}", stripped.display()))?;
     for p in &packages {
@@ -142,6 +145,8 @@ pub type LeftOut = Vec<(Platform, String)>;
 /// The platforms built besides x86-64 Linux, and those left out with the reason (a cross
 /// toolchain missing). Under `CI=true` a missing toolchain is an error: CI builds them all.
 pub fn cross_platforms() -> Result<(Vec<Platform>, LeftOut), String> {
+    // Outside a checkout every build fails for that reason, not for a missing toolchain.
+    workspace_root()?;
     let (mut built, mut left_out) = (Vec::new(), Vec::new());
     for p in Platform::ALL
         .into_iter()

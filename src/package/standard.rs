@@ -31,11 +31,11 @@ impl Standard {
 
     /// The cargo target folder of this standard's binaries: one each, so that neither build
     /// ever rebuilds the other's (their linker flags and fmi-sys features differ).
-    pub(super) fn build_dir(self) -> PathBuf {
-        match self {
-            Standard::Fmi2 => target_dir().join("fmu-build"),
-            Standard::Fmi3 => target_dir().join("fmu-build3"),
-        }
+    pub(super) fn build_dir(self) -> Result<PathBuf, String> {
+        Ok(match self {
+            Standard::Fmi2 => target_dir()?.join("fmu-build"),
+            Standard::Fmi3 => target_dir()?.join("fmu-build3"),
+        })
     }
 
     /// The FMU's modelDescription.xml and the GUID or token in it.

@@ -13,7 +13,9 @@ use std::sync::{Mutex, OnceLock};
 pub fn fmu_dir() -> PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let dir = lugre_servo::package::target_dir().join("fmu-test");
+        let dir = lugre_servo::package::target_dir()
+            .expect("the workspace")
+            .join("fmu-test");
         lugre_servo::package::package_all(&dir).expect("packaging the FMUs");
         dir
     })

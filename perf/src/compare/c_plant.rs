@@ -10,7 +10,7 @@ use std::process::Command;
 /// Compiles perf/c/lugre_plant.c with the system C compiler (`$CC`, else `cc`) into `out_dir`;
 /// no contraction into fused multiply-adds, so that it rounds as the Rust plant does.
 pub fn build_c_library(out_dir: &Path) -> Result<PathBuf, String> {
-    let src = package::workspace_root().join("perf/c/lugre_plant.c");
+    let src = package::workspace_root()?.join("perf/c/lugre_plant.c");
     std::fs::create_dir_all(out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
     let out = out_dir.join(format!("liblugre_plant_c-{}.so", std::process::id()));

@@ -35,7 +35,7 @@ pub(super) struct Harness {
 impl Harness {
     /// Packages the FMUs and compiles and loads the C plant.
     pub(super) fn prepare(opts: Options) -> Result<Harness, String> {
-        let bench_dir = package::target_dir().join("bench");
+        let bench_dir = package::target_dir()?.join("bench");
         let fmu_dir = package::default_fmu_dir();
         eprintln!(
             "bench-compare: packaging the FMUs into {}",

@@ -24,12 +24,12 @@ struct ScipyTiming {
     seconds: Vec<f64>,
 }
 
-fn venv_python() -> PathBuf {
-    package::workspace_root().join("fmpy-checks/.venv/bin/python")
+fn venv_python() -> Result<PathBuf, String> {
+    Ok(package::workspace_root()?.join("fmpy-checks/.venv/bin/python"))
 }
 
 fn require_venv() -> Result<(), String> {
-    if venv_python().exists() {
+    if venv_python()?.exists() {
         Ok(())
     } else {
         Err("fmpy-checks/.venv is missing (run scripts/setup.sh)".into())
@@ -38,11 +38,12 @@ fn require_venv() -> Result<(), String> {
 
 /// Runs the venv's python with `args` in the workspace root; its standard output.
 fn python(args: &[&str]) -> Result<String, String> {
-    let out = Command::new(venv_python())
+    let python = venv_python()?;
+    let out = Command::new(&python)
         .args(args)
-        .current_dir(package::workspace_root())
+        .current_dir(package::workspace_root()?)
         .output()
-        .map_err(|e| format!("cannot run {}: {e}", venv_python().display()))?;
+        .map_err(|e| format!("cannot run {}: {e}", python.display()))?;
     if !out.status.success() {
         return Err(format!(
             "python {} failed: {}",
