@@ -16,6 +16,10 @@ stage clippy cargo clippy --workspace --all-targets --locked -- -D warnings
 # --no-fail-fast: one run reports every failing test binary, not only the first.
 stage cargo-test cargo test --workspace --locked --no-fail-fast
 stage package cargo run --release --locked -- package
+# The pages: every relative link and anchor, then every bash, python and rust block run as a
+# reader runs it (scripts/docs_check.py; docs/testing.md says how a block is marked no-ci).
+stage docs-links sh -c 'fmpy-checks/.venv/bin/python -m pytest -q scripts/test_docs_check.py && fmpy-checks/.venv/bin/python scripts/docs_check.py links'
+stage docs-examples fmpy-checks/.venv/bin/python scripts/docs_check.py examples
 # The Windows and aarch64 binaries run (wine, qemu-user) by the project's platform master against
 # linux64, the FMU state across platforms, and the FMI Cross-Check bundle.
 stage platforms scripts/platforms.sh
@@ -25,7 +29,8 @@ stage valgrind scripts/valgrind.sh target/fmu
 # it fails on errors, never on speed).
 stage bench-build cargo bench -p lugre-perf --no-run --locked
 stage bench-compare cargo run --release --locked -p lugre-perf -- bench-compare --short
-stage hil cargo run --release --locked -p lugre-perf -- hil --period 1e-3 --seconds 1 --repeats 1
+# The real-time loop as the README's HIL quick start runs it (fixed-cost stepping, 1 s).
+stage hil cargo run --release --locked -p lugre-perf -- hil --period 1e-3 --seconds 1 --solver fixed --fixed-substeps 2 --repeats 1
 # The study driver: the shipped example spec is accepted (by the descriptions and by the FMUs),
 # and the engines' benchmark runs in a short mode (figures only, never judged on speed).
 stage study-check env PYTHONPATH=study fmpy-checks/.venv/bin/python -m lugre_study check study/examples/friction_load.toml

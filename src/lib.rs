@@ -20,3 +20,7 @@ pub mod package;
 pub mod paper;
 pub mod soak;
 pub mod study;
+
+// The Rust blocks of the project's pages, run as doctests by `scripts/docs_check.py examples`.
+#[cfg(all(doctest, docs_examples))]
+pub mod docs_examples;
