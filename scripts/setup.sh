@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what a fresh Debian machine lacks for this project: libclang (fmi-sys runs bindgen at
-# build time), the plot font (fonts-dejavu-core), valgrind (scripts/valgrind.sh), the pinned
+# build time), the plot font (fonts-dejavu-core), valgrind (scripts/valgrind.sh), a headless
+# Chromium (the FMUs' documentation pages are rendered in a test), the pinned
 # Python venv of fmpy-checks/, and what the Windows and aarch64 binaries are built and run with:
 # Debian's own Rust toolchain with the standard library's sources (rustc-web, cargo-web,
 # rust-web-src: `-Zbuild-std`, as no registry here serves rustup's prebuilt targets), the mingw-w64
@@ -26,6 +27,10 @@ if ! dpkg-query -W -f='${Status}' valgrind 2>/dev/null | grep -q "install ok ins
   need_apt+=(valgrind)
 fi
 python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || need_apt+=(python3-venv)
+# tests/documentation_html.rs lays the FMUs' documentation/index.html out in a headless Chromium.
+if ! dpkg-query -W -f='${Status}' chromium-headless-shell 2>/dev/null | grep -q "install ok installed"; then
+  need_apt+=(chromium-headless-shell)
+fi
 # The cross builds and runs (src/package/cross.rs, scripts/platforms.sh).
 for pkg in rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64-posix gcc-aarch64-linux-gnu \
   libc6-dev-arm64-cross qemu-user debootstrap; do

@@ -42,7 +42,14 @@ pub fn index_html(
         r#"<!DOCTYPE html>
 <html lang="en">
 <head><meta charset="utf-8"><title>{name}</title>
-<style>body{{font-family:sans-serif;max-width:60em;margin:auto}} table{{border-collapse:collapse}} td,th{{border:1px solid #999;padding:2px 6px;text-align:left}} pre{{background:#f4f4f4;padding:6px}}</style>
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<style>
+body{{font-family:sans-serif;max-width:60em;margin:auto;padding:0 1em}}
+math[display=block]{{margin:0.8em 0;overflow-x:auto;overflow-y:hidden}} mtable{{math-style:normal}} mtd{{padding:0.2em 0.6em 0.2em 0;text-align:left}}
+table{{border-collapse:collapse}} td,th{{border:1px solid #999;padding:2px 6px;text-align:left;vertical-align:top;overflow-wrap:anywhere}}
+table.variables{{width:100%;table-layout:fixed}} table.variables td:nth-child(2){{text-align:right}}
+pre{{background:#f4f4f4;padding:6px;overflow-x:auto}}
+</style>
 </head>
 <body>
 <h1>{name}</h1>
@@ -52,8 +59,9 @@ Default experiment: {start:?} s to {stop:?} s, communication step {step:?} s.</p
 {platforms_html}
 {body_html}
 <h2>Variables</h2>
-<table>
-<tr><th>name</th><th>value reference</th><th>causality</th><th>type</th><th>unit</th><th>default</th><th>bounds</th><th>description</th></tr>
+<table class="variables">
+<colgroup><col style="width:17%"><col style="width:6%"><col style="width:10%"><col style="width:9%"><col style="width:7%"><col style="width:9%"><col style="width:12%"><col style="width:30%"></colgroup>
+<tr><th>name</th><th>value ref.</th><th>causality</th><th>type</th><th>unit</th><th>default</th><th>bounds</th><th>description</th></tr>
 {rows}</table>
 {enums}
 </body>
