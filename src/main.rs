@@ -107,7 +107,7 @@ enum Command {
         #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..))]
         threads: u16,
     },
-    /// Run the samples of a study (JSON lines, one sample a line: see the README, "Studies") from the
+    /// Run the samples of a study (JSON lines, one sample a line: see docs/studies.md) from the
     /// packaged FMUs and write one row of figures per sample as JSON lines, as each finishes. The
     /// study driver (`scripts/study.sh`) calls it; it does not package the FMUs.
     StudyRun {
