@@ -4,8 +4,8 @@
   docs_check.py links     every relative link and image names a file that exists, and every
                           #anchor a heading of its page (GitHub's anchor rules)
   docs_check.py examples  every fenced bash and python block runs from the repository root and
-                          exits 0; every rust block is in a page that src/docs_examples.rs hands
-                          to rustdoc, and `cargo test --doc` runs them
+                          exits 0; every rust block runs as a doctest (build.rs hands every page
+                          to rustdoc through src/docs_examples.rs) under `cargo test --doc`
 
 A block that cannot run in CI says so in its info string, with the reason:
 ```bash no-ci: the reason
@@ -27,7 +27,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 PYTHON = ROOT / "fmpy-checks/.venv/bin/python"
-# The Rust blocks run as doctests of the root crate (src/docs_examples.rs), under this cfg only:
+# The Rust blocks run as doctests of the root crate (build.rs, src/docs_examples.rs), under this cfg only:
 # they need the packaged archives, which `cargo test` does not write before its doctests.
 RUST_CFG = "docs_examples"
 SHELLS = {"bash", "sh", "shell"}
@@ -164,12 +164,6 @@ def unlabelled(root=ROOT):
     return [b for p in pages(root) for b in blocks(p) if not b.lang]
 
 
-def rust_pages(root=ROOT):
-    """The pages src/docs_examples.rs includes (their Rust blocks are its doctests)."""
-    src = (root / "src/docs_examples.rs").read_text()
-    return {(root / "src" / p).resolve() for p in re.findall(r'include_str!\("([^"]+)"\)', src)}
-
-
 def cmd_links(_args) -> int:
     bad = broken_links()
     for page, n, target, why in bad:
@@ -197,7 +191,6 @@ def cmd_examples(args) -> int:
     missing = unlabelled()
     for b in missing:
         failures.append(f"{b.where()}: a fenced block without a language (name it: bash, python, rust, text, ...)")
-    included = rust_pages()
     before = git_status()
     rust_blocks = 0
     for page in pages():
@@ -211,8 +204,6 @@ def cmd_examples(args) -> int:
                 continue
             if b.lang == "rust":
                 rust_blocks += 1
-                if page.resolve() not in included:
-                    failures.append(f"{b.where()}: a rust block in a page src/docs_examples.rs does not include")
                 continue
             if args.only and args.only not in b.where():
                 continue
