@@ -310,6 +310,46 @@ fn scenario_work(
     Ok(())
 }
 
+/// Where the longest step of a scenario's series lands, and the longest step once each case
+/// has made its first one. The first doStep after initialization runs with cold caches (code,
+/// tables, the instance's memory): a real-time target starts its deadline clock after it, so it
+/// is told apart here rather than hidden.
+struct Worst {
+    /// "case N, t = T s" of the longest step.
+    at: String,
+    /// The longest step other than each case's first [us].
+    warm_max: f64,
+}
+
+impl Worst {
+    /// `ns` holds `per_case` steps of step size `h` per case, in the order of `ControlCase::ALL`.
+    fn of(ns: &[u32], per_case: usize, h: f64) -> Self {
+        let (i_max, _) = ns
+            .iter()
+            .enumerate()
+            .max_by_key(|&(_, &d)| d)
+            .unwrap_or((0, &0));
+        let warm_max = ns
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| i % per_case.max(1) != 0)
+            .map(|(_, &d)| d)
+            .max()
+            .unwrap_or(0);
+        let (case, k) = (i_max / per_case.max(1), i_max % per_case.max(1));
+        Worst {
+            at: format!(
+                "case {}, t = {:.3} s",
+                ControlCase::ALL
+                    .get(case)
+                    .map_or_else(|| "?".to_string(), |c| c.index().to_string()),
+                master::communication_point(k, h)
+            ),
+            warm_max: f64::from(warm_max) * 1e-3,
+        }
+    }
+}
+
 /// Per stepping mode, the distribution of the work per step over the paper's whole scenario
 /// (six cases x 30 s at step `h`) through the C ABI, back to back (not against the clock). The
 /// scenario is run `repeats` times; the FMUs are deterministic, so step k does the same work in
@@ -333,9 +373,9 @@ pub fn work_distribution(
     );
     let _ = writeln!(
         w,
-        "| mode | work [us] | median | p99 | p99.9 | max | max / median | max of one run (stalls included) |"
+        "| mode | work [us] | median | p99 | p99.9 | max | max / median | where (case, t) | max after each case's first period | its / median | max of one run (stalls included) |"
     );
-    let _ = writeln!(w, "|---|---|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(w, "|---|---|---:|---:|---:|---:|---:|---|---:|---:|---:|");
     for mode in MODES {
         eprintln!("hil: work distribution, {}", mode.name());
         let mut least: [Vec<u32>; 3] = std::array::from_fn(|_| vec![u32::MAX; n]);
@@ -356,12 +396,16 @@ pub fn work_distribution(
             .zip(least.iter_mut())
             .zip(single_max)
         {
+            let worst = Worst::of(l, per_case, h);
             let [med, p99, p999, max] = quantiles(l);
             let _ = writeln!(
                 w,
-                "| {} | {name} | {med:.2} | {p99:.2} | {p999:.2} | {max:.2} | {:.2} | {:.1} |",
+                "| {} | {name} | {med:.2} | {p99:.2} | {p999:.2} | {max:.2} | {:.2} | {} | {:.2} | {:.2} | {:.1} |",
                 mode.name(),
                 max / med,
+                worst.at,
+                worst.warm_max,
+                worst.warm_max / med,
                 f64::from(m) * 1e-3
             );
         }
