@@ -4,7 +4,7 @@
 
 use super::importer::{Fmu, Value};
 use super::noise::{MeasurementNoise, NoiseSource};
-use super::{Clock, RunOptions, Slave};
+use super::{Clock, Order, RunOptions, Slave};
 use fmu_controller::params::ControlCase;
 
 /// The signals recorded at every communication point (one CSV column each).
@@ -146,6 +146,42 @@ pub fn cosimulate_clocked(
     clock: Clock,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Trace, String> {
+    cosimulate_with(
+        plant_fmu,
+        controller_fmu,
+        setup,
+        clock,
+        Order::default(),
+        progress,
+    )
+}
+
+/// [`cosimulate`] with the master's exchanges and steps in `order`.
+pub fn cosimulate_ordered(
+    plant_fmu: &Fmu,
+    controller_fmu: &Fmu,
+    setup: &Setup,
+    order: Order,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Trace, String> {
+    cosimulate_with(
+        plant_fmu,
+        controller_fmu,
+        setup,
+        Clock::default(),
+        order,
+        progress,
+    )
+}
+
+fn cosimulate_with(
+    plant_fmu: &Fmu,
+    controller_fmu: &Fmu,
+    setup: &Setup,
+    clock: Clock,
+    order: Order,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Trace, String> {
     let (h, n) = (setup.h, super::steps(setup.h, setup.t_end)?);
     let mut plant = plant_fmu.start("plant", &setup.plant)?;
     let mut ctrl = controller_fmu.start("controller", &setup.controller)?;
@@ -159,6 +195,7 @@ pub fn cosimulate_clocked(
     let mut noise = setup.noise.map(NoiseSource::new);
     let options = RunOptions {
         clock,
+        order,
         noise: noise.as_mut(),
     };
     super::run_with(

@@ -1,7 +1,8 @@
 //! The co-simulation master: the Gauss-Seidel exchange of the closed loop written once
-//! ([`exchange`], [`step_both`], [`run`]), generic over how an FMU is reached ([`Slave`]); the
-//! `fmi` importer as this crate's way to reach them ([`importer`]); the closed loop and the
-//! open-loop runs built on it, and the FMUs' log shown on standard error.
+//! ([`exchange`], [`step_both`], [`run`]) and the other orders masters use ([`Order`]), generic
+//! over how an FMU is reached ([`Slave`]); the `fmi` importer as this crate's way to reach them
+//! ([`importer`]); the closed loop and the open-loop runs built on it, and the FMUs' log shown
+//! on standard error.
 
 pub mod closed_loop;
 pub mod fmu_log;
@@ -150,11 +151,144 @@ pub fn run<Pl: Slave, Co: Slave>(
     run_with(plant, controller, h, n, RunOptions::default(), record)
 }
 
+/// The order in which a master exchanges the values and steps the two FMUs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Order {
+    /// Along the dependencies, x, v -> u -> a, then both steps ([`exchange`]): this project's.
+    #[default]
+    Dependencies,
+    /// Every output read, then every input set, then both steps: the parallel scheme of SSP
+    /// tools and co-simulation platforms. The controller's u and the plant's a are a step old.
+    Jacobi,
+    /// Gauss-Seidel, the controller first: it steps on the plant's outputs, then the plant steps
+    /// on the u the controller reports at the end of its step.
+    ControllerFirst,
+    /// Gauss-Seidel, the plant first: it steps on the u it holds, then the controller steps on
+    /// the plant's outputs at the end of the plant's step.
+    PlantFirst,
+}
+
+impl Order {
+    pub const ALL: [Order; 4] = [
+        Order::Dependencies,
+        Order::Jacobi,
+        Order::ControllerFirst,
+        Order::PlantFirst,
+    ];
+}
+
+/// Every output read: the first half of the exchange of [`Order::Jacobi`].
+fn read_all<Pl: Slave + ?Sized, Co: Slave + ?Sized>(
+    plant: &mut Pl,
+    controller: &mut Co,
+) -> Result<Exchanged, String> {
+    let (mut xv, mut u, mut a) = ([0.0; 2], [0.0], [0.0]);
+    plant.get_real(&wiring::PLANT_XV, &mut xv)?;
+    plant.get_real(&wiring::PLANT_A, &mut a)?;
+    controller.get_real(&wiring::CONTROLLER_U, &mut u)?;
+    Ok(Exchanged {
+        x: xv[0],
+        v: xv[1],
+        u: u[0],
+        a: a[0],
+    })
+}
+
+/// Every input set from what [`read_all`] read: the second half.
+fn set_all<Pl: Slave + ?Sized, Co: Slave + ?Sized>(
+    plant: &mut Pl,
+    controller: &mut Co,
+    ex: &Exchanged,
+) -> Result<(), String> {
+    controller.set_real(&wiring::CONTROLLER_XV, &[ex.x, ex.v])?;
+    controller.set_real(&wiring::CONTROLLER_A, &[ex.a])?;
+    plant.set_real(&wiring::PLANT_U, &[ex.u])
+}
+
+/// The plant's x, v and a into the controller.
+fn pass_measurements<Pl: Slave + ?Sized, Co: Slave + ?Sized>(
+    plant: &mut Pl,
+    controller: &mut Co,
+    ex: &mut Exchanged,
+) -> Result<(), String> {
+    let (mut xv, mut a) = ([0.0; 2], [0.0]);
+    plant.get_real(&wiring::PLANT_XV, &mut xv)?;
+    plant.get_real(&wiring::PLANT_A, &mut a)?;
+    controller.set_real(&wiring::CONTROLLER_XV, &xv)?;
+    controller.set_real(&wiring::CONTROLLER_A, &a)?;
+    (ex.x, ex.v, ex.a) = (xv[0], xv[1], a[0]);
+    Ok(())
+}
+
+/// The controller's u into the plant.
+fn pass_u<Pl: Slave + ?Sized, Co: Slave + ?Sized>(
+    plant: &mut Pl,
+    controller: &mut Co,
+    ex: &mut Exchanged,
+) -> Result<(), String> {
+    let mut u = [0.0];
+    controller.get_real(&wiring::CONTROLLER_U, &mut u)?;
+    plant.set_real(&wiring::PLANT_U, &u)?;
+    ex.u = u[0];
+    Ok(())
+}
+
+/// The loop of [`run_with`] in an order other than [`Order::Dependencies`]: from the exchange of
+/// [`Order::Jacobi`] at t_0, each step in `order`; `record` sees both FMUs at each t_k, when
+/// the controller's outputs are those the master read (before it sets new inputs).
+fn run_reordered<Pl: Slave, Co: Slave>(
+    plant: &mut Pl,
+    controller: &mut Co,
+    h: f64,
+    n: usize,
+    order: Order,
+    clock: Clock,
+    record: &mut impl FnMut(usize, f64, &mut Pl, &mut Co, &Exchanged) -> Result<(), String>,
+) -> Result<(), String> {
+    let mut ex = read_all(plant, controller)?;
+    record(0, 0.0, plant, controller, &ex)?;
+    set_all(plant, controller, &ex)?;
+    let mut t = 0.0;
+    for k in 0..n {
+        let (t_next, dt) = clock.next(k, t, h);
+        match order {
+            // run_with runs Dependencies itself; Jacobi stands for it here.
+            Order::Dependencies | Order::Jacobi => {
+                step_both_from(plant, controller, t, dt)?;
+                ex = read_all(plant, controller)?;
+                // Recorded as read: a get after the sets would refresh the controller's
+                // outputs with inputs the plant's u was not computed from.
+                record(k + 1, t_next, plant, controller, &ex)?;
+                set_all(plant, controller, &ex)?;
+            }
+            Order::ControllerFirst => {
+                controller.do_step(t, dt)?;
+                pass_u(plant, controller, &mut ex)?;
+                plant.do_step(t, dt)?;
+                // Both at t_next, the controller's outputs as read (no input set since).
+                record(k + 1, t_next, plant, controller, &ex)?;
+                pass_measurements(plant, controller, &mut ex)?;
+            }
+            Order::PlantFirst => {
+                plant.do_step(t, dt)?;
+                pass_measurements(plant, controller, &mut ex)?;
+                controller.do_step(t, dt)?;
+                pass_u(plant, controller, &mut ex)?;
+                record(k + 1, t_next, plant, controller, &ex)?;
+            }
+        }
+        t = t_next;
+    }
+    Ok(())
+}
+
 /// How a run differs from the plain loop of [`run`].
 #[derive(Default)]
 pub struct RunOptions<'a> {
     /// How the communication points are computed.
     pub clock: Clock,
+    /// The order of the exchanges and steps (noise is added in [`Order::Dependencies`] only).
+    pub order: Order,
     /// Noise added to the measurements the controller is given ([`exchange_measured`]).
     pub noise: Option<&'a mut noise::NoiseSource>,
 }
@@ -168,6 +302,23 @@ pub fn run_with<Pl: Slave, Co: Slave>(
     mut options: RunOptions<'_>,
     mut record: impl FnMut(usize, f64, &mut Pl, &mut Co, &Exchanged) -> Result<(), String>,
 ) -> Result<(), String> {
+    if options.order != Order::Dependencies {
+        if options.noise.is_some() {
+            return Err(format!(
+                "measurement noise needs the order of dependencies, not {:?}",
+                options.order
+            ));
+        }
+        return run_reordered(
+            plant,
+            controller,
+            h,
+            n,
+            options.order,
+            options.clock,
+            &mut record,
+        );
+    }
     let mut t = 0.0;
     for k in 0..=n {
         let exchanged = exchange_measured(plant, controller, options.noise.as_deref_mut())?;
