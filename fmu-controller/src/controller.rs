@@ -11,7 +11,10 @@
 //! their measured derivatives, x(t) = x_k + v_k dt + a_k dt^2/2, v(t) = v_k + a_k dt
 //! ([`crate::params::MeasurementHold::Extrapolated`], default) or held
 //! ([`crate::params::MeasurementHold::Held`]).
-//! As h -> 0 both are the continuous closed loop of the paper.
+//! As h -> 0 both are the continuous closed loop of the paper. In case VI the outputs after a
+//! step, until new inputs are set, are those of the step's end
+//! ([`Controller::outputs_after_step`]), so that a master that reads u before it sets the new
+//! measurements (Jacobi) gives the plant the u of the present.
 //!
 //! Why extrapolate: the observer's output F_hat = ... + sigma1 dz_hat/dt contains sigma1 k e
 //! (316 N/m with Table 1). The stiff z_hat settles inside each step to the e the states were
@@ -139,11 +142,7 @@ impl Controller {
         let rs = self.reference_sample(t, inputs);
         let u_max = p.protection.u_max;
         if let Some(vi) = &self.vi {
-            let out = vi.outputs(p, inputs.x, inputs.v, &rs);
-            return ControllerOutputs {
-                u: out.u.clamp(-u_max, u_max),
-                ..out
-            };
+            return clamp_u(vi.outputs(p, inputs.x, inputs.v, &rs), u_max);
         }
         let e = inputs.x - rs.xd;
         let e_dot = inputs.v - rs.xd_dot;
@@ -169,6 +168,41 @@ impl Controller {
             M_hat: m.gain,
             z_m: y[U_F] - filters::a_f(f, m.filter, inputs.v, y[Q]),
         }
+    }
+
+    /// Case VI: the outputs at `t` for the inputs a step from `t_k` < `t` integrated with, when
+    /// no newer ones were set since: those of the end of that step, x and v (and an external
+    /// reference) extended to `t` as the step extended them. A master that reads u before it
+    /// sets the new measurements (Jacobi; Gauss-Seidel, the controller first) then gives the
+    /// plant the u of the measurement at `t` to second order in h, not of the one a step old:
+    /// through the observer's sigma1 (v - k e) the old one is short by about sigma1 (a h - k v h),
+    /// an inertia and a damping the plant does not have. Cases I-V: [`Controller::outputs`].
+    pub fn outputs_after_step(
+        &self,
+        t: f64,
+        raw: &ControllerInputs,
+        t_k: f64,
+    ) -> ControllerOutputs {
+        let Some(vi) = &self.vi else {
+            return self.outputs(t, raw);
+        };
+        let p = &self.params;
+        let inputs = &protection::condition(&p.protection, raw).0;
+        let held = self.held(t_k, inputs, 0.0, p.measurement_hold);
+        // Extended over a long step, x and v (and an external reference) may leave the ranges
+        // the inputs are clamped into: clamped again, the outputs keep their declared bounds.
+        let pr = &p.protection;
+        let ms = held.measured.at(t);
+        let (x, v) = (
+            ms.x.clamp(-pr.x_max, pr.x_max),
+            ms.v.clamp(-pr.v_max, pr.v_max),
+        );
+        let mut rs = held.reference.at(t);
+        if p.external_reference {
+            rs.xd = rs.xd.clamp(-pr.x_max, pr.x_max);
+            rs.xd_dot = rs.xd_dot.clamp(-pr.v_max, pr.v_max);
+        }
+        clamp_u(vi.outputs(p, x, v, &rs), pr.u_max)
     }
 
     /// Integrates the states over [t, t + h] with the inputs (clamped into their validity
@@ -279,6 +313,13 @@ impl Controller {
 
     fn reference_sample(&self, t: f64, inputs: &ControllerInputs) -> RefSample {
         self.reference(t, inputs).at(t)
+    }
+}
+
+fn clamp_u(out: ControllerOutputs, u_max: f64) -> ControllerOutputs {
+    ControllerOutputs {
+        u: out.u.clamp(-u_max, u_max),
+        ..out
     }
 }
 

@@ -507,3 +507,47 @@ fn extrapolated_measurements_make_the_step_size_irrelevant_for_quadratic_motion(
     assert!(extrapolated < 1e-4, "{extrapolated}");
     assert!(held > 1e3 * extrapolated, "{held} vs {extrapolated}");
 }
+
+#[test]
+fn case_vi_outputs_after_a_step_are_those_of_its_end() {
+    let inputs = ControllerInputs {
+        x: 0.42,
+        v: 0.05,
+        a: 0.3,
+        ..Default::default()
+    };
+    let (t_k, h) = (5.3, 1e-3);
+    let mut vi = Controller::new(ControllerParams {
+        case: ControlCase::MassFrictionEstimator,
+        ..Default::default()
+    })
+    .unwrap();
+    let u = vi.outputs(t_k, &inputs).u;
+    vi.step(t_k, h, &inputs, u).unwrap();
+    // x and v extended over the step as it integrated them: x + v h + a h^2/2, v + a h.
+    let end = ControllerInputs {
+        x: 0.42 + 0.05 * h + 0.15 * h * h,
+        v: 0.05 + 0.3 * h,
+        ..inputs
+    };
+    let after = vi.outputs_after_step(t_k + h, &inputs, t_k);
+    let direct = vi.outputs(t_k + h, &end);
+    assert!((after.u - direct.u).abs() <= 1e-12 * direct.u.abs().max(1.0));
+    assert!((after.e - direct.e).abs() <= 1e-15);
+    // The measurement a step old is short by v h in x: through sigma1 k e and the PD terms its
+    // u differs from the end's by about (sigma1 k + M_hat Kp) v h + (sigma1 + M_hat Kd) a h.
+    let stale = vi.outputs(t_k + h, &inputs).u;
+    assert!(
+        (stale - after.u).abs() > 0.05 * h * 300.0,
+        "{stale} vs {}",
+        after.u
+    );
+    // Cases I-V keep the outputs of the inputs as set.
+    let mut v = Controller::new(ControllerParams::default()).unwrap();
+    let u = v.outputs(t_k, &inputs).u;
+    v.step(t_k, h, &inputs, u).unwrap();
+    assert_eq!(
+        v.outputs_after_step(t_k + h, &inputs, t_k),
+        v.outputs(t_k + h, &inputs)
+    );
+}

@@ -79,6 +79,11 @@ pub struct AdaptiveController {
     /// Model exchange: how the importer's integration goes (a diagnosis, not saved in a
     /// serialized FMU state).
     watch: StepWatch,
+    /// Case VI in co-simulation: the start and the inputs of the last doStep. Until other
+    /// inputs are set, the outputs are those of the end of that step
+    /// ([`Controller::outputs_after_step`]): what a read answers depends on the inputs and the
+    /// steps, never on earlier reads.
+    stepped: Option<(f64, ControllerInputs)>,
 }
 
 impl AdaptiveController {
@@ -241,6 +246,7 @@ impl Model for AdaptiveController {
             stretch_time: None,
             stretch_inputs: [f64::NAN; 7],
             watch: StepWatch::default(),
+            stepped: None,
         }
     }
 
@@ -276,6 +282,7 @@ impl Model for AdaptiveController {
         self.states = initial_continuous_states(&p);
         self.stretch_time = None;
         self.stretch_inputs = [f64::NAN; 7];
+        self.stepped = None;
         self.controller = Some(controller);
         Ok(())
     }
@@ -286,7 +293,7 @@ impl Model for AdaptiveController {
         };
         // In model exchange an estimate may lie outside its bounds: it acts as the bound.
         let controller = controller.projected();
-        let out = controller.outputs(t, &self.inputs());
+        let out = outputs_now(&controller, t, &self.inputs(), self.stepped);
         let v = &mut self.values;
         v[C::U.index()] = out.u;
         v[C::E.index()] = out.e;
@@ -333,11 +340,14 @@ impl Model for AdaptiveController {
         if let Some(vi) = controller.case_vi_mut() {
             vi.set_mass_known(mass_known);
         }
-        // The u the master read at t_k, held by the plant over the step.
-        let u_held = controller.outputs(t, &inputs).u;
+        // The u the master reads at t_k, held by the plant over the step.
+        let u_held = outputs_now(controller, t, &inputs, self.stepped).u;
         let report = controller
             .step(t, h, &inputs, u_held)
             .map_err(|e| e.to_string())?;
+        if controller.case_vi().is_some() {
+            self.stepped = Some((t, inputs));
+        }
         self.notices.clamped(report.clamped, t, log);
         Ok(())
     }
@@ -357,6 +367,7 @@ impl Model for AdaptiveController {
             out.extend_from_slice(&m.dynamic_state());
             if let Some(vi) = m.case_vi() {
                 out.extend_from_slice(&vi.dynamic_state());
+                out.extend_from_slice(&stepped_values(self.stepped));
             }
             out.extend_from_slice(&self.states);
             out.push(self.stretch_time.unwrap_or(f64::NAN));
@@ -368,9 +379,11 @@ impl Model for AdaptiveController {
         let Some(m) = &mut self.controller else {
             return Err("no controller to restore into".into());
         };
-        // The states of I-V, then case VI's (only in case VI), then model exchange's state
-        // vector, stretch start and inputs; all-or-nothing.
-        let vi = m.case_vi().map_or(0, |_| crate::case_vi::NV + 1);
+        // The states of I-V, then case VI's and its last step (only in case VI), then model
+        // exchange's state vector, stretch start and inputs; all-or-nothing.
+        let vi = m
+            .case_vi()
+            .map_or(0, |_| crate::case_vi::NV + 1 + STEPPED_LEN);
         let n = crate::dynamics::N + 1;
         let me = NX + 1 + 7;
         let state = <[f64; crate::dynamics::N + 1]>::try_from(&data[..n.min(data.len())])
@@ -398,14 +411,62 @@ impl Model for AdaptiveController {
         }
         let mut restored = m.clone();
         restored.restore_dynamic_state(state)?;
+        let mut stepped = None;
         if let Some(vi) = restored.case_vi_mut() {
-            vi.restore_dynamic_state(vi_data)?;
+            let (vi_states, last_step) = vi_data.split_at(crate::case_vi::NV + 1);
+            vi.restore_dynamic_state(vi_states)?;
+            stepped = stepped_from(last_step)?;
         }
         *m = restored;
+        self.stepped = stepped;
         self.states.copy_from_slice(states);
         self.stretch_time = (!stretch.is_nan()).then_some(stretch);
         self.stretch_inputs.copy_from_slice(stretch_inputs);
         Ok(())
+    }
+}
+
+/// The last step as a saved FMU state holds it: its start (NaN: none yet) and the six inputs.
+const STEPPED_LEN: usize = 7;
+
+fn stepped_values(stepped: Option<(f64, ControllerInputs)>) -> [f64; STEPPED_LEN] {
+    match stepped {
+        Some((t, i)) => [t, i.x, i.v, i.a, i.x_ref, i.v_ref, i.a_ref],
+        None => [f64::NAN; STEPPED_LEN],
+    }
+}
+
+fn stepped_from(s: &[f64]) -> Result<Option<(f64, ControllerInputs)>, String> {
+    match *s {
+        [t, ..] if t.is_nan() => Ok(None),
+        [t, x, v, a, x_ref, v_ref, a_ref] if s.iter().all(|x| x.is_finite()) => {
+            let inputs = ControllerInputs {
+                x,
+                v,
+                a,
+                x_ref,
+                v_ref,
+                a_ref,
+            };
+            Ok(Some((t, inputs)))
+        }
+        _ => Err(format!(
+            "last step {s:?}: expected its start and six inputs, all finite"
+        )),
+    }
+}
+
+/// The outputs at `t` for `inputs`: those of the end of the last step (`stepped`: its start and
+/// inputs) while no other inputs were set since, else those of the inputs at `t`.
+fn outputs_now(
+    c: &Controller,
+    t: f64,
+    inputs: &ControllerInputs,
+    stepped: Option<(f64, ControllerInputs)>,
+) -> crate::controller::ControllerOutputs {
+    match stepped {
+        Some((t_k, given)) if given == *inputs && t_k < t => c.outputs_after_step(t, inputs, t_k),
+        _ => c.outputs(t, inputs),
     }
 }
 
