@@ -38,7 +38,12 @@ fn zero_inputs_never_exhaust_the_integrator() {
     // The mover "stuck" at x = 0 while xd runs: z_hat sits at its bound for the whole run. Before
     // the projected row was zeroed this took 91 integrator steps per 1 ms doStep and hit the
     // limit of 100 000 in one doStep at t = 9.265 s; now one step does (after the first).
-    for (h, t_end, mean) in [(1e-3, 30.0, 1.01), (1e-2, 30.0, 1.2), (1.0, 100.0, 30.0)] {
+    for (h, t_end, mean) in [
+        (1e-5, 1.0, 1.01),
+        (1e-3, 30.0, 1.01),
+        (1e-2, 30.0, 1.2),
+        (1.0, 100.0, 30.0),
+    ] {
         let mut c = case_vi();
         let (worst, m) = run(&mut c, h, t_end, |_| ControllerInputs::default());
         eprintln!("zero inputs, h = {h}: {m:.3} integrator steps per doStep, at most {worst}");
@@ -79,12 +84,12 @@ fn noise_and_random_walks_never_exhaust_the_integrator() {
             ..Default::default()
         }
     };
-    for (h, t_end) in [(1e-2, 10.0), (1.0, 100.0)] {
+    for (h, t_end) in [(1e-5, 0.2), (1e-2, 10.0), (1.0, 100.0)] {
         let (worst, m) = run(&mut case_vi(), h, t_end, noise);
         eprintln!("noise, h = {h}: {m:.2} integrator steps per doStep, at most {worst}");
         assert!(worst <= 2_000, "h = {h}: {worst}");
     }
-    for (h, t_end) in [(1e-4, 0.5), (1e-3, 2.0)] {
+    for (h, t_end) in [(1e-5, 0.05), (1e-4, 0.5), (1e-3, 2.0)] {
         let (worst, m) = run(&mut case_vi(), h, t_end, walk);
         eprintln!("random walk, h = {h}: {m:.2} integrator steps per doStep, at most {worst}");
         assert!(worst <= 2_000, "h = {h}: {worst}");
