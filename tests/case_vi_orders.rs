@@ -7,36 +7,28 @@ mod common;
 
 use case_vi_support::{VI, fmus};
 use fmu_controller::variables::ControllerVar as C;
-use lugre_servo::master::closed_loop::{Setup, Summary, Trace, case_value, cosimulate_ordered};
+use lugre_servo::master::Clock;
+use lugre_servo::master::closed_loop::{Setup, Summary, case_value, cosimulate_with};
 use lugre_servo::master::{self, Order, RunOptions, Slave};
 use lugre_servo::paper::settling::settling;
-
-/// sqrt((1/30) integral_0^30 (x - xd)^2 dt) by the trapezoid rule, from the plant's x: the
-/// controller's e is that of the inputs it holds, which a master may not have set yet.
-fn irms30(trace: &Trace) -> f64 {
-    let t: Vec<f64> = trace.column("t").collect();
-    let e: Vec<f64> = trace
-        .column("x")
-        .zip(trace.column("xd"))
-        .map(|(x, xd)| x - xd)
-        .collect();
-    let integral: f64 = (1..t.len())
-        .map(|k| 0.5 * (e[k] * e[k] + e[k - 1] * e[k - 1]) * (t[k] - t[k - 1]))
-        .sum();
-    assert!((t[t.len() - 1] - 30.0).abs() < 1e-9);
-    (integral / 30.0).sqrt()
-}
 
 #[test]
 fn the_mass_estimate_and_the_tracking_are_the_same_under_every_master_order() {
     let (plant, controller) = fmus();
     let setup = Setup::paper(VI, 1e-3);
     for order in Order::ALL {
-        let trace = cosimulate_ordered(&plant, &controller, &setup, order, &mut |_| {})
-            .unwrap_or_else(|e| panic!("{order:?}: {e}"));
+        let trace = cosimulate_with(
+            &plant,
+            &controller,
+            &setup,
+            Clock::Product,
+            order,
+            &mut |_| {},
+        )
+        .unwrap_or_else(|e| panic!("{order:?}: {e}"));
         let (m, irms, steps) = (
             Summary::of(&trace).m_hat_final,
-            irms30(&trace),
+            trace.tracking_rms_until(30.0),
             settling(&trace, 0.05),
         );
         eprintln!(

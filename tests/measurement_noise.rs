@@ -7,7 +7,7 @@ mod common;
 
 use common::fmu_path;
 use fmu_controller::params::ControlCase;
-use lugre_servo::master::closed_loop::{Setup, Summary, Trace, cosimulate};
+use lugre_servo::master::closed_loop::{Setup, Summary, cosimulate};
 use lugre_servo::master::importer::Fmu;
 use lugre_servo::master::noise::MeasurementNoise;
 
@@ -19,20 +19,6 @@ const NOISELESS_IRMS30: [f64; 5] = [
     0.009399961069688687,
     0.011220969370927404,
 ];
-
-/// sqrt((1/T) integral e^2) of the true error x - xd, trapezoid rule.
-fn true_irms(trace: &Trace) -> f64 {
-    let t: Vec<f64> = trace.column("t").collect();
-    let e: Vec<f64> = trace
-        .column("x")
-        .zip(trace.column("xd"))
-        .map(|(x, xd)| x - xd)
-        .collect();
-    let integral: f64 = (1..t.len())
-        .map(|k| 0.5 * (e[k] * e[k] + e[k - 1] * e[k - 1]) * (t[k] - t[k - 1]))
-        .sum();
-    (integral / t[t.len() - 1]).sqrt()
-}
 
 #[test]
 fn every_case_stays_stable_with_sensor_noise() {
@@ -48,7 +34,7 @@ fn every_case_stays_stable_with_sensor_noise() {
             ..Setup::paper(case, 1e-3)
         };
         let trace = cosimulate(&plant, &controller, &setup, &mut |_| {}).unwrap();
-        let irms = true_irms(&trace);
+        let irms = trace.tracking_rms_until(30.0);
         let s = Summary::of(&trace);
         println!(
             "| {} | {:.5} | {:.5} | {:.4} | {:.4} | {:.4} |",

@@ -82,7 +82,20 @@ impl Trace {
     /// sqrt((1/T) integral_0^T y^2 dt) of column `name` by the trapezoid rule on the points up to
     /// `t_end` (NaN if the trace does not reach `t_end`).
     pub fn rms_until(&self, name: &str, t_end: f64) -> f64 {
-        let (it, iy) = (col("t"), col(name));
+        let iy = col(name);
+        self.rms_of_until(|r| r[iy], t_end)
+    }
+
+    /// [`Trace::rms_until`] of the true tracking error x - xd, from the plant's x: the
+    /// controller's e is that of the inputs it holds, which a master may not have set yet, or
+    /// noisy ones.
+    pub fn tracking_rms_until(&self, t_end: f64) -> f64 {
+        let (ix, ixd) = (col("x"), col("xd"));
+        self.rms_of_until(|r| r[ix] - r[ixd], t_end)
+    }
+
+    fn rms_of_until(&self, y: impl Fn(&[f64; COLUMNS.len()]) -> f64, t_end: f64) -> f64 {
+        let it = col("t");
         let rows = &self.rows;
         let mut integral = 0.0;
         let mut reached = false;
@@ -91,7 +104,7 @@ impl Trace {
             if t > t_end * (1.0 + 1e-12) {
                 break;
             }
-            let (y, y_prev) = (rows[k][iy], rows[k - 1][iy]);
+            let (y, y_prev) = (y(&rows[k]), y(&rows[k - 1]));
             integral += 0.5 * (y * y + y_prev * y_prev) * (t - t_prev);
             reached = (t - t_end).abs() <= 1e-9 * t_end.max(1.0);
         }
@@ -156,25 +169,9 @@ pub fn cosimulate_clocked(
     )
 }
 
-/// [`cosimulate`] with the master's exchanges and steps in `order`.
-pub fn cosimulate_ordered(
-    plant_fmu: &Fmu,
-    controller_fmu: &Fmu,
-    setup: &Setup,
-    order: Order,
-    progress: &mut dyn FnMut(f64),
-) -> Result<Trace, String> {
-    cosimulate_with(
-        plant_fmu,
-        controller_fmu,
-        setup,
-        Clock::default(),
-        order,
-        progress,
-    )
-}
-
-fn cosimulate_with(
+/// [`cosimulate`] with the communication points of `clock` and the master's exchanges and
+/// steps in `order`.
+pub fn cosimulate_with(
     plant_fmu: &Fmu,
     controller_fmu: &Fmu,
     setup: &Setup,
