@@ -138,3 +138,40 @@ fn restoring_a_state_from_before_a_discard_lets_the_master_retry() {
         "a smaller step after the rollback"
     );
 }
+
+#[test]
+fn case_vi_outputs_after_a_step_survive_a_serialized_state() {
+    use fmu_controller::variables::ControllerVar as C;
+    // Jacobi's pattern: inputs set, a step, then the outputs read before new inputs arrive,
+    // which case VI answers from the end of the step (its start and inputs are in the state).
+    let start = || {
+        let name = unique_name("vi-after-step");
+        Raw::<AdaptiveController>::started(&name, &[], &[(C::Case.vr(), 6)])
+    };
+    let xva = [C::X.vr(), C::Vel.vr(), C::A.vr()];
+    let outputs = controller_outputs();
+    let ctrl = start();
+    for k in 0..200 {
+        let t = k as f64 * H;
+        let x = 0.02 * t.sin();
+        assert_eq!(ctrl.set(&xva, &[x, 0.02 * t.cos(), -x]), OK);
+        assert_eq!(ctrl.step(t, H), OK);
+    }
+    let mut before = [0.0; 9];
+    let bytes = ctrl.serialize(ctrl.get_state());
+    assert_eq!(ctrl.get(&outputs, &mut before), OK);
+    let fresh = Raw::<AdaptiveController>::new(&unique_name("vi-after-step-fresh"));
+    let mut s = null_mut();
+    assert_eq!(fresh.deserialize(&bytes, &mut s), OK);
+    assert_eq!(fresh.set_state(s), OK);
+    let mut after = [0.0; 9];
+    assert_eq!(fresh.get(&outputs, &mut after), OK);
+    assert_eq!(before, after);
+    // New inputs, the same in both: both answer with them again.
+    for c in [&ctrl, &fresh] {
+        assert_eq!(c.set(&xva, &[0.01, 0.02, 0.0]), OK);
+    }
+    assert_eq!(ctrl.get(&outputs, &mut before), OK);
+    assert_eq!(fresh.get(&outputs, &mut after), OK);
+    assert_eq!(before, after);
+}
