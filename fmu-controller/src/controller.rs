@@ -175,8 +175,9 @@ impl Controller {
     /// reference) extended to `t` as the step extended them. A master that reads u before it
     /// sets the new measurements (Jacobi; Gauss-Seidel, the controller first) then gives the
     /// plant the u of the measurement at `t` to second order in h, not of the one a step old:
-    /// through the observer's sigma1 (v - k e) the old one is short by about sigma1 (a h - k v h),
-    /// an inertia and a damping the plant does not have. Cases I-V: [`Controller::outputs`].
+    /// through the observer's sigma1 (v - k e) the old one is short by about sigma1 (a - k v) h,
+    /// an inertia and a negative damping the plant does not have. Cases I-V:
+    /// [`Controller::outputs`].
     pub fn outputs_after_step(
         &self,
         t: f64,
