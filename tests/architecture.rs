@@ -29,11 +29,6 @@ use std::process::Command;
 /// so that any NEW circle fails the test, and so does a listed edge that no longer closes a
 /// circle (remove it then: this list only shrinks).
 const KNOWN_BACK_EDGES: &[(&str, &str, &str)] = &[
-    // Issue 21 (`continuous.rs` <-> `model.rs`): `FmuInfo`, in model.rs under the `Model` trait
-    // that every module builds on, keeps the model-exchange `StateLayout` (continuous.rs) and
-    // the instance tag (`abi::model_tag`, abi/guard.rs), and both of those modules use `Model`.
-    ("fmi2-slave", "model", "continuous"),
-    ("fmi2-slave", "model", "abi::guard"),
     // Issue 21: `ModelDescription::to_xml` (lib.rs) calls the renderer, xml.rs, which takes the
     // description and `DescriptionError` from lib.rs.
     ("model-description", "", "xml"),

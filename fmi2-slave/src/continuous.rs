@@ -1,44 +1,13 @@
 //! The interface-neutral part of model exchange, served by this crate's FMI 2.0 front end and by
-//! fmi3-slave's FMI 3.0 one: the continuous-state layout of a description, and the checked
-//! bodies of the calls on a [`ModelExchange`] model. Each returns the message of a refusal
+//! fmi3-slave's FMI 3.0 one: the checked bodies of the calls on a [`ModelExchange`] model. Each returns the message of a refusal
 //! without the C function's name, which the front end puts before it and logs. Nothing here
 //! allocates unless it refuses.
 
 use crate::core::Core;
+use crate::layout::StateLayout;
 use crate::model::ModelExchange;
-use model_description::{Causality, ModelDescription};
-
-/// The state vector as the description declares it: the states and derivatives in
-/// `<Derivatives>` order and the states' nominal values, computed once per description.
-pub struct StateLayout {
-    pub states: Vec<u32>,
-    pub derivatives: Vec<u32>,
-    pub nominals: Vec<f64>,
-}
-
-impl StateLayout {
-    pub fn new(md: &ModelDescription) -> Self {
-        let mut layout = StateLayout {
-            states: Vec::new(),
-            derivatives: Vec::new(),
-            nominals: Vec::new(),
-        };
-        for (der, _, state) in md.derivatives() {
-            layout.derivatives.push(der);
-            layout.states.push(state);
-            let nominal = md.variables[state as usize].nominal;
-            layout.nominals.push(nominal.unwrap_or(1.0));
-        }
-        layout
-    }
-}
-
-/// How a standard names the arguments of its directional derivative, for the messages.
-pub struct DirectionalArgs {
-    pub unknowns: &'static str,
-    pub knowns: &'static str,
-    pub seed: &'static str,
-}
+use crate::standard::DirectionalArgs;
+use model_description::Causality;
 
 /// What an event iteration found: whether the right-hand side jumped (see
 /// [`ModelExchange::enter_stretch`]) and the next time event.

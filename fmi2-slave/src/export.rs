@@ -115,24 +115,6 @@ macro_rules! __fmi2_common_exports {
                 } as fmi2EnterInitializationModeTYPE;
                 unsafe fn fmi2Terminate(c: fmi2Component) -> fmi2Status { abi::terminate::<$model>(c) } as fmi2TerminateTYPE;
                 unsafe fn fmi2Reset(c: fmi2Component) -> fmi2Status { abi::reset::<$model>(c) } as fmi2ResetTYPE;
-                unsafe fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
-                    abi::get_fmu_state::<$model>(c, s)
-                } as fmi2GetFMUstateTYPE;
-                unsafe fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
-                    abi::set_fmu_state::<$model>(c, s)
-                } as fmi2SetFMUstateTYPE;
-                unsafe fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
-                    abi::free_fmu_state::<$model>(c, s)
-                } as fmi2FreeFMUstateTYPE;
-                unsafe fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status {
-                    abi::serialized_fmu_state_size::<$model>(c, s, size)
-                } as fmi2SerializedFMUstateSizeTYPE;
-                unsafe fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
-                    abi::serialize_fmu_state::<$model>(c, s, bytes, size)
-                } as fmi2SerializeFMUstateTYPE;
-                unsafe fn fmi2DeSerializeFMUstate(c: fmi2Component, bytes: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status {
-                    abi::deserialize_fmu_state::<$model>(c, bytes, size, s)
-                } as fmi2DeSerializeFMUstateTYPE;
                 unsafe fn fmi2SetRealInputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize,
                     _order: *const fmi2Integer, _v: *const fmi2Real) -> fmi2Status {
                     abi::unsupported::<$model>(c, $crate::Call::SetRealInputDerivatives, "canInterpolateInputs")
@@ -147,6 +129,13 @@ macro_rules! __fmi2_common_exports {
                 unsafe fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
                     abi::unsupported::<$model>(c, $crate::Call::CancelStep, "canRunAsynchronuously")
                 } as fmi2CancelStepTYPE;
+            }
+            $crate::__fmu_state_exports! { $model; fmi2Component, fmi2FMUstate, fmi2Byte;
+                fmi2GetFMUstate as fmi2GetFMUstateTYPE, fmi2SetFMUstate as fmi2SetFMUstateTYPE,
+                fmi2FreeFMUstate as fmi2FreeFMUstateTYPE,
+                fmi2SerializedFMUstateSize as fmi2SerializedFMUstateSizeTYPE,
+                fmi2SerializeFMUstate as fmi2SerializeFMUstateTYPE,
+                fmi2DeSerializeFMUstate as fmi2DeSerializeFMUstateTYPE
             }
             $crate::__fmi2_array_exports! { $model;
                 fmi2GetReal => get_real(*mut fmi2Real) as fmi2GetRealTYPE;
@@ -183,6 +172,38 @@ macro_rules! __fmi2_common_exports {
                 release_info
             };
         };
+    };
+}
+
+/// The six FMU-state functions, the same in FMI 2.0 and FMI 3.0 but for their names and the
+/// names of their C types (the instance, the state pointer, a byte), which the caller gives.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmu_state_exports {
+    ($model:ty; $instance:ident, $state:ident, $byte:ident;
+        $get:ident as $get_t:ident, $set:ident as $set_t:ident, $free:ident as $free_t:ident,
+        $size:ident as $size_t:ident, $ser:ident as $ser_t:ident, $de:ident as $de_t:ident) => {
+        // SAFETY (every body): as in the export macro that expands this one: the master calls
+        // with the arguments its standard defines for the function, the `abi` function's
+        // contract. (fmi2Status and fmi3Status are both the C unsigned int.)
+        $crate::__fmi2_exports! {
+            unsafe fn $get(c: $instance, s: *mut $state) -> ::std::ffi::c_uint {
+                abi::get_fmu_state::<$model>(c, s)
+            } as $get_t;
+            unsafe fn $set(c: $instance, s: $state) -> ::std::ffi::c_uint { abi::set_fmu_state::<$model>(c, s) } as $set_t;
+            unsafe fn $free(c: $instance, s: *mut $state) -> ::std::ffi::c_uint {
+                abi::free_fmu_state::<$model>(c, s)
+            } as $free_t;
+            unsafe fn $size(c: $instance, s: $state, size: *mut usize) -> ::std::ffi::c_uint {
+                abi::serialized_fmu_state_size::<$model>(c, s, size)
+            } as $size_t;
+            unsafe fn $ser(c: $instance, s: $state, bytes: *mut $byte, size: usize) -> ::std::ffi::c_uint {
+                abi::serialize_fmu_state::<$model>(c, s, bytes, size)
+            } as $ser_t;
+            unsafe fn $de(c: $instance, bytes: *const $byte, size: usize, s: *mut $state) -> ::std::ffi::c_uint {
+                abi::deserialize_fmu_state::<$model>(c, bytes, size, s)
+            } as $de_t;
+        }
     };
 }
 

@@ -1,26 +1,32 @@
-//! One FMU instance and the safe-Rust body of every FMI call: call order, value-reference,
-//! type, causality and value guards, then the model.
+//! One FMU instance and the safe-Rust body of its calls: call order, argument and value guards,
+//! then the model. What the standards share is written once here, generic over the
+//! [`Standard`] whose call table and names it uses (FMI 2.0's [`Fmi2`] or fmi3-slave's FMI 3.0
+//! one); what only FMI 2.0 has follows, in `impl Instance<M>`.
 
 use crate::core::Core;
 use crate::logger::Category;
-use crate::{Call, Interface, Log, Model, SlaveState, Status};
+use crate::standard::Standard;
+use crate::{Call, Fmi2, Interface, Log, Model, SlaveState, Status};
 use std::ffi::CStr;
+use std::marker::PhantomData;
 
 // A communication point matches the instance's time, and a step reaches stopTime, by the one
 // rule for times of every FMU of the project (model_description::time): masters compute t_k by
 // repeated addition or by multiplication, which differ by ulps.
 use model_description::{same_time, time_reached};
 
-pub struct Instance<M: Model> {
+pub struct Instance<M: Model, S: Standard = Fmi2> {
     pub(crate) log: Log,
     pub(crate) core: Core<M>,
+    standard: PhantomData<S>,
 }
 
-impl<M: Model> Instance<M> {
+impl<M: Model, S: Standard> Instance<M, S> {
     pub fn new(log: Log, interface: Interface) -> Self {
         Instance {
             log,
             core: Core::new(interface),
+            standard: PhantomData,
         }
     }
 
@@ -44,189 +50,144 @@ impl<M: Model> Instance<M> {
         &mut self.log
     }
 
-    /// Refuses `call` (fmi2Error, with the reason in the log) unless the state allows it.
+    /// The core (call-order state, times, model), for a front end's own calls.
+    #[doc(hidden)]
+    pub fn core_mut(&mut self) -> &mut Core<M> {
+        &mut self.core
+    }
+
+    /// Refuses `call` (fmiXError, with the reason in the log) unless the state allows it.
     #[inline]
-    pub(crate) fn guard(&mut self, call: Call) -> Result<(), Status> {
-        if call.belongs_to(self.core.interface) && call.allowed_in(self.core.state) {
+    pub fn guard(&mut self, call: S::Call) -> Result<(), Status> {
+        let (interface, state) = (self.core.interface, self.core.state);
+        if S::allowed(call, interface, state) {
             return Ok(());
         }
-        self.refuse_out_of_order(call)
+        S::refuse(call, interface, state, &mut self.log);
+        Err(Status::Error)
     }
 
-    /// [`Instance::guard`]'s refusal, with its reason in the log (kept out of the checks that
-    /// every call makes).
-    #[cold]
-    #[inline(never)]
-    fn refuse_out_of_order(&mut self, call: Call) -> Result<(), Status> {
-        let interface = self.core.interface;
-        if !call.belongs_to(interface) {
-            self.log.error(format_args!(
-                "{} is not a {} function: this instance was instantiated for {}",
-                call.c_name(),
-                match interface {
-                    Interface::CoSimulation => Interface::ModelExchange.name(),
-                    Interface::ModelExchange => Interface::CoSimulation.name(),
-                },
-                interface.name()
-            ));
-            return Err(Status::Error);
-        }
-        if call.allowed_in(self.core.state) {
-            Ok(())
-        } else {
-            self.log.error(format_args!(
-                "{} is not allowed in state {}",
-                call.c_name(),
-                self.core.state.name()
-            ));
-            Err(Status::Error)
-        }
-    }
-
-    pub(crate) fn fail(&mut self, args: std::fmt::Arguments<'_>) -> Status {
+    pub fn fail(&mut self, args: std::fmt::Arguments<'_>) -> Status {
         self.log.error(args);
         Status::Error
     }
 
-    /// The status of a call that succeeded: fmi2Warning if the model warned during it.
-    pub(crate) fn finish(&mut self) -> Status {
+    /// The status of a call that succeeded: fmiXWarning if the model warned during it.
+    pub fn finish(&mut self) -> Status {
         self.log.take_worst().min(Status::Warning)
     }
 
     /// The instance after a panic inside the FMU: only fmi2FreeInstance is left.
-    pub(crate) fn set_fatal(&mut self) {
+    pub fn set_fatal(&mut self) {
         self.core.state = SlaveState::Fatal;
     }
 
+    /// Logs an error of `call` and answers fmiXError.
+    pub fn refuse(&mut self, call: S::Call, why: &str) -> Status {
+        self.fail(format_args!("{}: {why}", S::c_name(call)))
+    }
+
+    /// fmiXSetDebugLogging: the categories checked first and applied after, so an unknown name
+    /// changes nothing; none named means all of them.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&CStr]) -> Status {
-        if let Err(s) = self.guard(Call::SetDebugLogging) {
+        let call = S::CALLS.set_debug_logging;
+        if let Err(s) = self.guard(call) {
             return s;
         }
-        let mut parsed = [Category::All; Category::ALL.len()];
-        if categories.len() > parsed.len() * 4 {
+        if let Some(name) = categories.iter().find(|n| Category::from_name(n).is_none()) {
             return self.fail(format_args!(
-                "fmi2SetDebugLogging: {} categories given, only {} exist",
-                categories.len(),
-                Category::ALL.len()
+                "{}: unknown log category {name:?}",
+                S::c_name(call)
             ));
-        }
-        let mut n = 0;
-        for name in categories {
-            match Category::from_name(name) {
-                Some(c) => {
-                    if !parsed[..n].contains(&c) {
-                        parsed[n] = c;
-                        n += 1;
-                    }
-                }
-                None => {
-                    return self.fail(format_args!(
-                        "fmi2SetDebugLogging: unknown log category {name:?}"
-                    ));
-                }
-            }
         }
         if categories.is_empty() {
             self.log.set_all(on);
-        } else {
-            for &c in &parsed[..n] {
-                self.log.set(c, on);
-            }
+        }
+        for c in categories.iter().filter_map(|n| Category::from_name(n)) {
+            self.log.set(c, on);
         }
         Status::Ok
     }
 
-    pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Status {
-        if let Err(s) = self.guard(Call::SetupExperiment) {
-            return s;
-        }
+    /// The experiment's times (fmi2SetupExperiment, fmi3EnterInitializationMode), after the
+    /// call-order check: a finite start, a stop not before it.
+    pub fn set_experiment(
+        &mut self,
+        call: S::Call,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<(), Status> {
+        self.guard(call)?;
+        let name = S::c_name(call);
         if !start_time.is_finite() {
-            return self.fail(format_args!(
-                "fmi2SetupExperiment: startTime = {start_time} is not finite"
-            ));
+            return Err(self.fail(format_args!(
+                "{name}: startTime = {start_time} is not finite"
+            )));
         }
         if let Some(stop) = stop_time
             && (stop.is_nan() || stop < start_time)
         {
-            return self.fail(format_args!(
-                "fmi2SetupExperiment: stopTime = {stop} is before startTime = {start_time}"
-            ));
+            return Err(self.fail(format_args!(
+                "{name}: stopTime = {stop} is before startTime = {start_time}"
+            )));
         }
-        self.core.start_time = start_time;
-        self.core.time = start_time;
-        self.core.last_successful_time = start_time;
-        self.core.stop_time = stop_time;
-        self.core.needs_configure = true;
-        Status::Ok
-    }
-
-    pub fn enter_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.guard(Call::EnterInitializationMode) {
-            return s;
-        }
-        self.core.state = SlaveState::InitializationMode;
-        Status::Ok
-    }
-
-    /// Validates and builds the model from its parameters if they changed.
-    pub(crate) fn configure(&mut self, call: &str) -> Result<(), Status> {
-        if self.core.needs_configure {
-            if let Err(msg) = self
-                .core
-                .model
-                .configure(self.core.start_time, &mut self.log)
-            {
-                self.log.error(format_args!("{call}: {msg}"));
-                return Err(Status::Error);
-            }
-            self.core.needs_configure = false;
-            self.core.outputs_stale = true;
-        }
+        let core = &mut self.core;
+        (core.start_time, core.time, core.last_successful_time) =
+            (start_time, start_time, start_time);
+        core.stop_time = stop_time;
+        core.needs_configure = true;
         Ok(())
     }
 
-    pub(crate) fn refresh_outputs(&mut self) {
-        self.core.refresh(&[]);
+    /// Validates and builds the model from its parameters if they changed.
+    pub fn configure(&mut self, call: S::Call) -> Result<(), Status> {
+        if !self.core.needs_configure {
+            return Ok(());
+        }
+        let start = self.core.start_time;
+        if let Err(msg) = self.core.model.configure(start, &mut self.log) {
+            return Err(self.fail(format_args!("{}: {msg}", S::c_name(call))));
+        }
+        self.core.needs_configure = false;
+        self.core.outputs_stale = true;
+        Ok(())
     }
 
+    /// fmiXExitInitializationMode: the parameters validated again (the model may warn here),
+    /// no output left non-finite by them, then Step Mode (co-simulation) or Event Mode (model
+    /// exchange, FMI 2.0 section 3.2.3, FMI 3.0 section 3.2.1).
     pub fn exit_initialization_mode(&mut self) -> Status {
-        const CALL: &str = Call::ExitInitializationMode.c_name();
-        if let Err(s) = self.guard(Call::ExitInitializationMode) {
+        let call = S::CALLS.exit_initialization_mode;
+        if let Err(s) = self.guard(call) {
             return s;
         }
-        // Re-validate even if nothing changed since a get: the model may warn here.
         self.core.needs_configure = true;
-        if let Err(s) = self.configure(CALL) {
+        if let Err(s) = self.configure(call) {
             return s;
         }
-        self.refresh_outputs();
+        self.core.refresh(&[]);
         // Parameters that pass every check but leave an output infinite or NaN at the start
         // (an initial velocity of 1e308 m/s, say) are refused here, naming it, rather than at
-        // the first fmi2GetReal; the instance stays in initialization mode.
-        let info = M::info();
-        if let Some((var, x)) = info
-            .description
-            .variables
-            .iter()
-            .zip(self.core.model.values())
-            .find(|(_, x)| !x.is_finite())
-            .map(|(v, &x)| (v, x))
-        {
+        // the first get; the instance stays in initialization mode.
+        let variables = &M::info().description.variables;
+        let values = self.core.model.values();
+        if let Some(k) = values.iter().position(|x| !x.is_finite()) {
+            let (name, x) = (variables[k].name, values[k]);
             return self.fail(format_args!(
-                "{CALL}: '{}' evaluates to {x} with these parameters and start inputs",
-                var.name
+                "{}: '{name}' evaluates to {x} with these parameters and start inputs",
+                S::c_name(call)
             ));
         }
         self.core.state = match self.core.interface {
             Interface::CoSimulation => SlaveState::StepComplete,
-            // Model exchange leaves initialization into event mode (FMI 2.0 section 3.2.3).
             Interface::ModelExchange => SlaveState::EventMode,
         };
         self.finish()
     }
 
-    /// fmi2ExitInitializationMode of a model-exchange instance: as for co-simulation, then the
-    /// first stretch of the continuous-time system begins at the start time.
+    /// fmiXExitInitializationMode of an FMU with model exchange: as for co-simulation, then in
+    /// a model-exchange instance the first stretch of the continuous-time system begins at the
+    /// start time.
     pub fn exit_initialization_mode_me(&mut self) -> Status
     where
         M: crate::ModelExchange,
@@ -239,52 +200,37 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn terminate(&mut self) -> Status {
-        if let Err(s) = self.guard(Call::Terminate) {
+        if let Err(s) = self.guard(S::CALLS.terminate) {
             return s;
         }
         self.core.state = SlaveState::Terminated;
         Status::Ok
     }
 
+    /// fmiXReset: back to Instantiated with every variable at its start value; the logger and
+    /// its categories stay.
     pub fn reset(&mut self) -> Status {
-        if let Err(s) = self.guard(Call::Reset) {
+        if let Err(s) = self.guard(S::CALLS.reset) {
             return s;
         }
-        let log = std::mem::replace(&mut self.log, Log::silent());
-        *self = Instance::new(log, self.core.interface);
+        self.core = Core::new(self.core.interface);
         Status::Ok
     }
 
-    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        const CALL: &str = Call::DoStep.c_name();
-        if let Err(s) = self.guard(Call::DoStep) {
-            return s;
-        }
-        if !t.is_finite() || !same_time(t, self.core.time) {
-            let expected = self.core.time;
-            return self.fail(format_args!(
-                "{CALL}: expected currentCommunicationPoint = {expected:?} but was {t:?}"
-            ));
-        }
-        if h.is_nan() || h <= 0.0 || h.is_infinite() {
-            return self.fail(format_args!(
-                "{CALL}: communicationStepSize = {h:?} must be positive and finite"
-            ));
-        }
-        if let Some(stop) = self.core.stop_time
-            && !time_reached(stop, t + h)
-        {
-            return self.fail(format_args!(
-                "{CALL}: step to {:?} goes beyond stopTime = {stop:?}",
-                t + h
-            ));
+    /// fmiXDoStep from `t` by `h`, and where the step ended (its end, or `t` when the model
+    /// could not complete it and the state stays at `t`; the instance's time when the call is
+    /// refused).
+    pub fn do_step(&mut self, t: f64, h: f64) -> (Status, f64) {
+        let call = S::CALLS.do_step;
+        if let Err(s) = self.guard(call).and_then(|()| self.check_step(t, h)) {
+            return (s, self.core.time);
         }
         match self.core.model.do_step(t, h, &mut self.log) {
             Ok(()) => {
                 self.core.time = t + h;
                 self.core.last_successful_time = self.core.time;
                 self.core.outputs_stale = true;
-                self.finish()
+                (self.finish(), self.core.time)
             }
             Err(msg) => {
                 let status = self.core.model.step_failure();
@@ -295,13 +241,96 @@ impl<M: Model> Instance<M> {
                 };
                 self.log.status(
                     status,
-                    format_args!("{CALL} from t = {t:?} with h = {h:?} {what}: {msg}"),
+                    format_args!(
+                        "{} from t = {t:?} with h = {h:?} {what}: {msg}",
+                        S::c_name(call)
+                    ),
                 );
                 self.log.take_worst();
                 self.core.state = SlaveState::StepFailed;
-                status
+                (status, t)
             }
         }
+    }
+
+    /// The communication point is the instance's time (to the project's one time tolerance),
+    /// the step positive and finite and not beyond stopTime.
+    fn check_step(&mut self, t: f64, h: f64) -> Result<(), Status> {
+        let name = S::c_name(S::CALLS.do_step);
+        if !t.is_finite() || !same_time(t, self.core.time) {
+            let expected = self.core.time;
+            return Err(self.fail(format_args!(
+                "{name}: expected currentCommunicationPoint = {expected:?} but was {t:?}"
+            )));
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return Err(self.fail(format_args!(
+                "{name}: communicationStepSize = {h:?} must be positive and finite"
+            )));
+        }
+        match self.core.stop_time {
+            Some(stop) if !time_reached(stop, t + h) => Err(self.fail(format_args!(
+                "{name}: step to {:?} goes beyond stopTime = {stop:?}",
+                t + h
+            ))),
+            _ => Ok(()),
+        }
+    }
+
+    /// fmiXGetFMUstate: a snapshot of everything but the logger.
+    pub fn save_state(&mut self) -> Result<Core<M>, Status> {
+        self.guard(S::CALLS.get_fmu_state)?;
+        Ok(self.core.clone())
+    }
+
+    /// fmiXSetFMUstate: back to a snapshot, including its call-order state.
+    pub fn restore_state(&mut self, core: &Core<M>) -> Status {
+        let call = S::CALLS.set_fmu_state;
+        if let Err(s) = self.guard(call) {
+            return s;
+        }
+        if core.interface != self.core.interface {
+            return self.fail(format_args!(
+                "{}: refused: the state is of a {} instance, this one is {}",
+                S::c_name(call),
+                core.interface.name(),
+                self.core.interface.name()
+            ));
+        }
+        self.core.clone_from(core);
+        Status::Ok
+    }
+
+    /// The serialized form of a snapshot (SerializedFMUstateSize / SerializeFMUstate).
+    pub fn serialize_state(&mut self, call: S::Call, core: &Core<M>) -> Result<Vec<u8>, Status> {
+        self.guard(call)?;
+        Ok(crate::snapshot::serialize(core))
+    }
+
+    /// DeSerializeFMUstate: a snapshot from bytes, refused with the reason if they are not a
+    /// state of this model and build.
+    pub fn deserialize_state(&mut self, call: S::Call, bytes: &[u8]) -> Result<Core<M>, Status> {
+        self.guard(call)?;
+        crate::snapshot::deserialize::<M>(bytes)
+            .map_err(|e| self.refuse(call, &format!("refused: {e}")))
+    }
+}
+
+/// What only FMI 2.0 has.
+impl<M: Model> Instance<M> {
+    pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Status {
+        match self.set_experiment(Call::SetupExperiment, start_time, stop_time) {
+            Ok(()) => Status::Ok,
+            Err(s) => s,
+        }
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.guard(Call::EnterInitializationMode) {
+            return s;
+        }
+        self.core.state = SlaveState::InitializationMode;
+        Status::Ok
     }
 
     /// fmi2GetRealStatus: only fmi2LastSuccessfulTime has a value in a synchronous slave.
@@ -330,56 +359,6 @@ impl<M: Model> Instance<M> {
         );
         self.log.take_worst();
         Status::Discard
-    }
-
-    /// fmi2GetFMUstate: a snapshot of everything but the logger.
-    pub(crate) fn save_state(&mut self) -> Result<Core<M>, Status> {
-        self.guard(Call::GetFMUstate)?;
-        Ok(self.core.clone())
-    }
-
-    /// fmi2SetFMUstate: back to a snapshot, including its call-order state.
-    pub(crate) fn restore_state(&mut self, core: &Core<M>) -> Status {
-        if let Err(s) = self.guard(Call::SetFMUstate) {
-            return s;
-        }
-        if core.interface != self.core.interface {
-            return self.fail(format_args!(
-                "{}: refused: the state is of a {} instance, this one is {}",
-                Call::SetFMUstate.c_name(),
-                core.interface.name(),
-                self.core.interface.name()
-            ));
-        }
-        self.core.clone_from(core);
-        Status::Ok
-    }
-
-    /// The serialized form of a snapshot (fmi2SerializedFMUstateSize / fmi2SerializeFMUstate).
-    pub(crate) fn serialize_state(
-        &mut self,
-        call: Call,
-        core: &Core<M>,
-    ) -> Result<Vec<u8>, Status> {
-        self.guard(call)?;
-        Ok(crate::snapshot::serialize(core))
-    }
-
-    /// fmi2DeSerializeFMUstate: a snapshot from bytes, refused with the reason if they are not
-    /// a state of this model and build.
-    pub(crate) fn deserialize_state(&mut self, bytes: &[u8]) -> Result<Core<M>, Status> {
-        const CALL: Call = Call::DeSerializeFMUstate;
-        self.guard(CALL)?;
-        crate::snapshot::deserialize::<M>(bytes).map_err(|e| {
-            self.log
-                .error(format_args!("{}: refused: {e}", CALL.c_name()));
-            Status::Error
-        })
-    }
-
-    /// Logs an error of `call` and answers fmi2Error.
-    pub(crate) fn refuse(&mut self, call: Call, why: &str) -> Status {
-        self.fail(format_args!("{}: {why}", call.c_name()))
     }
 
     /// A capability this FMU does not declare: refused with a log line (saying that the state

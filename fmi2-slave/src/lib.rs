@@ -12,26 +12,35 @@ mod continuous;
 pub mod core;
 mod export;
 mod fnv;
+mod info;
 mod instance;
+mod layout;
 mod logger;
 mod me;
 mod model;
+mod modes;
 #[doc(hidden)]
 pub mod snapshot;
+#[doc(hidden)]
+pub mod standard;
 mod state;
 mod values;
 
 #[doc(hidden)]
 pub use abi as __abi;
-pub use continuous::{DirectionalArgs, EventIteration, StateLayout};
+pub use continuous::EventIteration;
 pub use fmi_sys::fmi2 as sys;
+pub use info::{FmuInfo, InfoCell};
 pub use instance::Instance;
+pub use layout::StateLayout;
 pub use logger::{Category, Log};
 pub use me::EventInfo;
-pub use model::{FmuInfo, InfoCell, Model, ModelExchange, describe};
+pub use model::{Model, ModelExchange, describe};
 #[doc(hidden)]
 pub use model_description as __model_description;
-pub use state::{Call, Interface, SlaveState};
+pub use modes::{Interface, SlaveState};
+pub use standard::{CallTable, Calls, DirectionalArgs, Standard, Words};
+pub use state::{Call, Fmi2};
 pub use values::{check_value, settable};
 
 /// The status a safe-Rust FMI operation ends with; mapped 1:1 onto `fmi2Status`.

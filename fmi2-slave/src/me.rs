@@ -1,14 +1,16 @@
-//! The safe-Rust body of every FMI 2.0 model-exchange call: call order, argument checks, then
-//! the model's continuous-time view ([`ModelExchange`]). Nothing here allocates on the
-//! integrator's path (fmi2SetTime, fmi2SetContinuousStates, fmi2GetDerivatives,
-//! fmi2CompletedIntegratorStep) unless it logs an error.
+//! The safe-Rust body of every model-exchange call, written once for both standards: call
+//! order, argument checks, then the model's continuous-time view ([`ModelExchange`]). The
+//! standard gives the call names and the words of the messages ([`Standard`]). Nothing here
+//! allocates on the integrator's path (SetTime, SetContinuousStates, GetDerivatives,
+//! CompletedIntegratorStep) unless it logs an error.
 
-use crate::continuous::DirectionalArgs;
 use crate::core::Core;
 use crate::logger::Category;
-use crate::{Call, Instance, ModelExchange, SlaveState, Status};
+use crate::standard::Standard;
+use crate::{Instance, ModelExchange, SlaveState, StateLayout, Status};
 
-/// What fmi2NewDiscreteStates reports (the fields of `fmi2EventInfo`).
+/// What an event iteration reports (fmi2NewDiscreteStates' `fmi2EventInfo`, the outputs of
+/// fmi3UpdateDiscreteStates).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EventInfo {
     pub new_discrete_states_needed: bool,
@@ -18,48 +20,61 @@ pub struct EventInfo {
     pub next_event_time: Option<f64>,
 }
 
-impl<M: ModelExchange> Instance<M> {
-    fn layout() -> &'static crate::StateLayout {
+impl<M: ModelExchange, S: Standard> Instance<M, S> {
+    fn layout() -> &'static StateLayout {
         &M::info().layout
     }
 
     /// Refuses an array whose length is not the number of states.
-    fn check_nx(&mut self, call: Call, n: usize) -> Result<(), Status> {
+    fn check_nx(&mut self, call: S::Call, n: usize) -> Result<(), Status> {
         let nx = Self::layout().states.len();
         if n == nx {
             return Ok(());
         }
-        self.log.error(format_args!(
-            "{}: nx = {n}, but this FMU has {nx} continuous states",
-            call.c_name()
-        ));
-        Err(Status::Error)
+        Err(self.fail(format_args!(
+            "{}: {} = {n}, but this FMU has {nx} continuous states",
+            S::c_name(call),
+            S::WORDS.nx
+        )))
     }
 
     /// The checks every call that reads the continuous state shares: call order, length, and
     /// the model built from its parameters in initialization mode.
-    fn ready(&mut self, call: Call, n: usize) -> Result<(), Status> {
+    fn ready(&mut self, call: S::Call, n: usize) -> Result<(), Status> {
         self.guard(call)?;
         self.check_nx(call, n)?;
         if self.core.state == SlaveState::InitializationMode {
-            self.configure(call.c_name())?;
+            self.configure(call)?;
         }
         Ok(())
     }
 
-    pub fn enter_event_mode(&mut self) -> Status {
-        if let Err(s) = self.guard(Call::EnterEventMode) {
+    /// Moves to `state` if the call order allows `call`.
+    fn enter(&mut self, call: S::Call, state: SlaveState) -> Status {
+        if let Err(s) = self.guard(call) {
             return s;
         }
-        self.core.state = SlaveState::EventMode;
+        self.core.state = state;
         Status::Ok
     }
 
-    /// fmi2NewDiscreteStates: the model has no discrete states (its time events change only
-    /// which right-hand side is in force), so one iteration ends the event; it reports the next
-    /// time event, and whether the right-hand side jumped (see [`ModelExchange::enter_stretch`]).
-    pub fn new_discrete_states(&mut self) -> Result<EventInfo, Status> {
-        self.guard(Call::NewDiscreteStates)?;
+    pub fn enter_event_mode(&mut self) -> Status {
+        self.enter(S::CALLS.enter_event_mode, SlaveState::EventMode)
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> Status {
+        self.enter(
+            S::CALLS.enter_continuous_time_mode,
+            SlaveState::ContinuousTimeMode,
+        )
+    }
+
+    /// fmi2NewDiscreteStates, fmi3UpdateDiscreteStates: the model has no discrete states (its
+    /// time events change only which right-hand side is in force), so one iteration ends the
+    /// event; it reports the next time event, and whether the right-hand side jumped (see
+    /// [`ModelExchange::enter_stretch`]).
+    pub fn event_iteration(&mut self) -> Result<EventInfo, Status> {
+        self.guard(S::CALLS.event_iteration)?;
         let event = self.core.event_iteration();
         if self.log.enabled(Category::Events) {
             self.log.event(format_args!(
@@ -76,58 +91,55 @@ impl<M: ModelExchange> Instance<M> {
         })
     }
 
-    pub fn enter_continuous_time_mode(&mut self) -> Status {
-        if let Err(s) = self.guard(Call::EnterContinuousTimeMode) {
-            return s;
-        }
-        self.core.state = SlaveState::ContinuousTimeMode;
-        Status::Ok
-    }
-
-    /// fmi2CompletedIntegratorStep: (enterEventMode, terminateSimulation), both false: no
-    /// step or state event ever asks for event mode.
+    /// CompletedIntegratorStep: (enterEventMode, terminateSimulation), both false: no step or
+    /// state event ever asks for event mode.
     pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Status> {
-        self.guard(Call::CompletedIntegratorStep)?;
+        self.guard(S::CALLS.completed_integrator_step)?;
         self.core.last_successful_time = self.core.time;
         Ok((false, false))
     }
 
-    pub fn set_time(&mut self, t: f64) -> Status {
-        const CALL: Call = Call::SetTime;
-        if let Err(s) = self.guard(CALL) {
-            return s;
-        }
-        match self.core.set_time(t) {
+    /// `result` of `call`: fmiXOK, or fmiXError with the message after the call's name.
+    fn answer(&mut self, call: S::Call, result: Result<(), String>) -> Status {
+        match result {
             Ok(()) => Status::Ok,
-            Err(msg) => self.fail(format_args!("{}: {msg}", CALL.c_name())),
+            Err(msg) => self.refuse(call, &msg),
         }
     }
 
-    /// fmi2SetContinuousStates; all-or-nothing: a non-finite value leaves the states as they
-    /// were.
+    pub fn set_time(&mut self, t: f64) -> Status {
+        let call = S::CALLS.set_time;
+        match self.guard(call) {
+            Ok(()) => {
+                let result = self.core.set_time(t);
+                self.answer(call, result)
+            }
+            Err(s) => s,
+        }
+    }
+
+    /// SetContinuousStates; all-or-nothing: a non-finite value leaves the states as they were.
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
-        const CALL: Call = Call::SetContinuousStates;
-        if let Err(s) = self.guard(CALL).and_then(|()| self.check_nx(CALL, x.len())) {
+        let call = S::CALLS.set_continuous_states;
+        if let Err(s) = self.guard(call).and_then(|()| self.check_nx(call, x.len())) {
             return s;
         }
-        match self.core.set_continuous_states(x) {
-            Ok(()) => Status::Ok,
-            Err(msg) => self.fail(format_args!("{}: {msg}", CALL.c_name())),
-        }
+        let result = self.core.set_continuous_states(x);
+        self.answer(call, result)
     }
 
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Status {
-        if let Err(s) = self.ready(Call::GetContinuousStates, x.len()) {
+        if let Err(s) = self.ready(S::CALLS.get_continuous_states, x.len()) {
             return s;
         }
         self.core.model.continuous_states(x);
         Status::Ok
     }
 
-    /// fmi2GetDerivatives; a derivative that is not finite is an error naming it.
+    /// GetDerivatives; a derivative that is not finite is an error naming it.
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Status {
-        const CALL: Call = Call::GetDerivatives;
-        if let Err(s) = self.ready(CALL, dx.len()) {
+        let call = S::CALLS.get_derivatives;
+        if let Err(s) = self.ready(call, dx.len()) {
             return s;
         }
         match self.core.derivatives(dx) {
@@ -136,66 +148,60 @@ impl<M: ModelExchange> Instance<M> {
                 self.core.model.watch_derivatives(t, dx, &mut self.log);
                 self.finish()
             }
-            Err(msg) => self.fail(format_args!("{}: {msg}", CALL.c_name())),
+            Err(msg) => self.refuse(call, &msg),
         }
     }
 
-    /// fmi2GetEventIndicators: this FMU declares none, so only ni = 0 is accepted.
+    /// GetEventIndicators: this FMU declares none, so only a length of 0 is accepted.
     pub fn get_event_indicators(&mut self, n: usize) -> Status {
-        const CALL: Call = Call::GetEventIndicators;
-        if let Err(s) = self.guard(CALL) {
+        let call = S::CALLS.get_event_indicators;
+        if let Err(s) = self.guard(call) {
             return s;
         }
         if n != 0 {
             return self.fail(format_args!(
-                "{}: ni = {n}, but this FMU has no event indicators (numberOfEventIndicators = 0)",
-                CALL.c_name()
+                "{}: {} = {n}, but this FMU has no event indicators ({})",
+                S::c_name(call),
+                S::WORDS.ni,
+                S::WORDS.no_indicators
             ));
         }
         Status::Ok
     }
 
-    /// fmi2GetNominalsOfContinuousStates: the states' `nominal` attributes.
+    /// GetNominalsOfContinuousStates: the states' `nominal` attributes.
     pub fn get_nominals(&mut self, out: &mut [f64]) -> Status {
-        const CALL: Call = Call::GetNominalsOfContinuousStates;
-        if let Err(s) = self
-            .guard(CALL)
-            .and_then(|()| self.check_nx(CALL, out.len()))
-        {
+        if let Err(s) = self.ready(S::CALLS.get_nominals, out.len()) {
             return s;
         }
         out.copy_from_slice(&Self::layout().nominals);
         Status::Ok
     }
 
-    /// fmi2GetDirectionalDerivative of a model-exchange instance: unknowns are outputs or state
-    /// derivatives, knowns inputs or states (FMI 2.0 section 3.2.2), the seed finite.
+    /// GetDirectionalDerivative of a model-exchange instance: unknowns are outputs or state
+    /// derivatives, knowns inputs or states (FMI 2.0 section 3.2.2, FMI 3.0 section 3.2.4), the
+    /// seed finite.
     pub fn directional_derivative(
         &mut self,
         refs: (&[u32], &[u32]),
         seed: &[f64],
         out: &mut [f64],
     ) -> Status {
-        const CALL: Call = Call::GetDirectionalDerivative;
-        const ARGS: DirectionalArgs = DirectionalArgs {
-            unknowns: "vUnknown_ref",
-            knowns: "vKnown_ref",
-            seed: "dvKnown",
-        };
-        if let Err(s) = self.guard(CALL) {
+        let call = S::CALLS.get_directional_derivative;
+        if let Err(s) = self.guard(call) {
             return s;
         }
-        if let Err(msg) = Core::<M>::check_directional(&ARGS, refs, seed) {
-            return self.fail(format_args!("{}: {msg}", CALL.c_name()));
+        if let Err(msg) = Core::<M>::check_directional(&S::WORDS.directional, refs, seed) {
+            return self.refuse(call, &msg);
         }
         if self.core.state == SlaveState::InitializationMode
-            && let Err(s) = self.configure(CALL.c_name())
+            && let Err(s) = self.configure(call)
         {
             return s;
         }
         match self.core.directional_derivative(refs, seed, out) {
             Ok(()) => self.finish(),
-            Err(msg) => self.fail(format_args!("{}: {msg}", CALL.c_name())),
+            Err(msg) => self.refuse(call, &msg),
         }
     }
 }

@@ -1,117 +1,11 @@
 //! The FMI 2.0 call-order state machine of co-simulation and model exchange: one mask of
 //! allowed states and one interface per call, and one check, so every rule lives in a single
-//! table.
+//! table, and the [`Standard`] that the layer written once for both standards (`instance.rs`,
+//! `me.rs`, `abi/`) serves FMI 2.0 with.
 
-/// States of an instance: a co-simulation slave's (FMI 2.0 section 4.2.4) and a model-exchange
-/// instance's (section 3.2.3); Instantiated, InitializationMode, Terminated and Fatal are
-/// shared.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SlaveState {
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    Terminated,
-    /// After a panic inside the FMU: only fmi2FreeInstance is allowed.
-    Fatal,
-    /// Model exchange: event iteration (after initialization and fmi2EnterEventMode).
-    EventMode,
-    /// Model exchange: the importer integrates the continuous states.
-    ContinuousTimeMode,
-}
-
-/// The interface an instance was instantiated for (fmi2Instantiate's fmuType).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Interface {
-    CoSimulation,
-    ModelExchange,
-}
-
-impl Interface {
-    pub fn name(self) -> &'static str {
-        match self {
-            Interface::CoSimulation => "co-simulation",
-            Interface::ModelExchange => "model exchange",
-        }
-    }
-}
-
-/// Which interfaces a call belongs to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Of {
-    Both,
-    Cs,
-    Me,
-}
-
-impl SlaveState {
-    const fn bit(self) -> u8 {
-        1 << self as u8
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            SlaveState::Instantiated => "Instantiated",
-            SlaveState::InitializationMode => "InitializationMode",
-            SlaveState::StepComplete => "StepComplete",
-            SlaveState::StepFailed => "StepFailed",
-            SlaveState::Terminated => "Terminated",
-            SlaveState::Fatal => "Fatal",
-            SlaveState::EventMode => "EventMode",
-            SlaveState::ContinuousTimeMode => "ContinuousTimeMode",
-        }
-    }
-}
-
-const INST: u8 = SlaveState::Instantiated.bit();
-const INIT: u8 = SlaveState::InitializationMode.bit();
-const STEP: u8 = SlaveState::StepComplete.bit();
-const FAIL: u8 = SlaveState::StepFailed.bit();
-const TERM: u8 = SlaveState::Terminated.bit();
-const EVENT: u8 = SlaveState::EventMode.bit();
-const CONT: u8 = SlaveState::ContinuousTimeMode.bit();
-const LIVE: u8 = INST | INIT | STEP | FAIL | TERM | EVENT | CONT;
-
-/// Writes [`Call`] from one table: each row is the exported C function's name without its
-/// `fmi2` prefix, the states in which the standard allows it and the interfaces it belongs to,
-/// so the name in the log, the variant and the mask are written once, like the Reference FMUs'
-/// `ASSERT_STATE(GetReal)`.
-macro_rules! calls {
-    ($($name:ident => $mask:expr, $of:ident,)*) => {
-        /// Every exported FMI function that takes an instance, but fmi2FreeInstance (allowed
-        /// in every state, so it has no row).
-        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-        pub enum Call {
-            $($name,)*
-        }
-
-        impl Call {
-            /// Every call, in the order of the table.
-            pub const ALL: &[Call] = &[$(Call::$name,)*];
-
-            /// States in which the standard allows this call.
-            const fn mask(self) -> u8 {
-                match self {
-                    $(Call::$name => $mask,)*
-                }
-            }
-
-            /// The interfaces this call belongs to.
-            const fn of(self) -> Of {
-                match self {
-                    $(Call::$name => Of::$of,)*
-                }
-            }
-
-            /// The exported C function's name, as the log says it.
-            pub const fn c_name(self) -> &'static str {
-                match self {
-                    $(Call::$name => concat!("fmi2", stringify!($name)),)*
-                }
-            }
-        }
-    };
-}
+use crate::standard::masks::*;
+use crate::standard::{Standard, Words};
+use crate::{DirectionalArgs, Interface, Log, Model, SlaveState};
 
 // The FMI 2.0 state tables of co-simulation (section 4.2.4) and model exchange (section
 // 3.2.3) in one, with the states this synchronous slave has: it never enters stepInProgress or
@@ -119,110 +13,177 @@ macro_rules! calls {
 // StepComplete or StepFailed and a co-simulation one never in EventMode or ContinuousTimeMode,
 // so the masks keep each interface's calls apart but in the states both share, where the
 // interface column does.
-calls! {
-    SetDebugLogging => LIVE, Both,
-    SetupExperiment => INST, Both,
-    EnterInitializationMode => INST, Both,
-    ExitInitializationMode => INIT, Both,
-    Terminate => STEP | FAIL | EVENT | CONT, Both,
-    Reset => LIVE, Both,
-    GetReal => GET, Both,
-    GetInteger => GET, Both,
-    GetBoolean => GET, Both,
-    GetString => GET, Both,
-    SetReal => SET, Both,
-    SetInteger => SET, Both,
-    SetBoolean => SET, Both,
-    SetString => SET, Both,
-    GetFMUstate => LIVE, Both,
-    SetFMUstate => LIVE, Both,
-    FreeFMUstate => LIVE, Both,
-    SerializedFMUstateSize => LIVE, Both,
-    SerializeFMUstate => LIVE, Both,
-    DeSerializeFMUstate => LIVE, Both,
-    GetDirectionalDerivative => INIT | STEP | FAIL | TERM | EVENT | CONT, Both,
-    SetRealInputDerivatives => INST | INIT | STEP, Cs,
-    GetRealOutputDerivatives => STEP | FAIL | TERM, Cs,
-    DoStep => STEP, Cs,
+crate::__call_table! { "fmi2";
+    SetDebugLogging => LIVE, Both as set_debug_logging;
+    SetupExperiment => INST, Both;
+    EnterInitializationMode => INST, Both;
+    ExitInitializationMode => INIT, Both as exit_initialization_mode;
+    Terminate => STEP | FAIL | EVENT | CONT, Both as terminate;
+    Reset => LIVE, Both as reset;
+    [GetReal, GetInteger, GetBoolean, GetString] => GET, Both;
+    [SetReal, SetInteger, SetBoolean, SetString] => SET, Both;
+    GetFMUstate => LIVE, Both as get_fmu_state;
+    SetFMUstate => LIVE, Both as set_fmu_state;
+    [FreeFMUstate, SerializedFMUstateSize, SerializeFMUstate, DeSerializeFMUstate] => LIVE, Both;
+    GetDirectionalDerivative => INIT | STEP | FAIL | TERM | EVENT | CONT, Both as get_directional_derivative;
+    SetRealInputDerivatives => INST | INIT | STEP, Cs;
+    GetRealOutputDerivatives => STEP | FAIL | TERM, Cs;
+    DoStep => STEP, Cs as do_step;
     // The standard allows it only in stepInProgress, which a slave whose doStep never returns
     // fmi2Pending never enters; a master that calls it while a step "runs" (StepComplete) is
     // told which capability is missing rather than that the state is wrong.
-    CancelStep => STEP, Cs,
-    GetStatus => STATUS, Cs,
-    GetRealStatus => STATUS, Cs,
-    GetIntegerStatus => STATUS, Cs,
-    GetBooleanStatus => STATUS, Cs,
-    GetStringStatus => STATUS, Cs,
-    EnterEventMode => EVENT | CONT, Me,
-    NewDiscreteStates => EVENT, Me,
-    EnterContinuousTimeMode => EVENT, Me,
-    CompletedIntegratorStep => CONT, Me,
-    SetTime => EVENT | CONT, Me,
-    SetContinuousStates => CONT, Me,
-    GetEventIndicators => INIT | EVENT | CONT | TERM, Me,
-    GetContinuousStates => INIT | EVENT | CONT | TERM, Me,
-    GetDerivatives => INIT | EVENT | CONT | TERM, Me,
-    GetNominalsOfContinuousStates => INST | EVENT | CONT | TERM, Me,
+    CancelStep => STEP, Cs;
+    [GetStatus, GetRealStatus, GetIntegerStatus, GetBooleanStatus, GetStringStatus] => STATUS, Cs;
+    EnterEventMode => EVENT | CONT, Me as enter_event_mode;
+    NewDiscreteStates => EVENT, Me as event_iteration;
+    EnterContinuousTimeMode => EVENT, Me as enter_continuous_time_mode;
+    CompletedIntegratorStep => CONT, Me as completed_integrator_step;
+    SetTime => EVENT | CONT, Me as set_time;
+    SetContinuousStates => CONT, Me as set_continuous_states;
+    GetEventIndicators => INIT | EVENT | CONT | TERM, Me as get_event_indicators;
+    GetContinuousStates => INIT | EVENT | CONT | TERM, Me as get_continuous_states;
+    GetDerivatives => INIT | EVENT | CONT | TERM, Me as get_derivatives;
+    GetNominalsOfContinuousStates => INST | EVENT | CONT | TERM, Me as get_nominals;
 }
 
-const GET: u8 = INIT | STEP | FAIL | TERM | EVENT | CONT;
-const SET: u8 = INST | INIT | STEP | EVENT | CONT;
 const STATUS: u8 = STEP | FAIL | TERM;
 
-impl Call {
-    /// Whether the call is allowed in `state`.
-    #[inline]
-    pub const fn allowed_in(self, state: SlaveState) -> bool {
-        self.mask() & state.bit() != 0
+/// The FMI 2.0 front end, as the shared layer sees it.
+pub struct Fmi2;
+
+impl Standard for Fmi2 {
+    type Call = Call;
+    type Extra = ();
+
+    const WORDS: Words = Words {
+        nx: "nx",
+        ni: "ni",
+        no_indicators: "numberOfEventIndicators = 0",
+        directional: DirectionalArgs::new("vUnknown_ref", "vKnown_ref", "dvKnown"),
+        null_array: "NULL array with nvr > 0",
+    };
+
+    #[cold]
+    #[inline(never)]
+    fn refuse(call: Call, interface: Interface, state: SlaveState, log: &mut Log) {
+        if !call.belongs_to(interface) {
+            log.error(format_args!(
+                "{} is not a {} function: this instance was instantiated for {}",
+                call.c_name(),
+                match interface {
+                    Interface::CoSimulation => Interface::ModelExchange.name(),
+                    Interface::ModelExchange => Interface::CoSimulation.name(),
+                },
+                interface.name()
+            ));
+        } else {
+            log.error(format_args!(
+                "{} is not allowed in state {}",
+                call.c_name(),
+                state.name()
+            ));
+        }
     }
 
-    /// Whether the call is a function of `interface`.
+    fn state_name(state: SlaveState) -> &'static str {
+        state.name()
+    }
+
+    /// The hash of the model identifier, computed once ([`crate::FmuInfo::new`]).
     #[inline]
-    pub const fn belongs_to(self, interface: Interface) -> bool {
-        matches!(
-            (self.of(), interface),
-            (Of::Both, _) | (Of::Cs, Interface::CoSimulation) | (Of::Me, Interface::ModelExchange)
-        )
+    fn tag<M: Model>() -> u64 {
+        M::info().instance_tag
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use SlaveState::*;
 
-    #[test]
-    fn the_standard_call_sequence_is_allowed() {
-        use SlaveState::*;
-        assert!(Call::SetupExperiment.allowed_in(Instantiated));
-        assert!(Call::SetReal.allowed_in(Instantiated));
-        assert!(Call::EnterInitializationMode.allowed_in(Instantiated));
-        assert!(Call::GetReal.allowed_in(InitializationMode));
-        assert!(Call::ExitInitializationMode.allowed_in(InitializationMode));
-        assert!(Call::DoStep.allowed_in(StepComplete));
-        assert!(Call::Terminate.allowed_in(StepComplete));
-        assert!(Call::GetReal.allowed_in(Terminated));
-        assert!(Call::Reset.allowed_in(Terminated));
-    }
-
-    #[test]
-    fn out_of_order_calls_are_not() {
-        use SlaveState::*;
-        assert!(!Call::DoStep.allowed_in(Instantiated));
-        assert!(!Call::DoStep.allowed_in(InitializationMode));
-        assert!(!Call::DoStep.allowed_in(StepFailed));
-        assert!(!Call::DoStep.allowed_in(Terminated));
-        assert!(!Call::GetReal.allowed_in(Instantiated));
-        assert!(!Call::SetReal.allowed_in(Terminated));
-        assert!(!Call::SetupExperiment.allowed_in(StepComplete));
-        assert!(!Call::ExitInitializationMode.allowed_in(Instantiated));
-        for call in [
+    /// (call, states it is allowed in, states it is refused in): the co-simulation sequence of
+    /// FMI 2.0 section 4.2.4 and the calls out of its order; after a panic nothing; the
+    /// model-exchange sequence of section 3.2.3 and the calls out of its order, and each
+    /// interface's stepping calls never in the other's states.
+    #[allow(clippy::type_complexity)]
+    const CASES: &[(Call, &[SlaveState], &[SlaveState])] = &[
+        (Call::SetupExperiment, &[Instantiated], &[StepComplete]),
+        (
+            Call::SetReal,
+            &[Instantiated, ContinuousTimeMode],
+            &[Terminated],
+        ),
+        (Call::EnterInitializationMode, &[Instantiated], &[]),
+        (
             Call::GetReal,
-            Call::SetString,
+            &[InitializationMode, Terminated, ContinuousTimeMode],
+            &[Instantiated, Fatal],
+        ),
+        (
+            Call::ExitInitializationMode,
+            &[InitializationMode],
+            &[Instantiated],
+        ),
+        (
             Call::DoStep,
-            Call::Reset,
+            &[StepComplete],
+            &[
+                Instantiated,
+                InitializationMode,
+                StepFailed,
+                Terminated,
+                Fatal,
+                ContinuousTimeMode,
+                EventMode,
+            ],
+        ),
+        (
             Call::Terminate,
-        ] {
-            assert!(!call.allowed_in(Fatal), "{call:?} after a panic");
+            &[StepComplete, ContinuousTimeMode],
+            &[Fatal],
+        ),
+        (Call::Reset, &[Terminated], &[Fatal]),
+        (Call::SetString, &[], &[Fatal]),
+        (Call::GetNominalsOfContinuousStates, &[Instantiated], &[]),
+        (Call::GetContinuousStates, &[InitializationMode], &[]),
+        (Call::NewDiscreteStates, &[EventMode], &[ContinuousTimeMode]),
+        (
+            Call::EnterContinuousTimeMode,
+            &[EventMode],
+            &[ContinuousTimeMode],
+        ),
+        (
+            Call::SetTime,
+            &[ContinuousTimeMode],
+            &[InitializationMode, StepComplete],
+        ),
+        (
+            Call::SetContinuousStates,
+            &[ContinuousTimeMode],
+            &[EventMode],
+        ),
+        (
+            Call::GetDerivatives,
+            &[ContinuousTimeMode, Terminated],
+            &[Instantiated, StepComplete],
+        ),
+        (
+            Call::CompletedIntegratorStep,
+            &[ContinuousTimeMode],
+            &[EventMode],
+        ),
+        (Call::EnterEventMode, &[ContinuousTimeMode], &[]),
+    ];
+
+    #[test]
+    fn the_table_allows_both_call_sequences_and_nothing_out_of_order() {
+        for &(call, allowed, refused) in CASES {
+            for &state in allowed {
+                assert!(call.allowed_in(state), "{call:?} in {state:?}");
+            }
+            for &state in refused {
+                assert!(!call.allowed_in(state), "{call:?} in {state:?}");
+            }
         }
     }
 
@@ -239,44 +200,6 @@ mod tests {
             Call::GetNominalsOfContinuousStates.c_name(),
             "fmi2GetNominalsOfContinuousStates"
         );
-    }
-
-    #[test]
-    fn the_model_exchange_call_sequence_is_allowed() {
-        use SlaveState::*;
-        assert!(Call::GetNominalsOfContinuousStates.allowed_in(Instantiated));
-        assert!(Call::GetContinuousStates.allowed_in(InitializationMode));
-        assert!(Call::NewDiscreteStates.allowed_in(EventMode));
-        assert!(Call::EnterContinuousTimeMode.allowed_in(EventMode));
-        for call in [
-            Call::SetTime,
-            Call::SetContinuousStates,
-            Call::GetDerivatives,
-            Call::CompletedIntegratorStep,
-            Call::EnterEventMode,
-            Call::SetReal,
-            Call::GetReal,
-            Call::Terminate,
-        ] {
-            assert!(call.allowed_in(ContinuousTimeMode), "{call:?}");
-        }
-        assert!(Call::GetDerivatives.allowed_in(Terminated));
-    }
-
-    #[test]
-    fn model_exchange_calls_out_of_order_are_not() {
-        use SlaveState::*;
-        assert!(!Call::SetContinuousStates.allowed_in(EventMode));
-        assert!(!Call::NewDiscreteStates.allowed_in(ContinuousTimeMode));
-        assert!(!Call::CompletedIntegratorStep.allowed_in(EventMode));
-        assert!(!Call::SetTime.allowed_in(InitializationMode));
-        assert!(!Call::GetDerivatives.allowed_in(Instantiated));
-        assert!(!Call::EnterContinuousTimeMode.allowed_in(ContinuousTimeMode));
-        // Each interface's stepping calls never run in the other's states.
-        assert!(!Call::DoStep.allowed_in(ContinuousTimeMode));
-        assert!(!Call::DoStep.allowed_in(EventMode));
-        assert!(!Call::SetTime.allowed_in(StepComplete));
-        assert!(!Call::GetDerivatives.allowed_in(StepComplete));
     }
 
     #[test]

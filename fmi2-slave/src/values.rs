@@ -110,7 +110,7 @@ impl<M: Model> Instance<M> {
             }
         }
         if self.core.state == SlaveState::InitializationMode
-            && let Err(s) = self.configure(call)
+            && let Err(s) = self.configure(ty.get_call())
         {
             return s;
         }

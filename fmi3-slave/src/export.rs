@@ -184,24 +184,6 @@ macro_rules! __fmi3_common_exports {
                     last: *mut fmi3Float64) -> fmi3Status {
                     abi::do_step::<$model>(c, t, h, (event, terminate, early, last))
                 } as fmi3DoStepTYPE;
-                unsafe fn fmi3GetFMUState(c: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status {
-                    abi::get_fmu_state::<$model>(c, s)
-                } as fmi3GetFMUStateTYPE;
-                unsafe fn fmi3SetFMUState(c: fmi3Instance, s: fmi3FMUState) -> fmi3Status {
-                    abi::set_fmu_state::<$model>(c, s)
-                } as fmi3SetFMUStateTYPE;
-                unsafe fn fmi3FreeFMUState(c: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status {
-                    abi::free_fmu_state::<$model>(c, s)
-                } as fmi3FreeFMUStateTYPE;
-                unsafe fn fmi3SerializedFMUStateSize(c: fmi3Instance, s: fmi3FMUState, size: *mut usize) -> fmi3Status {
-                    abi::serialized_fmu_state_size::<$model>(c, s, size)
-                } as fmi3SerializedFMUStateSizeTYPE;
-                unsafe fn fmi3SerializeFMUState(c: fmi3Instance, s: fmi3FMUState, bytes: *mut fmi3Byte, size: usize) -> fmi3Status {
-                    abi::serialize_fmu_state::<$model>(c, s, bytes, size)
-                } as fmi3SerializeFMUStateTYPE;
-                unsafe fn fmi3DeserializeFMUState(c: fmi3Instance, bytes: *const fmi3Byte, size: usize, s: *mut fmi3FMUState) -> fmi3Status {
-                    abi::deserialize_fmu_state::<$model>(c, bytes, size, s)
-                } as fmi3DeserializeFMUStateTYPE;
                 unsafe fn fmi3GetString(c: fmi3Instance, vr: *const fmi3ValueReference, n: usize, _v: *mut fmi3String, _nv: usize) -> fmi3Status {
                     abi::no_values::<$model>(c, Type::String, true, (vr, n))
                 } as fmi3GetStringTYPE;
@@ -216,6 +198,14 @@ macro_rules! __fmi3_common_exports {
                     _v: *const fmi3Binary, _nv: usize) -> fmi3Status {
                     abi::no_values::<$model>(c, Type::Binary, false, (vr, n))
                 } as fmi3SetBinaryTYPE;
+            }
+
+            $crate::__fmi2_slave::__fmu_state_exports! { $model; fmi3Instance, fmi3FMUState, fmi3Byte;
+                fmi3GetFMUState as fmi3GetFMUStateTYPE, fmi3SetFMUState as fmi3SetFMUStateTYPE,
+                fmi3FreeFMUState as fmi3FreeFMUStateTYPE,
+                fmi3SerializedFMUStateSize as fmi3SerializedFMUStateSizeTYPE,
+                fmi3SerializeFMUState as fmi3SerializeFMUStateTYPE,
+                fmi3DeserializeFMUState as fmi3DeserializeFMUStateTYPE
             }
 
             $crate::__fmi3_value_exports! { $model;

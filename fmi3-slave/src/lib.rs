@@ -5,15 +5,16 @@
 //!
 //! A model is an [`fmi2_slave::Model`] (plain Rust, no `unsafe`): the contract of the
 //! co-simulation models does not depend on the interface. What is interface-neutral comes from
-//! fmi2-slave: the instance core (call-order state, times, model) and its snapshots and their
-//! serialized form, the value rules ([`fmi2_slave::check_value`]), the logger and its categories,
+//! fmi2-slave: the instance (call-order state, times, model, the lifecycle and the
+//! model-exchange mode machine, generic over the standard's call table, [`Fmi3`]), its snapshots
+//! and their serialized form, the C-ABI bodies both standards share, the value rules ([`fmi2_slave::check_value`]), the logger and its categories,
 //! the FMU-state registry, the array guards and the panic boundary. What is FMI 3.0 lives here:
 //! the call names and masks, the types (Float64, Int32, Int64 for enumerations, Boolean), the
 //! independent variable `time`, the instantiation token, and the functions not offered (event
 //! mode in co-simulation, clocks, early return, directional derivatives of co-simulation: the
 //! co-simulation `Model` has no Jacobian), each refused with fmi3Error and its reason in the log.
-//! Model exchange (`me.rs`) serves the model's continuous-time view,
-//! [`fmi2_slave::ModelExchange`], the one the FMI 2.0 layer serves: no model logic here.
+//! Model exchange serves the model's continuous-time view, [`fmi2_slave::ModelExchange`], through
+//! the same instance and mode machine as the FMI 2.0 layer: no model logic here.
 //!
 //! An FMU expands [`export_fmi3!`] once in its FMI 3.0 cdylib (`export_fmi3!(T,
 //! model_exchange)` for a model with model exchange).
@@ -23,7 +24,6 @@ pub mod abi;
 mod export;
 mod instance;
 mod logger;
-mod me;
 mod state;
 mod values;
 
@@ -32,10 +32,9 @@ pub use abi as __abi;
 pub use fmi_sys::fmi3 as sys;
 #[doc(hidden)]
 pub use fmi2_slave as __fmi2_slave;
-pub use instance::Instance;
-pub use me::DiscreteStatesUpdate;
-pub use state::Call;
-pub use values::Type;
+pub use instance::{Counts, Fmi3Calls, Instance};
+pub use state::{Call, Fmi3};
+pub use values::{Type, Values};
 
 use fmi2_slave::Status;
 

@@ -20,7 +20,8 @@ unsafe extern "C" {
 /// `lugre_fmi3_bridge` in log_bridge.c). Boxed by its owner, so its address stays put while a
 /// [`Log`] points to it.
 #[repr(C)]
-pub(crate) struct Bridge {
+#[doc(hidden)]
+pub struct Bridge {
     callback: sys::fmi3LogMessageCallback,
     environment: sys::fmi3InstanceEnvironment,
 }

@@ -7,131 +7,31 @@
 //! or Fatal after a panic; a model-exchange instance is in Event Mode or Continuous-Time Mode
 //! instead of Step Mode.
 
-use fmi2_slave::{Interface, SlaveState};
+use fmi2_slave::standard::masks::*;
+use fmi2_slave::{DirectionalArgs, FmuInfo, Interface, Log, Model, SlaveState, Standard, Words};
 
-const fn bit(s: SlaveState) -> u16 {
-    1 << s as u16
-}
-
-const INST: u16 = bit(SlaveState::Instantiated);
-const INIT: u16 = bit(SlaveState::InitializationMode);
-const STEP: u16 = bit(SlaveState::StepComplete);
-const DISC: u16 = bit(SlaveState::StepFailed);
-const TERM: u16 = bit(SlaveState::Terminated);
-const EVENT: u16 = bit(SlaveState::EventMode);
-const CONT: u16 = bit(SlaveState::ContinuousTimeMode);
-const LIVE: u16 = INST | INIT | STEP | DISC | TERM | EVENT | CONT;
-const GET: u16 = INIT | STEP | DISC | TERM | EVENT | CONT;
-const SET: u16 = INST | INIT | STEP | EVENT | CONT;
 /// The evaluation of the model equations in model exchange (FMI 3.0 section 3.2).
-const EVAL: u16 = INIT | EVENT | CONT | TERM;
-/// A function of an interface or capability this FMU does not have: refused in every state,
-/// with the reason (the row's text) rather than the state in the log.
-const NEVER: u16 = 0;
-
-/// Which interfaces a function belongs to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Of {
-    Both,
-    Cs,
-    Me,
-}
-
-/// Writes [`Call`] from one table: each row is the exported C function's name without `fmi3`,
-/// its mask, the interfaces it belongs to, and why it is refused where it is not offered (in
-/// every state, or in an instance of the other interface: what the description declares
-/// instead).
-macro_rules! calls {
-    ($($name:ident => $mask:expr, $of:ident $(, $why:literal)?;)*) => {
-        /// Every exported FMI 3.0 function that takes an instance, but fmi3FreeInstance (allowed
-        /// in every state, so it has no row).
-        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-        pub enum Call {
-            $($name,)*
-        }
-
-        impl Call {
-            /// Every call, in the order of the table.
-            pub const ALL: &[Call] = &[$(Call::$name,)*];
-
-            const fn mask(self) -> u16 {
-                match self {
-                    $(Call::$name => $mask,)*
-                }
-            }
-
-            const fn of(self) -> Of {
-                match self {
-                    $(Call::$name => Of::$of,)*
-                }
-            }
-
-            /// The exported C function's name, as the log says it.
-            pub const fn c_name(self) -> &'static str {
-                match self {
-                    $(Call::$name => concat!("fmi3", stringify!($name)),)*
-                }
-            }
-
-            /// Why the function is not offered: in any state (a row of mask 0), or in an
-            /// instance of the other interface (what the description declares instead there).
-            pub const fn not_offered(self) -> Option<&'static str> {
-                match self {
-                    $(Call::$name => calls!(@why $($why)?),)*
-                }
-            }
-        }
-    };
-    (@why) => { None };
-    (@why $why:literal) => { Some($why) };
-}
+const EVAL: u8 = INIT | EVENT | CONT | TERM;
 
 // FMI 3.0 sections 3.2 (model exchange) and 4.2 (co-simulation), restricted to the states this
 // synchronous FMU has. A model-exchange instance is never in Step Mode and a co-simulation one
 // never in Event or Continuous-Time Mode, so the masks keep each interface's functions apart
 // but in the states both share, where the interface column does.
-calls! {
-    SetDebugLogging => LIVE, Both;
+fmi2_slave::__call_table! { "fmi3";
+    SetDebugLogging => LIVE, Both as set_debug_logging;
     EnterInitializationMode => INST, Both;
-    ExitInitializationMode => INIT, Both;
-    Terminate => STEP | DISC | EVENT | CONT, Both;
-    Reset => LIVE, Both;
-    GetFloat32 => GET, Both;
-    GetFloat64 => GET, Both;
-    GetInt8 => GET, Both;
-    GetUInt8 => GET, Both;
-    GetInt16 => GET, Both;
-    GetUInt16 => GET, Both;
-    GetInt32 => GET, Both;
-    GetUInt32 => GET, Both;
-    GetInt64 => GET, Both;
-    GetUInt64 => GET, Both;
-    GetBoolean => GET, Both;
-    GetString => GET, Both;
-    GetBinary => GET, Both;
-    SetFloat32 => SET, Both;
-    SetFloat64 => SET, Both;
-    SetInt8 => SET, Both;
-    SetUInt8 => SET, Both;
-    SetInt16 => SET, Both;
-    SetUInt16 => SET, Both;
-    SetInt32 => SET, Both;
-    SetUInt32 => SET, Both;
-    SetInt64 => SET, Both;
-    SetUInt64 => SET, Both;
-    SetBoolean => SET, Both;
-    SetString => SET, Both;
-    SetBinary => SET, Both;
-    GetFMUState => LIVE, Both;
-    SetFMUState => LIVE, Both;
-    FreeFMUState => LIVE, Both;
-    SerializedFMUStateSize => LIVE, Both;
-    SerializeFMUState => LIVE, Both;
-    DeserializeFMUState => LIVE, Both;
-    DoStep => STEP, Cs, "the importer's solver integrates a model-exchange instance";
+    ExitInitializationMode => INIT, Both as exit_initialization_mode;
+    Terminate => STEP | FAIL | EVENT | CONT, Both as terminate;
+    Reset => LIVE, Both as reset;
+    [GetFloat32, GetFloat64, GetInt8, GetUInt8, GetInt16, GetUInt16, GetInt32, GetUInt32, GetInt64, GetUInt64, GetBoolean, GetString, GetBinary] => GET, Both;
+    [SetFloat32, SetFloat64, SetInt8, SetUInt8, SetInt16, SetUInt16, SetInt32, SetUInt32, SetInt64, SetUInt64, SetBoolean, SetString, SetBinary] => SET, Both;
+    GetFMUState => LIVE, Both as get_fmu_state;
+    SetFMUState => LIVE, Both as set_fmu_state;
+    [FreeFMUState, SerializedFMUStateSize, SerializeFMUState, DeserializeFMUState] => LIVE, Both;
+    DoStep => STEP, Cs as do_step, "the importer's solver integrates a model-exchange instance";
     GetNumberOfVariableDependencies => NEVER, Both, "providesPerElementDependencies is false: the dependencies are those of <ModelStructure>";
     GetVariableDependencies => NEVER, Both, "providesPerElementDependencies is false: the dependencies are those of <ModelStructure>";
-    GetDirectionalDerivative => EVAL, Me, "providesDirectionalDerivatives is false in <CoSimulation>: the co-simulation step has no Jacobian to offer (a model-exchange instance of a model with its Jacobian has it)";
+    GetDirectionalDerivative => EVAL, Me as get_directional_derivative, "providesDirectionalDerivatives is false in <CoSimulation>: the co-simulation step has no Jacobian to offer (a model-exchange instance of a model with its Jacobian has it)";
     GetAdjointDerivative => NEVER, Both, "providesAdjointDerivatives is false";
     EnterConfigurationMode => NEVER, Both, "the FMU has no structural parameters";
     ExitConfigurationMode => NEVER, Both, "the FMU has no structural parameters";
@@ -146,43 +46,76 @@ calls! {
     SetShiftDecimal => NEVER, Both, "the FMU has no clocks";
     SetShiftFraction => NEVER, Both, "the FMU has no clocks";
     EvaluateDiscreteStates => NEVER, Both, "providesEvaluateDiscreteStates is false (and hasEventMode of <CoSimulation>)";
-    UpdateDiscreteStates => EVENT, Me, "hasEventMode is false in <CoSimulation>: the load steps happen inside fmi3DoStep";
-    EnterEventMode => CONT, Me, "hasEventMode is false in <CoSimulation>: the load steps happen inside fmi3DoStep";
+    UpdateDiscreteStates => EVENT, Me as event_iteration, "hasEventMode is false in <CoSimulation>: the load steps happen inside fmi3DoStep";
+    EnterEventMode => CONT, Me as enter_event_mode, "hasEventMode is false in <CoSimulation>: the load steps happen inside fmi3DoStep";
     EnterStepMode => NEVER, Both, "hasEventMode is false: fmi3ExitInitializationMode enters Step Mode";
     GetOutputDerivatives => NEVER, Both, "maxOutputDerivativeOrder is 0";
     ActivateModelPartition => NEVER, Both, "the FMU has no scheduled-execution interface";
-    EnterContinuousTimeMode => EVENT, Me;
-    CompletedIntegratorStep => CONT, Me;
-    SetTime => EVENT | CONT, Me;
-    SetContinuousStates => CONT, Me;
-    GetContinuousStateDerivatives => EVAL, Me;
-    GetEventIndicators => EVAL, Me;
-    GetContinuousStates => EVAL, Me;
-    GetNominalsOfContinuousStates => EVAL, Me;
+    EnterContinuousTimeMode => EVENT, Me as enter_continuous_time_mode;
+    CompletedIntegratorStep => CONT, Me as completed_integrator_step;
+    SetTime => EVENT | CONT, Me as set_time;
+    SetContinuousStates => CONT, Me as set_continuous_states;
+    GetContinuousStateDerivatives => EVAL, Me as get_derivatives;
+    GetEventIndicators => EVAL, Me as get_event_indicators;
+    GetContinuousStates => EVAL, Me as get_continuous_states;
+    GetNominalsOfContinuousStates => EVAL, Me as get_nominals;
     GetNumberOfEventIndicators => LIVE, Me;
     GetNumberOfContinuousStates => LIVE, Me;
 }
 
-impl Call {
-    /// Whether the call is allowed in `state`.
-    #[inline]
-    pub const fn allowed_in(self, state: SlaveState) -> bool {
-        self.mask() & bit(state) != 0
+/// Marks the tags of this layer: the FMI 2.0 layer's tags are hashes of the model identifier,
+/// these the address of the model's description (unique per model and loaded binary, and
+/// computed for free) with this odd pattern folded in, so a tag is odd, never the (even) mark
+/// of a freed instance.
+const FMI3_MARK: u64 = 0x3f3f_f3f3_3f3f_f3f3;
+
+/// The FMI 3.0 front end, as fmi2-slave's layer for both standards sees it.
+pub struct Fmi3;
+
+impl Standard for Fmi3 {
+    type Call = Call;
+    type Extra = Box<crate::logger::Bridge>;
+
+    const WORDS: Words = Words {
+        nx: "nContinuousStates",
+        ni: "nEventIndicators",
+        no_indicators: "no <EventIndicator> in <ModelStructure>",
+        directional: DirectionalArgs::new("unknowns", "knowns", "seed"),
+        null_array: "an array argument is NULL or misaligned with a nonzero count",
+    };
+
+    /// A function not offered says why (the row's text) rather than that the state is wrong;
+    /// one of the other interface says which interface this instance is of.
+    #[cold]
+    #[inline(never)]
+    fn refuse(call: Call, interface: Interface, state: SlaveState, log: &mut Log) {
+        let why = call.not_offered().filter(|_| state != SlaveState::Fatal);
+        let name = call.c_name();
+        match why {
+            Some(why) if call.never_offered() => {
+                log.error(format_args!("{name}: not supported: {why}"))
+            }
+            _ if !call.belongs_to(interface) && state != SlaveState::Fatal => {
+                let why = why.map(|w| format!(" ({w})")).unwrap_or_default();
+                log.error(format_args!(
+                    "{name} is not available in a {} instance{why}",
+                    interface.name()
+                ))
+            }
+            _ => log.error(format_args!(
+                "{name} is not allowed in state {}",
+                crate::state_name(state)
+            )),
+        }
     }
 
-    /// Whether the call is refused in every state (a function or capability the FMU does not
-    /// have at all).
-    pub const fn never_offered(self) -> bool {
-        self.mask() == NEVER
+    fn state_name(state: SlaveState) -> &'static str {
+        crate::state_name(state)
     }
 
-    /// Whether the call is a function of `interface`.
     #[inline]
-    pub const fn belongs_to(self, interface: Interface) -> bool {
-        matches!(
-            (self.of(), interface),
-            (Of::Both, _) | (Of::Cs, Interface::CoSimulation) | (Of::Me, Interface::ModelExchange)
-        )
+    fn tag<M: Model>() -> u64 {
+        (M::info() as *const FmuInfo as u64) ^ FMI3_MARK
     }
 }
 
@@ -191,8 +124,8 @@ mod tests {
     use super::*;
     use SlaveState::*;
 
-    /// (call, state, allowed): the co-simulation sequence of FMI 3.0 section 4.2, and the calls
-    /// it rules out.
+    /// (call, state, allowed): the co-simulation sequence of FMI 3.0 section 4.2 and the calls
+    /// it rules out, then the model-exchange sequence.
     const CASES: &[(Call, SlaveState, bool)] = &[
         (Call::SetFloat64, Instantiated, true),
         (Call::EnterInitializationMode, Instantiated, true),
@@ -211,19 +144,8 @@ mod tests {
         (Call::SetFloat64, Terminated, false),
         (Call::EnterInitializationMode, StepComplete, false),
         (Call::ExitInitializationMode, StepComplete, false),
-    ];
-
-    #[test]
-    fn the_table_allows_the_co_simulation_sequence_and_nothing_after_a_panic() {
-        for &(call, state, allowed) in CASES {
-            assert_eq!(call.allowed_in(state), allowed, "{call:?} in {state:?}");
-        }
-        assert!(Call::ALL.iter().all(|c| !c.allowed_in(Fatal)));
-    }
-
-    /// The model-exchange sequence of FMI 3.0 section 3.2: initialization ends in Event Mode,
-    /// the event iteration, Continuous-Time Mode and back.
-    const ME_CASES: &[(Call, SlaveState, bool)] = &[
+        // The model-exchange sequence of FMI 3.0 section 3.2: initialization ends in Event
+        // Mode, the event iteration, Continuous-Time Mode and back.
         (Call::UpdateDiscreteStates, EventMode, true),
         (Call::SetTime, EventMode, true),
         (Call::SetFloat64, EventMode, true),
@@ -254,10 +176,11 @@ mod tests {
     ];
 
     #[test]
-    fn the_table_allows_the_model_exchange_sequence() {
-        for &(call, state, allowed) in ME_CASES {
+    fn the_table_allows_both_sequences_and_nothing_after_a_panic() {
+        for &(call, state, allowed) in CASES {
             assert_eq!(call.allowed_in(state), allowed, "{call:?} in {state:?}");
         }
+        assert!(Call::ALL.iter().all(|c| !c.allowed_in(Fatal)));
     }
 
     #[test]

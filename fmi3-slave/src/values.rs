@@ -4,6 +4,20 @@
 use crate::instance::Instance;
 use crate::{Call, state_name};
 use fmi2_slave::{Model, SlaveState, Status};
+
+/// fmi3Get/Set on an FMI 3.0 instance.
+pub trait Values {
+    /// fmi3GetXxx of a numeric or Boolean type: `emit(i, value)` receives each value.
+    fn get(&mut self, ty: Type, vrs: &[u32], emit: impl FnMut(usize, f64)) -> Status;
+
+    /// fmi3SetXxx of a numeric or Boolean type. All-or-nothing: every value is checked before
+    /// any is written, so a refused call leaves the instance as it was.
+    fn set(&mut self, ty: Type, vrs: &[u32], value: impl Fn(usize) -> f64) -> Status;
+
+    /// fmi3Get/SetString and Binary: the project's FMUs declare no variable of these types, so
+    /// any value reference is refused, naming what it is.
+    fn no_values_of(&mut self, call: Call, ty: Type, vrs: &[u32]) -> Status;
+}
 use model_description::fmi3::{time_value_reference, type_name};
 use model_description::{Causality, Kind, Variable};
 
@@ -81,54 +95,59 @@ enum Target {
     Time,
 }
 
-impl<M: Model> Instance<M> {
-    /// Checks one value reference of a get/set call: known, of the call's type.
-    fn lookup(&mut self, call: Call, ty: Type, vr: u32) -> Result<Target, Status> {
-        let md = &M::info().description;
-        let (target, name, declared) = match md.variable(vr) {
-            Some(var) => (Target::Declared(var), var.name, Type::of(var.kind)),
-            None if vr == time_value_reference(md) => (Target::Time, "time", Type::Float64),
-            None => {
-                return Err(self.fail(format_args!(
-                    "{}: unknown value reference {vr}",
-                    call.c_name()
-                )));
-            }
-        };
-        if declared != ty {
-            let shown = match target {
-                Target::Declared(var) => type_name(var.kind),
-                Target::Time => "Float64",
-            };
-            return Err(self.fail(format_args!(
-                "{}: value reference {vr} ('{name}') is of type {shown}, not {}",
-                call.c_name(),
-                ty.name()
+/// Checks one value reference of a get/set call: known, of the call's type.
+fn lookup<M: Model>(
+    inst: &mut Instance<M>,
+    call: Call,
+    ty: Type,
+    vr: u32,
+) -> Result<Target, Status> {
+    let md = &M::info().description;
+    let (target, name, declared) = match md.variable(vr) {
+        Some(var) => (Target::Declared(var), var.name, Type::of(var.kind)),
+        None if vr == time_value_reference(md) => (Target::Time, "time", Type::Float64),
+        None => {
+            return Err(inst.fail(format_args!(
+                "{}: unknown value reference {vr}",
+                call.c_name()
             )));
         }
-        Ok(target)
+    };
+    if declared != ty {
+        let shown = match target {
+            Target::Declared(var) => type_name(var.kind),
+            Target::Time => "Float64",
+        };
+        return Err(inst.fail(format_args!(
+            "{}: value reference {vr} ('{name}') is of type {shown}, not {}",
+            call.c_name(),
+            ty.name()
+        )));
     }
+    Ok(target)
+}
 
+impl<M: Model> Values for Instance<M> {
     /// fmi3GetXxx of a numeric or Boolean type: `emit(i, value)` receives each value.
-    pub fn get(&mut self, ty: Type, vrs: &[u32], mut emit: impl FnMut(usize, f64)) -> Status {
+    fn get(&mut self, ty: Type, vrs: &[u32], mut emit: impl FnMut(usize, f64)) -> Status {
         let call = ty.calls().0;
         if let Err(s) = self.guard(call) {
             return s;
         }
         for &vr in vrs {
-            if let Err(s) = self.lookup(call, ty, vr) {
+            if let Err(s) = lookup(self, call, ty, vr) {
                 return s;
             }
         }
-        if self.core.state == SlaveState::InitializationMode
+        if self.state() == SlaveState::InitializationMode
             && let Err(s) = self.configure(call)
         {
             return s;
         }
         if !vrs.is_empty() {
-            self.core.refresh(vrs);
+            self.core_mut().refresh(vrs);
         }
-        let (values, time) = (self.core.model.values(), self.core.time);
+        let (values, time) = (self.model().values(), self.time());
         let value = |vr: u32| values.get(vr as usize).copied().unwrap_or(time);
         // A non-finite value is never handed out: the inputs or the state are outside what the
         // model can evaluate, and the master must hear it.
@@ -148,14 +167,14 @@ impl<M: Model> Instance<M> {
 
     /// fmi3SetXxx of a numeric or Boolean type. All-or-nothing: every value is checked before
     /// any is written, so a refused call leaves the instance as it was.
-    pub fn set(&mut self, ty: Type, vrs: &[u32], value: impl Fn(usize) -> f64) -> Status {
+    fn set(&mut self, ty: Type, vrs: &[u32], value: impl Fn(usize) -> f64) -> Status {
         let call = ty.calls().1;
         if let Err(s) = self.guard(call) {
             return s;
         }
         let mut parameter_changed = false;
         for (i, &vr) in vrs.iter().enumerate() {
-            let var = match self.lookup(call, ty, vr) {
+            let var = match lookup(self, call, ty, vr) {
                 Ok(Target::Declared(var)) => var,
                 Ok(Target::Time) => {
                     return self.fail(format_args!(
@@ -168,7 +187,7 @@ impl<M: Model> Instance<M> {
             // Parameters and inputs before and during initialization; inputs and tunable
             // parameters after it (Step Mode, Event Mode, Continuous-Time Mode).
             let after_init = matches!(
-                self.core.state,
+                self.state(),
                 SlaveState::StepComplete | SlaveState::EventMode | SlaveState::ContinuousTimeMode
             );
             if let Err(why) = fmi2_slave::settable(var, after_init) {
@@ -176,7 +195,7 @@ impl<M: Model> Instance<M> {
                     "{}: cannot set '{}' (vr {vr}) in {}: {why}",
                     call.c_name(),
                     var.name,
-                    state_name(self.core.state)
+                    state_name(self.state())
                 ));
             }
             let x = value(i);
@@ -189,23 +208,24 @@ impl<M: Model> Instance<M> {
             }
             parameter_changed |= var.causality == Causality::Parameter;
         }
-        let values = self.core.model.values_mut();
+        let core = self.core_mut();
+        let values = core.model.values_mut();
         for (i, &vr) in vrs.iter().enumerate() {
             values[vr as usize] = value(i);
         }
-        self.core.needs_configure |= parameter_changed;
-        self.core.outputs_stale |= !vrs.is_empty();
+        core.needs_configure |= parameter_changed;
+        core.outputs_stale |= !vrs.is_empty();
         Status::Ok
     }
 
     /// fmi3Get/SetString and Binary: the project's FMUs declare no variable of these types, so
     /// any value reference is refused, naming what it is.
-    pub fn no_values_of(&mut self, call: Call, ty: Type, vrs: &[u32]) -> Status {
+    fn no_values_of(&mut self, call: Call, ty: Type, vrs: &[u32]) -> Status {
         if let Err(s) = self.guard(call) {
             return s;
         }
         match vrs.first() {
-            Some(&vr) => self.lookup(call, ty, vr).err().unwrap_or(Status::Error),
+            Some(&vr) => lookup(self, call, ty, vr).err().unwrap_or(Status::Error),
             None => Status::Ok,
         }
     }

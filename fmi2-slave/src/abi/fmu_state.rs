@@ -2,7 +2,7 @@
 
 use super::guard::{Slot, slice, slice_mut, with_slot};
 use crate::sys::*;
-use crate::{Call, Model, Status};
+use crate::{Call, Fmi2, Model, Status};
 
 /// Why a state pointer is refused: it is not one of this instance's live states.
 const NOT_OURS: &str = "is not a state of this model made by this instance (it is one of \
@@ -44,7 +44,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, out: *mut fmi2FMUstate) 
         store_state(slot, CALL, &mut out[0], |inst| inst.save_state())
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with_slot::<M>(c, body) }
+    unsafe { with_slot::<M, Fmi2>(c, body) }
 }
 
 /// # Safety
@@ -57,7 +57,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, s: fmi2FMUstate) -> fmi2
         None => slot.instance.refuse(CALL, &format!("FMUstate {NOT_OURS}")),
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with_slot::<M>(c, body) }
+    unsafe { with_slot::<M, Fmi2>(c, body) }
 }
 
 /// # Safety
@@ -82,7 +82,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, s: *mut fmi2FMUstate) -
         Status::Ok
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with_slot::<M>(c, body) }
+    unsafe { with_slot::<M, Fmi2>(c, body) }
 }
 
 /// # Safety
@@ -113,7 +113,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
         }
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with_slot::<M>(c, body) }
+    unsafe { with_slot::<M, Fmi2>(c, body) }
 }
 
 /// # Safety
@@ -154,7 +154,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
         }
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with_slot::<M>(c, body) }
+    unsafe { with_slot::<M, Fmi2>(c, body) }
 }
 
 /// # Safety
@@ -176,9 +176,9 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         };
         let data: Vec<u8> = data.iter().map(|&b| b as u8).collect();
         store_state(slot, CALL, &mut out[0], |inst| {
-            inst.deserialize_state(&data)
+            inst.deserialize_state(CALL, &data)
         })
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with_slot::<M>(c, body) }
+    unsafe { with_slot::<M, Fmi2>(c, body) }
 }

@@ -7,20 +7,38 @@
 
 use crate::core::Core;
 use crate::snapshot::Snapshot;
+use crate::standard::Standard;
 use crate::sys::*;
-use crate::{Call, Instance, Model, Status};
+use crate::{Fmi2, Instance, Model, Status};
 use std::ffi::CStr;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-/// What an fmi2Component points to: a tag that says which model the instance is of (so a
-/// component of another FMU, or a freed one, is refused rather than misread), then the instance
-/// and the FMU states it made. `repr(C)` puts the tag first for every `M`, so it can be read
-/// from any component before the rest is trusted.
+/// What an fmi2Component or fmi3Instance points to: a tag that says which model and standard
+/// the instance is of (so a component of another FMU or standard, or a freed one, is refused
+/// rather than misread), what the standard keeps beside the instance, the instance and the FMU
+/// states it made. `repr(C)` puts the tag first for every `M` and `S`, so it can be read from
+/// any component before the rest is trusted.
+#[doc(hidden)]
 #[repr(C)]
-pub(super) struct Slot<M: Model> {
-    pub(super) tag: u64,
-    pub(super) instance: Instance<M>,
-    pub(super) states: States<M>,
+pub struct Slot<M: Model, S: Standard = Fmi2> {
+    tag: u64,
+    /// Kept for the instance's life; FMI 3.0: where its logger reaches the master.
+    _extra: S::Extra,
+    pub instance: Instance<M, S>,
+    pub states: States<M>,
+}
+
+impl<M: Model, S: Standard> Slot<M, S> {
+    /// A new instance behind a raw pointer, which [`free_instance`] frees.
+    pub fn into_raw(extra: S::Extra, instance: Instance<M, S>) -> *mut std::ffi::c_void {
+        let slot = Box::new(Slot {
+            tag: S::tag::<M>(),
+            _extra: extra,
+            instance,
+            states: States { live: Vec::new() },
+        });
+        Box::into_raw(slot).cast()
+    }
 }
 
 /// The live FMU states made by one instance (fmi2GetFMUstate, fmi2DeSerializeFMUstate), each a
@@ -78,37 +96,42 @@ impl<M: Model> Drop for States<M> {
     }
 }
 
-pub(super) const FREED: u64 = 0xdead_f2ee_dead_f2ee;
-
-/// The tag of a model (computed once, in [`crate::FmuInfo::new`]).
-pub(super) fn tag_of<M: Model>() -> u64 {
-    M::info().instance_tag
-}
-
-/// A model identifier's bytes folded into 64 bits (never equal to FREED).
-pub(crate) fn model_tag(id: &str) -> u64 {
-    let h = crate::fnv::fnv1a64(id.as_bytes());
-    if h == FREED { h ^ 1 } else { h }
-}
-
-/// The instance behind `c`, or `None` for NULL or a pointer that is not a live instance of `M`.
+/// The slot behind `c`, or `None` for NULL or a pointer that is not a live instance of `M` and
+/// `S`.
 ///
 /// # Safety
 /// `c` as the [module](self) says of a component.
-pub(super) unsafe fn instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Slot<M>> {
+unsafe fn instance<'a, M: Model, S: Standard>(c: fmi2Component) -> Option<&'a mut Slot<M, S>> {
     if c.is_null() || !c.cast::<u64>().is_aligned() {
         return None;
     }
-    // SAFETY: by the caller's contract `c` has 8 readable bytes: of this FMU a Box<Slot<M>>, of
-    // another of ours a Box<Slot<_>>, both with the tag as their first 8 bytes (repr(C)). No
-    // reference to a Slot<M> is made of a component that is not one.
+    // SAFETY: by the caller's contract `c` has 8 readable bytes: of this FMU a Box<Slot<M, S>>,
+    // of another of ours a Box<Slot<_, _>>, all with the tag as their first 8 bytes (repr(C)).
+    // No reference to a Slot<M, S> is made of a component that is not one.
     let tag = unsafe { c.cast::<u64>().read() };
-    if tag != tag_of::<M>() {
+    if tag != S::tag::<M>() {
         return None;
     }
-    // SAFETY: the tag says this is a live Box<Slot<M>> from our fmi2Instantiate; the master
-    // calls an instance from one thread at a time.
-    Some(unsafe { &mut *c.cast::<Slot<M>>() })
+    // SAFETY: the tag says this is a live Box<Slot<M, S>> from one of our instantiation calls;
+    // the master calls an instance from one thread at a time.
+    Some(unsafe { &mut *c.cast::<Slot<M, S>>() })
+}
+
+/// FreeInstance; allowed in every state, so it has no call-order check.
+///
+/// # Safety
+/// `c` as the [module](self) says of a component.
+pub unsafe fn free_instance<M: Model, S: Standard>(c: fmi2Component) {
+    // SAFETY: the caller's contract for `c`.
+    if unsafe { instance::<M, S>(c) }.is_none() {
+        return;
+    }
+    // SAFETY: `c` is a live Box<Slot<M, S>> from an instantiation call (checked above); the
+    // tag is overwritten first so a second free of the same pointer is refused, best effort.
+    // Dropping the slot frees the FMU states the master did not free.
+    let mut slot = unsafe { Box::from_raw(c.cast::<Slot<M, S>>()) };
+    slot.tag = crate::info::FREED;
+    drop(slot);
 }
 
 /// Runs `body` on the instance inside the instance's panic boundary: NULL or foreign
@@ -117,12 +140,13 @@ pub(super) unsafe fn instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut 
 ///
 /// # Safety
 /// `c` as the [module](self) says of a component.
-pub(super) unsafe fn with<M: Model>(
+#[inline]
+pub unsafe fn with<M: Model, S: Standard>(
     c: fmi2Component,
-    body: impl FnOnce(&mut Instance<M>) -> Status,
+    body: impl FnOnce(&mut Instance<M, S>) -> Status,
 ) -> fmi2Status {
     // SAFETY: the caller's contract for `c`.
-    unsafe { with_slot::<M>(c, |slot| body(&mut slot.instance)) }
+    unsafe { with_slot::<M, S>(c, |slot| body(&mut slot.instance)) }
 }
 
 /// [`with`] for the calls that also need the instance's FMU states.
@@ -130,12 +154,12 @@ pub(super) unsafe fn with<M: Model>(
 /// # Safety
 /// `c` as the [module](self) says of a component.
 #[inline]
-pub(super) unsafe fn with_slot<M: Model>(
+pub unsafe fn with_slot<M: Model, S: Standard>(
     c: fmi2Component,
-    body: impl FnOnce(&mut Slot<M>) -> Status,
+    body: impl FnOnce(&mut Slot<M, S>) -> Status,
 ) -> fmi2Status {
     // SAFETY: the caller's contract for `c`.
-    let Some(slot) = (unsafe { instance::<M>(c) }) else {
+    let Some(slot) = (unsafe { instance::<M, S>(c) }) else {
         return Status::Error.to_sys();
     };
     // A call's status reflects the warnings of this call only.
@@ -243,10 +267,9 @@ pub unsafe fn c_str<'a>(p: fmi2String) -> Option<&'a CStr> {
     Some(unsafe { CStr::from_ptr(p) })
 }
 
-pub(super) fn null_array(inst: &mut Instance<impl Model>, call: Call) -> Status {
-    inst.log_mut()
-        .error(format_args!("{}: NULL array with nvr > 0", call.c_name()));
-    Status::Error
+/// fmiXError for a NULL or misaligned array with a nonzero count, logged.
+pub fn null_array<M: Model, S: Standard>(inst: &mut Instance<M, S>, call: S::Call) -> Status {
+    inst.refuse(call, S::WORDS.null_array)
 }
 
 #[cfg(test)]
@@ -266,11 +289,5 @@ mod tests {
             panic_boundary(|| fmi2Status_fmi2Warning),
             fmi2Status_fmi2Warning
         );
-    }
-
-    #[test]
-    fn the_model_tag_is_fnv1a_64_and_never_the_freed_mark() {
-        assert_eq!(model_tag("a"), crate::fnv::fnv1a64(b"a"));
-        assert_ne!(model_tag("lugre_mover"), FREED);
     }
 }

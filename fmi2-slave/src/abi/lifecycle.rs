@@ -1,9 +1,10 @@
 //! Creating and freeing instances, and the calls that move an instance through the state
 //! machine: debug logging, experiment set-up, initialization, steps, termination, reset.
 
-use super::guard::{FREED, Slot, States, c_str, instance, null_array, slice, tag_of, with};
+use super::guard::{Slot, c_str, with};
+use super::shared;
 use crate::sys::*;
-use crate::{Call, Instance, Interface, Log, Model, Status};
+use crate::{Call, Fmi2, Instance, Interface, Log, Model};
 use std::ffi::CStr;
 
 pub fn get_types_platform() -> fmi2String {
@@ -44,12 +45,7 @@ pub unsafe fn instantiate<M: Model>(
     let Some(interface) = accepted::<M>(&mut log, name, fmu_type, guid) else {
         return std::ptr::null_mut();
     };
-    let slot = Box::new(Slot {
-        tag: tag_of::<M>(),
-        instance: Instance::<M>::new(log, interface),
-        states: States { live: Vec::new() },
-    });
-    Box::into_raw(slot).cast::<std::ffi::c_void>()
+    Slot::<M>::into_raw((), Instance::new(log, interface))
 }
 
 /// The interface fmi2Instantiate's arguments ask for, if this binary can make such an
@@ -105,23 +101,6 @@ fn accepted<M: Model>(
     }
 }
 
-/// fmi2FreeInstance; allowed in every state, so it has no call-order check.
-///
-/// # Safety
-/// `c` as the [module](super) says of a component.
-pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
-    // SAFETY: the caller's contract for `c`.
-    if unsafe { instance::<M>(c) }.is_none() {
-        return;
-    }
-    // SAFETY: `c` is a live Box<Slot<M>> from fmi2Instantiate (checked above); the tag is
-    // overwritten first so a second free of the same pointer is refused, best effort.
-    // Dropping the slot frees the FMU states the master did not free.
-    let mut slot = unsafe { Box::from_raw(c.cast::<Slot<M>>()) };
-    slot.tag = FREED;
-    drop(slot);
-}
-
 /// # Safety
 /// `c` as the [module](super) says of a component; `categories` an array of `n` strings.
 pub unsafe fn set_debug_logging<M: Model>(
@@ -130,35 +109,8 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance<M>| {
-        // SAFETY: the caller's contract for `categories`.
-        let Some(ptrs) = (unsafe { slice(categories, n) }) else {
-            return null_array(inst, Call::SetDebugLogging);
-        };
-        let mut names: [&CStr; 24] = [c""; 24];
-        if ptrs.len() > names.len() {
-            inst.log_mut().error(format_args!(
-                "fmi2SetDebugLogging: {} categories given, at most {} accepted",
-                ptrs.len(),
-                names.len()
-            ));
-            return Status::Error;
-        }
-        for (slot, &p) in names.iter_mut().zip(ptrs) {
-            // SAFETY: the caller's contract: each category name NULL or NUL-terminated.
-            match unsafe { c_str(p) } {
-                Some(s) => *slot = s,
-                None => {
-                    inst.log_mut()
-                        .error(format_args!("fmi2SetDebugLogging: a category name is NULL"));
-                    return Status::Error;
-                }
-            }
-        }
-        inst.set_debug_logging(logging_on != 0, &names[..ptrs.len()])
-    };
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    // SAFETY: the caller's contract.
+    unsafe { shared::set_debug_logging::<M, Fmi2>(c, logging_on != 0, n, categories) }
 }
 
 /// # Safety
@@ -173,35 +125,14 @@ pub unsafe fn setup_experiment<M: Model>(
 ) -> fmi2Status {
     let stop_time = (stop_time_defined != 0).then_some(stop_time);
     // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.setup_experiment(start_time, stop_time)) }
+    unsafe { with::<M, Fmi2>(c, |inst| inst.setup_experiment(start_time, stop_time)) }
 }
 
 /// # Safety
 /// `c` as the [module](super) says of a component.
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.enter_initialization_mode()) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of a component.
-pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.exit_initialization_mode()) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of a component.
-pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.terminate()) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of a component.
-pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.reset()) }
+    unsafe { with::<M, Fmi2>(c, |inst| inst.enter_initialization_mode()) }
 }
 
 /// # Safety
@@ -213,7 +144,7 @@ pub unsafe fn do_step<M: Model>(
     _no_set_prior: fmi2Boolean,
 ) -> fmi2Status {
     // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.do_step(t, h)) }
+    unsafe { with::<M, Fmi2>(c, |inst| inst.do_step(t, h).0) }
 }
 
 /// A function of a capability this FMU does not declare.
@@ -222,5 +153,5 @@ pub unsafe fn do_step<M: Model>(
 /// `c` as the [module](super) says of a component.
 pub unsafe fn unsupported<M: Model>(c: fmi2Component, call: Call, capability: &str) -> fmi2Status {
     // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.unsupported(call, capability)) }
+    unsafe { with::<M, Fmi2>(c, |inst| inst.unsupported(call, capability)) }
 }

@@ -2,7 +2,7 @@
 //! instance's panic boundary. Every exported function of [`crate::export_fmi2!`] is one call into
 //! here (inside the macro's own panic boundary, [`panic_boundary`]), and here is the `unsafe`
 //! code of the project, but for the master's logger callback (`logger.rs`) and the description's
-//! lazy cell freed at unload (`InfoCell`, `model.rs`).
+//! lazy cell freed at unload (`InfoCell`, `info.rs`).
 //!
 //! # Safety
 //!
@@ -23,13 +23,15 @@ mod fmu_state;
 mod guard;
 mod lifecycle;
 mod me;
+pub mod shared;
 mod status;
 mod values;
 
 pub use fmu_state::*;
-pub(crate) use guard::model_tag;
 pub use guard::{PanicDefault, States, c_str, panic_boundary, slice, slice_mut};
 pub use lifecycle::*;
 pub use me::*;
 pub use status::*;
 pub use values::*;
+
+crate::__standard_abi!(crate::Fmi2);

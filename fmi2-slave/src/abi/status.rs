@@ -2,7 +2,7 @@
 
 use super::guard::{null_array, slice_mut, with};
 use crate::sys::*;
-use crate::{Call, Instance, Model, Status};
+use crate::{Call, Fmi2, Instance, Model, Status};
 
 /// A status query that has no value in a synchronous slave: fmi2Discard with the reason (or
 /// fmi2Error for a NULL output pointer).
@@ -23,7 +23,7 @@ unsafe fn status_without_value<M: Model, T>(
         inst.status_unavailable(call, status_kind(kind))
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    unsafe { with::<M, Fmi2>(c, body) }
 }
 
 /// # Safety
@@ -66,7 +66,7 @@ unsafe fn status_with_value<M: Model, T>(
         }
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    unsafe { with::<M, Fmi2>(c, body) }
 }
 
 /// # Safety

@@ -2,9 +2,9 @@
 //! types and the model's f64 value table.
 
 use super::guard::{null_array, slice, slice_mut, with};
-use crate::Model;
 use crate::sys::*;
 use crate::values::BaseType;
+use crate::{Fmi2, Model};
 
 /// # Safety
 /// `c` as the [module](super) says of a component; `vr` an array and `out` an output array of
@@ -25,7 +25,7 @@ unsafe fn get_values<M: Model, T>(
         inst.get(ty, vrs, |i, x| out[i] = convert(x))
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    unsafe { with::<M, Fmi2>(c, body) }
 }
 
 /// # Safety
@@ -46,7 +46,7 @@ unsafe fn set_values<M: Model, T: Copy>(
         inst.set(ty, vrs, |i| convert(values[i]))
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    unsafe { with::<M, Fmi2>(c, body) }
 }
 
 /// fmi2Get/SetString: the arrays checked, then `op` (this project's FMUs declare no String).
@@ -67,7 +67,7 @@ unsafe fn string_values<M: Model>(
         op(inst, vrs)
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    unsafe { with::<M, Fmi2>(c, body) }
 }
 
 /// # Safety

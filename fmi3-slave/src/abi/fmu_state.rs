@@ -45,10 +45,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi3Instance, out: *mut fmi3FMUState) -
     let body = |slot: &mut Slot<M>| {
         // SAFETY: the caller's contract for `out`.
         match unsafe { slice_mut(out, 1) } {
-            Some(out) => store(slot, CALL, &mut out[0], |inst| {
-                inst.guard(CALL)?;
-                Ok(inst.core.clone())
-            }),
+            Some(out) => store(slot, CALL, &mut out[0], |inst| inst.save_state()),
             None => slot.instance.refuse(CALL, "FMUState is a NULL pointer"),
         }
     };
@@ -68,21 +65,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi3Instance, s: fmi3FMUState) -> fmi3S
             return instance.refuse(CALL, &format!("FMUState {NOT_OURS}"));
         };
         // Back to the snapshot, its call-order state included.
-        match instance.guard(CALL) {
-            Ok(()) if snap.core.interface != instance.core.interface => {
-                let why = format!(
-                    "refused: the state is of a {} instance, this one is {}",
-                    snap.core.interface.name(),
-                    instance.core.interface.name()
-                );
-                instance.refuse(CALL, &why)
-            }
-            Ok(()) => {
-                instance.core.clone_from(&snap.core);
-                Status::Ok
-            }
-            Err(status) => status,
-        }
+        instance.restore_state(&snap.core)
     };
     // SAFETY: the caller's contract for `c`.
     unsafe { with_slot::<M>(c, body) }
@@ -123,8 +106,8 @@ fn with_serialized<M: Model>(
     let Some(snap) = states.get(s) else {
         return instance.refuse(call, &format!("FMUState {NOT_OURS}"));
     };
-    match instance.guard(call) {
-        Ok(()) => write(instance, &fmi2_slave::snapshot::serialize(&snap.core)),
+    match instance.serialize_state(call, &snap.core) {
+        Ok(bytes) => write(instance, &bytes),
         Err(status) => status,
     }
 }
@@ -197,9 +180,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         // SAFETY: the caller's contract for `bytes` and `s`.
         match unsafe { (slice(bytes, size), slice_mut(s, 1)) } {
             (Some(data), Some(out)) => store(slot, CALL, &mut out[0], |inst| {
-                inst.guard(CALL)?;
-                fmi2_slave::snapshot::deserialize::<M>(data)
-                    .map_err(|e| inst.refuse(CALL, &format!("refused: {e}")))
+                inst.deserialize_state(CALL, data)
             }),
             _ => slot
                 .instance

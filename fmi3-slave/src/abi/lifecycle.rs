@@ -1,11 +1,11 @@
 //! Creating and freeing instances, and the calls that move an instance through the state
 //! machine: debug logging, initialization, steps, termination, reset.
 
-use super::{FREED, Slot, new_slot, null_array, slot, with};
+use super::{Slot, null_array, with};
 use crate::logger::Bridge;
 use crate::sys::*;
-use crate::{Call, Instance};
-use fmi2_slave::abi::{c_str, slice, slice_mut};
+use crate::{Call, Fmi3, Fmi3Calls, Instance};
+use fmi2_slave::abi::{c_str, shared, slice_mut};
 use fmi2_slave::{Interface, Log, Model};
 use std::ffi::CStr;
 
@@ -96,7 +96,7 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
         ));
         return std::ptr::null_mut();
     }
-    new_slot::<M>(bridge, log, Interface::CoSimulation)
+    Slot::<M>::into_raw(bridge, Instance::new(log, Interface::CoSimulation))
 }
 
 /// Why `token` is not this binary's instantiation token, if it is not.
@@ -140,23 +140,6 @@ pub unsafe fn instantiate_other<M: Model>(
     std::ptr::null_mut()
 }
 
-/// fmi3FreeInstance; allowed in every state, so it has no call-order check.
-///
-/// # Safety
-/// `c` as the [module](super) says of an instance.
-pub unsafe fn free_instance<M: Model>(c: fmi3Instance) {
-    // SAFETY: the caller's contract for `c`.
-    if unsafe { slot::<M>(c) }.is_none() {
-        return;
-    }
-    // SAFETY: `c` is a live Box<Slot<M>> (checked above); the tag is overwritten first so that a
-    // second free of the same pointer is refused, best effort. Dropping the slot frees the FMU
-    // states the master did not free.
-    let mut slot = unsafe { Box::from_raw(c.cast::<Slot<M>>()) };
-    slot.tag = FREED;
-    drop(slot);
-}
-
 /// # Safety
 /// `c` as the [module](super) says of an instance; `categories` an array of `n` strings.
 pub unsafe fn set_debug_logging<M: Model>(
@@ -165,32 +148,8 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     categories: *const fmi3String,
 ) -> fmi3Status {
-    const CALL: Call = Call::SetDebugLogging;
-    let body = |inst: &mut Instance<M>| {
-        // SAFETY: the caller's contract for `categories`.
-        let Some(ptrs) = (unsafe { slice(categories, n) }) else {
-            return null_array(inst, CALL);
-        };
-        let mut names: [&CStr; 24] = [c""; 24];
-        if ptrs.len() > names.len() {
-            let why = format!(
-                "{} categories given, at most {} accepted",
-                ptrs.len(),
-                names.len()
-            );
-            return inst.refuse(CALL, &why);
-        }
-        for (slot, &p) in names.iter_mut().zip(ptrs) {
-            // SAFETY: the caller's contract: each category name NULL or NUL-terminated.
-            match unsafe { c_str(p) } {
-                Some(s) => *slot = s,
-                None => return inst.refuse(CALL, "a category name is NULL"),
-            }
-        }
-        inst.set_debug_logging(logging_on, &names[..ptrs.len()])
-    };
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    // SAFETY: the caller's contract.
+    unsafe { shared::set_debug_logging::<M, Fmi3>(c, logging_on, n, categories) }
 }
 
 /// # Safety
@@ -204,27 +163,6 @@ pub unsafe fn enter_initialization_mode<M: Model>(
     let stop = stop_time_defined.then_some(stop_time);
     // SAFETY: the caller's contract for `c`.
     unsafe { with::<M>(c, |inst| inst.enter_initialization_mode(start_time, stop)) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of an instance.
-pub unsafe fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.exit_initialization_mode()) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of an instance.
-pub unsafe fn terminate<M: Model>(c: fmi3Instance) -> fmi3Status {
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.terminate()) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of an instance.
-pub unsafe fn reset<M: Model>(c: fmi3Instance) -> fmi3Status {
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.reset()) }
 }
 
 /// fmi3DoStep; the four outputs are written whatever the status (fmi3Error for a NULL one).
@@ -255,9 +193,9 @@ pub unsafe fn do_step<M: Model>(
         let (Some(event), Some(terminate), Some(early), Some(last)) = outputs else {
             return null_array(inst, Call::DoStep);
         };
-        let (status, outcome) = inst.do_step(t, h);
+        let (status, last_successful_time) = inst.do_step(t, h);
         (event[0], terminate[0], early[0]) = (false, false, false);
-        last[0] = outcome.last_successful_time;
+        last[0] = last_successful_time;
         status
     };
     // SAFETY: the caller's contract for `c`.

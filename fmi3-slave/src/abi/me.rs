@@ -1,10 +1,10 @@
 //! The model-exchange functions at the C ABI: instantiation, Event and Continuous-Time Mode,
 //! time, the continuous states and their derivatives, and the directional derivative.
 
-use super::{new_slot, null_array, with};
+use super::{Slot, null_array, with};
 use crate::sys::*;
-use crate::{Call, Instance};
-use fmi2_slave::abi::{slice, slice_mut};
+use crate::{Call, Counts, Fmi3, Instance};
+use fmi2_slave::abi::{shared, slice, slice_mut};
 use fmi2_slave::{Interface, ModelExchange, Status};
 
 /// fmi3InstantiateModelExchange: NULL, after logging why, for a NULL or empty name, a token
@@ -40,30 +40,7 @@ pub unsafe fn instantiate_model_exchange<M: ModelExchange>(
         ));
         return std::ptr::null_mut();
     }
-    new_slot::<M>(bridge, log, Interface::ModelExchange)
-}
-
-/// fmi3ExitInitializationMode of an FMU with model exchange.
-///
-/// # Safety
-/// `c` as the [module](super) says of an instance.
-pub unsafe fn exit_initialization_mode_me<M: ModelExchange>(c: fmi3Instance) -> fmi3Status {
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.exit_initialization_mode_me()) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of an instance.
-pub unsafe fn enter_event_mode<M: ModelExchange>(c: fmi3Instance) -> fmi3Status {
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.enter_event_mode()) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of an instance.
-pub unsafe fn enter_continuous_time_mode<M: ModelExchange>(c: fmi3Instance) -> fmi3Status {
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.enter_continuous_time_mode()) }
+    Slot::<M>::into_raw(bridge, Instance::new(log, Interface::ModelExchange))
 }
 
 /// fmi3UpdateDiscreteStates; the six outputs are written when it succeeds.
@@ -84,10 +61,10 @@ pub unsafe fn update_discrete_states<M: ModelExchange>(
         let (Some(next), true) = (next, outs.iter().all(Option::is_some)) else {
             return null_array(inst, CALL);
         };
-        match inst.update_discrete_states() {
+        match inst.event_iteration() {
             Ok(u) => {
                 let values = [
-                    u.discrete_states_need_update,
+                    u.new_discrete_states_needed,
                     u.terminate_simulation,
                     u.nominals_changed,
                     u.values_changed,
@@ -113,47 +90,8 @@ pub unsafe fn completed_integrator_step<M: ModelExchange>(
     enter_event_mode: *mut fmi3Boolean,
     terminate: *mut fmi3Boolean,
 ) -> fmi3Status {
-    let body = |inst: &mut Instance<M>| {
-        // SAFETY: the caller's contract for both flags.
-        let flags = unsafe { (slice_mut(enter_event_mode, 1), slice_mut(terminate, 1)) };
-        let (Some(enter), Some(term)) = flags else {
-            return null_array(inst, Call::CompletedIntegratorStep);
-        };
-        match inst.completed_integrator_step() {
-            Ok((e, t)) => {
-                (enter[0], term[0]) = (e, t);
-                Status::Ok
-            }
-            Err(s) => s,
-        }
-    };
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of an instance.
-pub unsafe fn set_time<M: ModelExchange>(c: fmi3Instance, t: fmi3Float64) -> fmi3Status {
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, |inst| inst.set_time(t)) }
-}
-
-/// # Safety
-/// `c` as the [module](super) says of an instance; `x` an array of `n` elements.
-pub unsafe fn set_continuous_states<M: ModelExchange>(
-    c: fmi3Instance,
-    x: *const fmi3Float64,
-    n: usize,
-) -> fmi3Status {
-    let body = |inst: &mut Instance<M>| {
-        // SAFETY: the caller's contract for `x`.
-        let Some(x) = (unsafe { slice(x, n) }) else {
-            return null_array(inst, Call::SetContinuousStates);
-        };
-        inst.set_continuous_states(x)
-    };
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    // SAFETY: the caller's contract.
+    unsafe { shared::completed_integrator_step::<M, Fmi3, _>(c, enter_event_mode, terminate) }
 }
 
 /// The four calls that fill an array of n Float64.
@@ -163,23 +101,17 @@ pub unsafe fn set_continuous_states<M: ModelExchange>(
 pub unsafe fn fill<M: ModelExchange>(
     c: fmi3Instance,
     call: Call,
-    (out, n): (*mut fmi3Float64, usize),
+    out: (*mut fmi3Float64, usize),
 ) -> fmi3Status {
-    let body = |inst: &mut Instance<M>| {
-        // SAFETY: the caller's contract for `out`.
-        let Some(out) = (unsafe { slice_mut(out, n) }) else {
-            return null_array(inst, call);
-        };
-        match call {
-            Call::GetContinuousStates => inst.get_continuous_states(out),
-            Call::GetContinuousStateDerivatives => inst.get_derivatives(out),
-            Call::GetNominalsOfContinuousStates => inst.get_nominals(out),
-            Call::GetEventIndicators => inst.get_event_indicators(out.len()),
-            _ => inst.refuse(call, "not an array of the continuous state"),
-        }
+    let op = |inst: &mut Instance<M>, out: &mut [f64]| match call {
+        Call::GetContinuousStates => inst.get_continuous_states(out),
+        Call::GetContinuousStateDerivatives => inst.get_derivatives(out),
+        Call::GetNominalsOfContinuousStates => inst.get_nominals(out),
+        Call::GetEventIndicators => inst.get_event_indicators(out.len()),
+        _ => inst.refuse(call, "not an array of the continuous state"),
     };
-    // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    // SAFETY: the caller's contract.
+    unsafe { shared::fill::<M, Fmi3>(c, call, out, op) }
 }
 
 /// fmi3GetNumberOfContinuousStates and fmi3GetNumberOfEventIndicators.

@@ -3,7 +3,7 @@
 
 use super::{null_array, with};
 use crate::sys::*;
-use crate::{Call, Instance, Type};
+use crate::{Call, Instance, Type, Values};
 use fmi2_slave::Model;
 use fmi2_slave::abi::{slice, slice_mut};
 
