@@ -3,6 +3,7 @@
 //! life of the loaded binary ([`InfoCell`]). It builds on the description alone, so that the
 //! model contract (`model.rs`) and everything that serves it can use it without a circle.
 
+use crate::access::Access;
 use crate::layout::StateLayout;
 use model_description::ModelDescription;
 use std::sync::atomic::{AtomicPtr, Ordering};
@@ -17,6 +18,8 @@ pub struct FmuInfo {
     pub(crate) instance_tag: u64,
     /// The model-exchange state vector (empty without model exchange).
     pub layout: StateLayout,
+    /// What a get or set may do with each value reference.
+    pub(crate) access: Vec<Access>,
 }
 
 impl FmuInfo {
@@ -30,6 +33,7 @@ impl FmuInfo {
         FmuInfo {
             instance_tag: model_tag(description.model_identifier),
             layout: StateLayout::new(&description),
+            access: Access::table(&description),
             description,
             guid,
             xml,

@@ -220,6 +220,7 @@ impl<M: Model, S: Standard> Instance<M, S> {
     /// fmiXDoStep from `t` by `h`, and where the step ended (its end, or `t` when the model
     /// could not complete it and the state stays at `t`; the instance's time when the call is
     /// refused).
+    #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> (Status, f64) {
         let call = S::CALLS.do_step;
         if let Err(s) = self.guard(call).and_then(|()| self.check_step(t, h)) {
@@ -256,25 +257,39 @@ impl<M: Model, S: Standard> Instance<M, S> {
     /// The communication point is the instance's time (to the project's one time tolerance),
     /// the step positive and finite and not beyond stopTime.
     fn check_step(&mut self, t: f64, h: f64) -> Result<(), Status> {
+        let in_order = t.is_finite() && same_time(t, self.core.time);
+        let positive = h.is_finite() && h > 0.0;
+        let within = self
+            .core
+            .stop_time
+            .is_none_or(|stop| time_reached(stop, t + h));
+        if in_order && positive && within {
+            return Ok(());
+        }
+        Err(self.refuse_step(t, h))
+    }
+
+    /// [`Instance::check_step`]'s refusal, naming the first argument that is wrong.
+    #[cold]
+    #[inline(never)]
+    fn refuse_step(&mut self, t: f64, h: f64) -> Status {
         let name = S::c_name(S::CALLS.do_step);
         if !t.is_finite() || !same_time(t, self.core.time) {
             let expected = self.core.time;
-            return Err(self.fail(format_args!(
+            return self.fail(format_args!(
                 "{name}: expected currentCommunicationPoint = {expected:?} but was {t:?}"
-            )));
+            ));
         }
         if !(h.is_finite() && h > 0.0) {
-            return Err(self.fail(format_args!(
+            return self.fail(format_args!(
                 "{name}: communicationStepSize = {h:?} must be positive and finite"
-            )));
+            ));
         }
-        match self.core.stop_time {
-            Some(stop) if !time_reached(stop, t + h) => Err(self.fail(format_args!(
-                "{name}: step to {:?} goes beyond stopTime = {stop:?}",
-                t + h
-            ))),
-            _ => Ok(()),
-        }
+        let stop = self.core.stop_time.unwrap_or(f64::INFINITY);
+        self.fail(format_args!(
+            "{name}: step to {:?} goes beyond stopTime = {stop:?}",
+            t + h
+        ))
     }
 
     /// fmiXGetFMUstate: a snapshot of everything but the logger.

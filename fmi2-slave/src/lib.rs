@@ -7,6 +7,7 @@
 
 #[doc(hidden)]
 pub mod abi;
+mod access;
 mod continuous;
 #[doc(hidden)]
 pub mod core;

@@ -1,6 +1,7 @@
 //! fmi2Get/SetReal, Integer, Boolean and String on an instance: value-reference, type,
 //! causality and value guards, then the model's value table.
 
+use crate::access::Access;
 use crate::instance::Instance;
 use crate::{Call, Model, SlaveState, Status};
 use model_description::{Causality, Kind, ModelDescription, Variable};
@@ -59,6 +60,26 @@ impl BaseType {
     }
 }
 
+impl BaseType {
+    /// The [`Access`] bit of a variable got and set as this type.
+    #[inline]
+    const fn access(self) -> u8 {
+        match self {
+            BaseType::Real => Access::REAL,
+            BaseType::Integer => Access::INTEGER,
+            BaseType::Boolean => Access::BOOLEAN,
+            // No variable is a String: bits that no variable has together.
+            BaseType::String => Access::REAL | Access::INTEGER,
+        }
+    }
+}
+
+/// The access bits of `vr` in `table` (none for a value reference that names no variable).
+#[inline]
+fn access_of(table: &[Access], vr: u32) -> Access {
+    table.get(vr as usize).copied().unwrap_or(Access::NONE)
+}
+
 impl<M: Model> Instance<M> {
     /// Checks every value reference of a get/set call: known, of the right base type.
     #[inline]
@@ -97,20 +118,26 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2GetReal/Integer/Boolean: `emit(i, value)` receives each value.
+    #[inline]
     pub fn get(&mut self, ty: BaseType, vrs: &[u32], mut emit: impl FnMut(usize, f64)) -> Status {
-        let call = ty.get_call().c_name();
-        if let Err(s) = self.guard(ty.get_call()) {
+        let call = ty.get_call();
+        if let Err(s) = self.guard(call) {
             return s;
         }
+        let table = &M::info().access;
         let mut wants_local = false;
         for &vr in vrs {
-            match self.lookup(call, ty, vr) {
-                Ok(var) => wants_local |= var.causality == Causality::Local,
-                Err(s) => return s,
+            let access = access_of(table, vr);
+            // The bits refuse it: the full check names why.
+            if !access.has(ty.access())
+                && let Err(s) = self.lookup(call.c_name(), ty, vr)
+            {
+                return s;
             }
+            wants_local |= access.has(Access::LOCAL);
         }
         if self.core.state == SlaveState::InitializationMode
-            && let Err(s) = self.configure(ty.get_call())
+            && let Err(s) = self.configure(call)
         {
             return s;
         }
@@ -121,11 +148,7 @@ impl<M: Model> Instance<M> {
         // A non-finite value is never handed out: the inputs or the state are outside what the
         // model can evaluate (a total mass of 0, say), and the master must hear it.
         if let Some(&vr) = vrs.iter().find(|&&vr| !values[vr as usize].is_finite()) {
-            let x = values[vr as usize];
-            let name = M::info().description.variables[vr as usize].name;
-            return self.fail(format_args!(
-                "{call}: '{name}' evaluates to {x} with the current inputs and state"
-            ));
+            return self.refuse_non_finite(call, vr);
         }
         for (i, &vr) in vrs.iter().enumerate() {
             emit(i, values[vr as usize]);
@@ -133,30 +156,48 @@ impl<M: Model> Instance<M> {
         self.finish()
     }
 
+    /// [`Instance::get`]'s refusal of a value that is not finite.
+    #[cold]
+    #[inline(never)]
+    fn refuse_non_finite(&mut self, call: Call, vr: u32) -> Status {
+        let x = self.core.model.values()[vr as usize];
+        let name = M::info().description.variables[vr as usize].name;
+        self.fail(format_args!(
+            "{}: '{name}' evaluates to {x} with the current inputs and state",
+            call.c_name()
+        ))
+    }
+
     /// fmi2SetReal/Integer/Boolean. All-or-nothing: every value is checked before any is
     /// written, so a refused call leaves the instance as it was.
+    #[inline]
     pub fn set(&mut self, ty: BaseType, vrs: &[u32], value: impl Fn(usize) -> f64) -> Status {
-        let call = ty.set_call().c_name();
-        if let Err(s) = self.guard(ty.set_call()) {
+        let call = ty.set_call();
+        if let Err(s) = self.guard(call) {
             return s;
         }
+        let after_init = matches!(
+            self.core.state,
+            SlaveState::StepComplete | SlaveState::EventMode | SlaveState::ContinuousTimeMode
+        );
+        let settable = if after_init {
+            Access::SET_AFTER
+        } else {
+            Access::SET_BEFORE
+        };
+        let table = &M::info().access;
         let mut parameter_changed = false;
         for (i, &vr) in vrs.iter().enumerate() {
-            let var = match self.lookup(call, ty, vr) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
-            if let Err(why) = self.settable(var) {
-                return self.fail(format_args!(
-                    "{call}: cannot set '{}' (vr {vr}): {why}",
-                    var.name
-                ));
-            }
+            let access = access_of(table, vr);
             let x = value(i);
-            if let Err(why) = check_value(&M::info().description, var, x) {
-                return self.fail(format_args!("{call}: refused '{}' = {x}: {why}", var.name));
+            // Of the type, settable now, finite and without bounds: nothing more to check.
+            let plain = access.has(ty.access() | settable) && !access.has(Access::BOUNDED);
+            if !(plain && x.is_finite())
+                && let Err(s) = self.check_set(call, ty, vr, x)
+            {
+                return s;
             }
-            parameter_changed |= var.causality == Causality::Parameter;
+            parameter_changed |= access.has(Access::PARAMETER);
         }
         let values = self.core.model.values_mut();
         for (i, &vr) in vrs.iter().enumerate() {
@@ -165,6 +206,25 @@ impl<M: Model> Instance<M> {
         self.core.needs_configure |= parameter_changed;
         self.core.outputs_stale |= !vrs.is_empty();
         Status::Ok
+    }
+
+    /// Every check of a set of `x` at `vr`, each refusal naming its cause: the value
+    /// reference, the variable's causality in this state, the value's rules.
+    #[cold]
+    #[inline(never)]
+    fn check_set(&mut self, call: Call, ty: BaseType, vr: u32, x: f64) -> Result<(), Status> {
+        let call = call.c_name();
+        let var = self.lookup(call, ty, vr)?;
+        if let Err(why) = self.settable(var) {
+            return Err(self.fail(format_args!(
+                "{call}: cannot set '{}' (vr {vr}): {why}",
+                var.name
+            )));
+        }
+        if let Err(why) = check_value(&M::info().description, var, x) {
+            return Err(self.fail(format_args!("{call}: refused '{}' = {x}: {why}", var.name)));
+        }
+        Ok(())
     }
 
     fn settable(&self, var: &Variable) -> Result<(), &'static str> {

@@ -9,6 +9,7 @@ use crate::{Fmi2, Model};
 /// # Safety
 /// `c` as the [module](super) says of a component; `vr` an array and `out` an output array of
 /// `nvr` elements.
+#[inline]
 unsafe fn get_values<M: Model, T>(
     c: fmi2Component,
     ty: BaseType,
@@ -30,6 +31,7 @@ unsafe fn get_values<M: Model, T>(
 
 /// # Safety
 /// `c` as the [module](super) says of a component; `vr` and `values` arrays of `nvr` elements.
+#[inline]
 unsafe fn set_values<M: Model, T: Copy>(
     c: fmi2Component,
     ty: BaseType,
