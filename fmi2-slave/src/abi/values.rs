@@ -2,13 +2,14 @@
 //! types and the model's f64 value table.
 
 use super::guard::{null_array, slice, slice_mut, with};
-use crate::Model;
 use crate::sys::*;
 use crate::values::BaseType;
+use crate::{Fmi2, Model};
 
 /// # Safety
 /// `c` as the [module](super) says of a component; `vr` an array and `out` an output array of
 /// `nvr` elements.
+#[inline]
 unsafe fn get_values<M: Model, T>(
     c: fmi2Component,
     ty: BaseType,
@@ -25,11 +26,12 @@ unsafe fn get_values<M: Model, T>(
         inst.get(ty, vrs, |i, x| out[i] = convert(x))
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    unsafe { with::<M, Fmi2>(c, body) }
 }
 
 /// # Safety
 /// `c` as the [module](super) says of a component; `vr` and `values` arrays of `nvr` elements.
+#[inline]
 unsafe fn set_values<M: Model, T: Copy>(
     c: fmi2Component,
     ty: BaseType,
@@ -46,7 +48,7 @@ unsafe fn set_values<M: Model, T: Copy>(
         inst.set(ty, vrs, |i| convert(values[i]))
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    unsafe { with::<M, Fmi2>(c, body) }
 }
 
 /// fmi2Get/SetString: the arrays checked, then `op` (this project's FMUs declare no String).
@@ -67,7 +69,7 @@ unsafe fn string_values<M: Model>(
         op(inst, vrs)
     };
     // SAFETY: the caller's contract for `c`.
-    unsafe { with::<M>(c, body) }
+    unsafe { with::<M, Fmi2>(c, body) }
 }
 
 /// # Safety
