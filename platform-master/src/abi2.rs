@@ -1,7 +1,7 @@
 //! The FMI 2.0 C API of a loaded binary (fmi-sys's bindings, loaded with dlopen/LoadLibrary):
 //! the thin unsafe layer of this master.
 
-use crate::slave::{Parameter, Slave};
+use crate::slave::{Exchange, Interface, Parameter, Slave, Values};
 use fmi2_slave::sys::{self, Fmi2Binding, fmi2Component, fmi2FMUstate, fmi2Status};
 use std::ffi::{CString, c_void};
 use std::path::Path;
@@ -31,7 +31,7 @@ fn callbacks() -> Box<sys::fmi2CallbackFunctions> {
     })
 }
 
-/// A co-simulation instance of an FMI 2.0 binary; freed, and the library unloaded, on drop.
+/// An instance of an FMI 2.0 binary, co-simulation or model exchange; freed, and the library unloaded, on drop.
 pub struct Instance {
     name: String,
     lib: Fmi2Binding,
@@ -49,13 +49,14 @@ fn check(name: &str, call: &str, status: fmi2Status) -> Result<(), String> {
 }
 
 impl Instance {
-    /// Loads `library`, instantiates it as `name` with the GUID `guid`, sets `params` and
-    /// initializes it at t = 0.
+    /// Loads `library`, instantiates it for `interface` as `name` with the GUID `guid`, sets
+    /// `params` and initializes it at t = 0.
     pub fn start(
         library: &Path,
         name: &str,
         guid: &str,
         params: &[Parameter],
+        interface: Interface,
     ) -> Result<Instance, String> {
         // SAFETY: loading an FMU binary runs no initialisation code beyond its runtime's.
         let lib = unsafe { Fmi2Binding::new(library) }
@@ -67,7 +68,10 @@ impl Instance {
         let c = unsafe {
             lib.fmi2Instantiate(
                 c_name.as_ptr(),
-                sys::fmi2Type_fmi2CoSimulation,
+                match interface {
+                    Interface::CoSimulation => sys::fmi2Type_fmi2CoSimulation,
+                    Interface::ModelExchange => sys::fmi2Type_fmi2ModelExchange,
+                },
                 c_guid.as_ptr(),
                 c"".as_ptr(),
                 &*functions,
@@ -88,13 +92,23 @@ impl Instance {
         let s = unsafe { inst.lib.fmi2SetupExperiment(inst.c, 0, 0.0, 0.0, 0, 0.0) };
         check(name, "fmi2SetupExperiment", s)?;
         for p in params {
-            let (vr, value) = match *p {
-                Parameter::Integer(vr, v) => (vr, v),
-                Parameter::Enumeration(vr, v) => (vr, v as i32),
-            };
             // SAFETY: one value reference and one value, on the live instance.
-            let s = unsafe { inst.lib.fmi2SetInteger(inst.c, &vr, 1, &value) };
-            check(name, "fmi2SetInteger", s)?;
+            let (call, s) = unsafe {
+                match *p {
+                    Parameter::Integer(vr, v) => (
+                        "fmi2SetInteger",
+                        inst.lib.fmi2SetInteger(inst.c, &vr, 1, &v),
+                    ),
+                    Parameter::Enumeration(vr, v) => (
+                        "fmi2SetInteger",
+                        inst.lib.fmi2SetInteger(inst.c, &vr, 1, &(v as i32)),
+                    ),
+                    Parameter::Real(vr, v) => {
+                        ("fmi2SetReal", inst.lib.fmi2SetReal(inst.c, &vr, 1, &v))
+                    }
+                }
+            };
+            check(name, call, s)?;
         }
         // SAFETY: the live instance, in the order the standard defines.
         let s = unsafe { inst.lib.fmi2EnterInitializationMode(inst.c) };
@@ -106,7 +120,7 @@ impl Instance {
     }
 }
 
-impl Slave for Instance {
+impl Values for Instance {
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), String> {
         assert_eq!(vrs.len(), out.len());
         // SAFETY: both arrays hold vrs.len() elements.
@@ -126,7 +140,9 @@ impl Slave for Instance {
         };
         check(&self.name, "fmi2SetReal", s)
     }
+}
 
+impl Slave for Instance {
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         // SAFETY: the live instance.
         let s = unsafe { self.lib.fmi2DoStep(self.c, t, h, 1) };
@@ -173,6 +189,92 @@ impl Slave for Instance {
         // SAFETY: the state is the FMU's, freed once.
         let s = unsafe { self.lib.fmi2FreeFMUstate(self.c, &mut state) };
         set.and(check(&self.name, "fmi2FreeFMUstate", s))
+    }
+}
+
+impl Exchange for Instance {
+    fn set_time(&mut self, t: f64) -> Result<(), String> {
+        // SAFETY: the live instance.
+        let s = unsafe { self.lib.fmi2SetTime(self.c, t) };
+        check(&self.name, "fmi2SetTime", s)
+    }
+
+    fn set_states(&mut self, x: &[f64]) -> Result<(), String> {
+        // SAFETY: `x` holds x.len() elements.
+        let s = unsafe {
+            self.lib
+                .fmi2SetContinuousStates(self.c, x.as_ptr(), x.len())
+        };
+        check(&self.name, "fmi2SetContinuousStates", s)
+    }
+
+    fn states(&mut self, x: &mut [f64]) -> Result<(), String> {
+        // SAFETY: `x` holds x.len() writable elements.
+        let s = unsafe {
+            self.lib
+                .fmi2GetContinuousStates(self.c, x.as_mut_ptr(), x.len())
+        };
+        check(&self.name, "fmi2GetContinuousStates", s)
+    }
+
+    fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), String> {
+        // SAFETY: `dx` holds dx.len() writable elements.
+        let s = unsafe {
+            self.lib
+                .fmi2GetDerivatives(self.c, dx.as_mut_ptr(), dx.len())
+        };
+        check(&self.name, "fmi2GetDerivatives", s)
+    }
+
+    fn enter_event_mode(&mut self) -> Result<(), String> {
+        // SAFETY: the live instance.
+        let s = unsafe { self.lib.fmi2EnterEventMode(self.c) };
+        check(&self.name, "fmi2EnterEventMode", s)
+    }
+
+    fn event_iteration(&mut self) -> Result<Option<f64>, String> {
+        loop {
+            let mut info = sys::fmi2EventInfo {
+                newDiscreteStatesNeeded: 0,
+                terminateSimulation: 0,
+                nominalsOfContinuousStatesChanged: 0,
+                valuesOfContinuousStatesChanged: 0,
+                nextEventTimeDefined: 0,
+                nextEventTime: 0.0,
+            };
+            // SAFETY: the live instance and a writable event info.
+            let s = unsafe { self.lib.fmi2NewDiscreteStates(self.c, &mut info) };
+            check(&self.name, "fmi2NewDiscreteStates", s)?;
+            if info.terminateSimulation != 0 {
+                return Err(format!(
+                    "{}: fmi2NewDiscreteStates asked to terminate",
+                    self.name
+                ));
+            }
+            if info.newDiscreteStatesNeeded == 0 {
+                // SAFETY: the live instance, in event mode.
+                let s = unsafe { self.lib.fmi2EnterContinuousTimeMode(self.c) };
+                check(&self.name, "fmi2EnterContinuousTimeMode", s)?;
+                return Ok((info.nextEventTimeDefined != 0).then_some(info.nextEventTime));
+            }
+        }
+    }
+
+    fn completed_integrator_step(&mut self) -> Result<(), String> {
+        let (mut enter, mut terminate) = (0, 0);
+        // SAFETY: the live instance and two writable flags.
+        let s = unsafe {
+            self.lib
+                .fmi2CompletedIntegratorStep(self.c, 1, &mut enter, &mut terminate)
+        };
+        check(&self.name, "fmi2CompletedIntegratorStep", s)?;
+        if enter != 0 || terminate != 0 {
+            return Err(format!(
+                "{}: fmi2CompletedIntegratorStep asked for an event or to terminate",
+                self.name
+            ));
+        }
+        Ok(())
     }
 }
 

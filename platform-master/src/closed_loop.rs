@@ -3,7 +3,7 @@
 //! controller, then both steps, plant first, from t_k to t_{k+1}), with every Real output of
 //! both FMUs recorded, and the FMU states of both saved at one point or resumed from there.
 
-use crate::slave::Slave;
+use crate::slave::{Slave, Values};
 use fmu_controller::variables::ControllerVar as C;
 use fmu_plant::variables::PlantVar as P;
 use model_description::{Kind, ModelDescription};
@@ -39,6 +39,35 @@ pub struct Run<'a> {
     pub save_at: Option<(usize, SaveStates<'a>)>,
 }
 
+/// The Gauss-Seidel exchange at one point: x, v -> controller, u -> plant, a -> controller.
+pub fn exchange(
+    plant: &mut (impl Values + ?Sized),
+    controller: &mut (impl Values + ?Sized),
+) -> Result<(), String> {
+    let (mut xv, mut u, mut a) = ([0.0; 2], [0.0], [0.0]);
+    plant.get_real(&[P::X.vr(), P::Vel.vr()], &mut xv)?;
+    controller.set_real(&[C::X.vr(), C::Vel.vr()], &xv)?;
+    controller.get_real(&[C::U.vr()], &mut u)?;
+    plant.set_real(&[P::U.vr()], &u)?;
+    plant.get_real(&[P::A.vr()], &mut a)?;
+    controller.set_real(&[C::A.vr()], &a)
+}
+
+/// The Real outputs of the plant, then the controller's, into `row` (as long as both lists).
+pub fn outputs(
+    plant: &mut (impl Values + ?Sized),
+    controller: &mut (impl Values + ?Sized),
+    row: &mut [f64],
+) -> Result<(), String> {
+    let vrs =
+        |md: &ModelDescription| -> Vec<u32> { real_outputs(md).iter().map(|o| o.0).collect() };
+    let plant_out = vrs(&fmu_plant::fmu_info().description);
+    let controller_out = vrs(&fmu_controller::fmu_info().description);
+    let (p, c) = row.split_at_mut(plant_out.len());
+    plant.get_real(&plant_out, p)?;
+    controller.get_real(&controller_out, c)
+}
+
 /// t_k = k h, as the project's masters and fmpy compute it.
 fn point(k: usize, h: f64) -> f64 {
     k as f64 * h
@@ -50,32 +79,17 @@ pub fn run(
     mut run: Run<'_>,
     mut record: impl FnMut(Vec<f64>) -> Result<(), String>,
 ) -> Result<(), String> {
-    let plant_out: Vec<u32> = real_outputs(&fmu_plant::fmu_info().description)
-        .iter()
-        .map(|o| o.0)
-        .collect();
-    let controller_out: Vec<u32> = real_outputs(&fmu_controller::fmu_info().description)
-        .iter()
-        .map(|o| o.0)
-        .collect();
-    let (mut xv, mut u, mut a) = ([0.0; 2], [0.0], [0.0]);
+    let width = header().len();
     for k in run.first..=run.n {
         if let Some((at, save)) = run.save_at.as_mut()
             && *at == k
         {
             save(plant.serialize_state()?, controller.serialize_state()?)?;
         }
-        plant.get_real(&[P::X.vr(), P::Vel.vr()], &mut xv)?;
-        controller.set_real(&[C::X.vr(), C::Vel.vr()], &xv)?;
-        controller.get_real(&[C::U.vr()], &mut u)?;
-        plant.set_real(&[P::U.vr()], &u)?;
-        plant.get_real(&[P::A.vr()], &mut a)?;
-        controller.set_real(&[C::A.vr()], &a)?;
+        exchange(plant, controller)?;
         let t = point(k, run.h);
-        let mut row = vec![t; 1 + plant_out.len() + controller_out.len()];
-        let (p, c) = row[1..].split_at_mut(plant_out.len());
-        plant.get_real(&plant_out, p)?;
-        controller.get_real(&controller_out, c)?;
+        let mut row = vec![t; width];
+        outputs(plant, controller, &mut row[1..])?;
         record(row)?;
         if k < run.n {
             let dt = point(k + 1, run.h) - t;
@@ -98,7 +112,7 @@ mod tests {
         plant: bool,
     }
 
-    impl Slave for Toy {
+    impl Values for Toy {
         fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), String> {
             if !self.plant {
                 let (x, v) = (
@@ -118,6 +132,9 @@ mod tests {
             }
             Ok(())
         }
+    }
+
+    impl Slave for Toy {
         fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
             if self.plant {
                 let (x, v, u) = (P::X.vr(), P::Vel.vr(), P::U.vr());

@@ -1,27 +1,32 @@
 //! `platform-master`: the paper's closed loop of the two packaged FMUs through the FMI C API of
 //! the binaries for the platform it is built for (x86-64 Linux, Windows under wine, aarch64
 //! Linux under qemu-user), writing a trace that `compare` checks against the linux64 run;
-//! and the FMU-state round trip across platforms (`run --save-state-at`, `resume`).
+//! and the FMU-state round trip across platforms (`run --save-state-at`, `resume`); and the
+//! same loop of both FMUs in model exchange (`me`, fixed-step RK4 by the master).
 //!
 //! ```text
-//! platform-master run    --fmu-dir D --fmi 2|3 --case N --h H --t-end T --out F
+//! platform-master run    --fmu-dir D --fmi 2|3 --case N --h H --t-end T --out F [REALS]
 //!                        [--save-state-at T --state-dir S]
-//! platform-master resume --fmu-dir D --fmi 2|3 --case N --h H --t-end T --out F
+//! platform-master resume --fmu-dir D --fmi 2|3 --case N --h H --t-end T --out F [REALS]
 //!                        --from T --state-dir S
+//! platform-master me     --fmu-dir D --fmi 2|3 --case N --h H --t-end T --out F [REALS]
+//!                        --substeps K   (K RK4 steps between recorded points h apart)
 //! platform-master compare REFERENCE RUN --tolerance R
+//! REALS: [--plant-reals name=value,...] [--controller-reals name=value,...] (Real parameters)
 //! ```
 
 mod abi2;
 mod abi3;
 mod archive;
 mod closed_loop;
+mod me_loop;
 mod platform;
 mod slave;
 mod trace;
 
 use archive::Fmi;
 use model_description::{Kind, ModelDescription};
-use slave::{Parameter, Slave};
+use slave::{Exchange, Interface, Parameter, Slave};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -59,33 +64,57 @@ fn index(t: f64, h: f64) -> usize {
     (t / h).round() as usize
 }
 
+/// An instance of either standard's binary.
+enum Instance {
+    V2(Box<abi2::Instance>),
+    V3(Box<abi3::Instance>),
+}
+
+impl Instance {
+    fn slave(self) -> Box<dyn Slave> {
+        match self {
+            Instance::V2(i) => i,
+            Instance::V3(i) => i,
+        }
+    }
+
+    fn exchange(self) -> Box<dyn Exchange> {
+        match self {
+            Instance::V2(i) => i,
+            Instance::V3(i) => i,
+        }
+    }
+}
+
 /// The FMU `id`'s archive of standard `fmi` in `fmu_dir`, its binary for this platform loaded
-/// and started with `params`.
+/// and started for `interface` with `params`.
 fn start(
     fmu_dir: &Path,
-    fmi: Fmi,
+    (fmi, interface): (Fmi, Interface),
     id: &str,
     params: &[Parameter],
     work: &Path,
-) -> Result<Box<dyn Slave>, String> {
+) -> Result<Instance, String> {
     let archive = match fmi {
         Fmi::V2 => fmu_dir.join(format!("{id}.fmu")),
         Fmi::V3 => fmu_dir.join("3.0").join(format!("{id}.fmu")),
     };
     let unpacked = archive::unpack(&archive, id, fmi, work)?;
     Ok(match fmi {
-        Fmi::V2 => Box::new(abi2::Instance::start(
+        Fmi::V2 => Instance::V2(Box::new(abi2::Instance::start(
             &unpacked.library,
             id,
             &unpacked.token,
             params,
-        )?),
-        Fmi::V3 => Box::new(abi3::Instance::start(
+            interface,
+        )?)),
+        Fmi::V3 => Instance::V3(Box::new(abi3::Instance::start(
             &unpacked.library,
             id,
             &unpacked.token,
             params,
-        )?),
+            interface,
+        )?)),
     })
 }
 
@@ -101,22 +130,145 @@ fn case_parameter(md: &ModelDescription, case: i64) -> Result<Parameter, String>
     }
 }
 
-fn run(resume: bool, args: &[String]) -> Result<(), String> {
-    let opts = options(args)?;
-    let fmu_dir = PathBuf::from(get(&opts, "fmu-dir")?);
-    let fmi = match get(&opts, "fmi")? {
+/// The Real parameters `name=value,...` of option `key`, by the FMU's description `md`.
+fn reals(
+    opts: &HashMap<String, String>,
+    key: &str,
+    md: &ModelDescription,
+) -> Result<Vec<Parameter>, String> {
+    let Some(list) = opts.get(key) else {
+        return Ok(Vec::new());
+    };
+    list.split(',')
+        .map(|item| {
+            let (name, value) = item
+                .split_once('=')
+                .ok_or_else(|| format!("--{key} {item}: expected name=value"))?;
+            let (vr, v) = md
+                .find(name)
+                .ok_or_else(|| format!("--{key}: {} has no variable {name}", md.model_name))?;
+            if !matches!(v.kind, Kind::Real { .. }) {
+                return Err(format!("--{key}: {name} is not a Real"));
+            }
+            let x: f64 = value.parse().map_err(|e| format!("--{key} {item}: {e}"))?;
+            Ok(Parameter::Real(vr, x))
+        })
+        .collect()
+}
+
+/// What `run`, `resume` and `me` share: the archives, the standard, the parameters.
+struct Setup {
+    fmu_dir: PathBuf,
+    fmi: Fmi,
+    case: i64,
+    h: f64,
+    t_end: f64,
+    out: PathBuf,
+    plant_params: Vec<Parameter>,
+    controller_params: Vec<Parameter>,
+    work: PathBuf,
+}
+
+fn setup(opts: &HashMap<String, String>) -> Result<Setup, String> {
+    let fmi = match get(opts, "fmi")? {
         "2" => Fmi::V2,
         "3" => Fmi::V3,
         s => return Err(format!("--fmi {s}: expected 2 or 3")),
     };
-    let case: i64 = get(&opts, "case")?
+    let case: i64 = get(opts, "case")?
         .parse()
         .map_err(|e| format!("--case: {e}"))?;
-    let (h, t_end) = (number(&opts, "h")?, number(&opts, "t-end")?);
+    let (h, t_end) = (number(opts, "h")?, number(opts, "t-end")?);
     if h <= 0.0 {
         return Err("--h must be > 0".into());
     }
-    let out = PathBuf::from(get(&opts, "out")?);
+    let plant_md = &fmu_plant::fmu_info().description;
+    let controller_md = &fmu_controller::fmu_info().description;
+    let mut controller_params = vec![case_parameter(controller_md, case)?];
+    controller_params.extend(reals(opts, "controller-reals", controller_md)?);
+    Ok(Setup {
+        fmu_dir: PathBuf::from(get(opts, "fmu-dir")?),
+        fmi,
+        case,
+        h,
+        t_end,
+        out: PathBuf::from(get(opts, "out")?),
+        plant_params: reals(opts, "plant-reals", plant_md)?,
+        controller_params,
+        work: std::env::temp_dir().join(format!("lugre-platform-master-{}", std::process::id())),
+    })
+}
+
+impl Setup {
+    /// Both FMUs started for `interface`: (plant, controller).
+    fn start(&self, interface: Interface) -> Result<(Instance, Instance), String> {
+        let plant_id = fmu_plant::fmu_info().description.model_identifier;
+        let controller_id = fmu_controller::fmu_info().description.model_identifier;
+        let how = (self.fmi, interface);
+        let plant = start(&self.fmu_dir, how, plant_id, &self.plant_params, &self.work)?;
+        let controller = start(
+            &self.fmu_dir,
+            how,
+            controller_id,
+            &self.controller_params,
+            &self.work,
+        )?;
+        Ok((plant, controller))
+    }
+
+    /// Writes the trace `rows`.
+    fn write(&self, rows: &[Vec<f64>]) -> Result<(), String> {
+        std::fs::write(&self.out, trace::to_csv(&closed_loop::header(), rows))
+            .map_err(|e| format!("cannot write {}: {e}", self.out.display()))
+    }
+
+    /// Runs `body`, then removes the unpacked binaries (the instances are gone by then, and
+    /// their libraries unloaded) and says what was written.
+    fn finish(&self, what: &str, body: impl FnOnce() -> Result<(), String>) -> Result<(), String> {
+        let result = body();
+        let _ = std::fs::remove_dir_all(&self.work);
+        result?;
+        println!(
+            "platform-master ({}): {what} of case {}, FMI {}, written to {}",
+            platform::name(),
+            self.case,
+            if self.fmi == Fmi::V2 { "2.0" } else { "3.0" },
+            self.out.display()
+        );
+        Ok(())
+    }
+}
+
+/// The loop of both FMUs in model exchange: `--substeps` RK4 steps between points `--h` apart.
+fn me(args: &[String]) -> Result<(), String> {
+    let opts = options(args)?;
+    let s = setup(&opts)?;
+    let sub: usize = get(&opts, "substeps")?
+        .parse()
+        .ok()
+        .filter(|k| *k > 0)
+        .ok_or("--substeps: expected a whole number > 0")?;
+    s.finish("model-exchange run", || {
+        let (plant, controller) = s.start(Interface::ModelExchange)?;
+        let (mut plant, mut controller) = (plant.exchange(), controller.exchange());
+        let mut rows = Vec::new();
+        let run = me_loop::Run {
+            h_out: s.h,
+            n: index(s.t_end, s.h),
+            sub,
+        };
+        me_loop::run(plant.as_mut(), controller.as_mut(), run, |row| {
+            rows.push(row);
+            Ok(())
+        })?;
+        s.write(&rows)
+    })
+}
+
+fn run(resume: bool, args: &[String]) -> Result<(), String> {
+    let opts = options(args)?;
+    let s = setup(&opts)?;
+    let h = s.h;
     let state_dir = opts.get("state-dir").map(PathBuf::from);
     let first = if resume {
         index(number(&opts, "from")?, h)
@@ -127,14 +279,10 @@ fn run(resume: bool, args: &[String]) -> Result<(), String> {
         Some(_) => Some(index(number(&opts, "save-state-at")?, h)),
         None => None,
     };
-    let work = std::env::temp_dir().join(format!("lugre-platform-master-{}", std::process::id()));
-    let controller_md = &fmu_controller::fmu_info().description;
-    let params = [case_parameter(controller_md, case)?];
-    let result = (|| {
-        let plant_id = fmu_plant::fmu_info().description.model_identifier;
-        let controller_id = controller_md.model_identifier;
-        let mut plant = start(&fmu_dir, fmi, plant_id, &[], &work)?;
-        let mut controller = start(&fmu_dir, fmi, controller_id, &params, &work)?;
+    let what = if resume { "resumed run" } else { "run" };
+    s.finish(what, || {
+        let (plant, controller) = s.start(Interface::CoSimulation)?;
+        let (mut plant, mut controller) = (plant.slave(), controller.slave());
         let state_file = |who: &str| -> Result<PathBuf, String> {
             Ok(state_dir
                 .as_ref()
@@ -169,7 +317,7 @@ fn run(resume: bool, args: &[String]) -> Result<(), String> {
             controller.as_mut(),
             closed_loop::Run {
                 h,
-                n: index(t_end, h),
+                n: index(s.t_end, h),
                 first,
                 save_at: save_at.map(|k| (k, &mut save as _)),
             },
@@ -178,20 +326,8 @@ fn run(resume: bool, args: &[String]) -> Result<(), String> {
                 Ok(())
             },
         )?;
-        std::fs::write(&out, trace::to_csv(&closed_loop::header(), &rows))
-            .map_err(|e| format!("cannot write {}: {e}", out.display()))
-    })();
-    // The instances are gone (and their libraries unloaded): their files can go.
-    let _ = std::fs::remove_dir_all(&work);
-    result?;
-    println!(
-        "platform-master ({}): {} of case {case}, FMI {}, written to {}",
-        platform::name(),
-        if resume { "resumed run" } else { "run" },
-        if fmi == Fmi::V2 { "2.0" } else { "3.0" },
-        out.display()
-    );
-    Ok(())
+        s.write(&rows)
+    })
 }
 
 /// Compares RUN with REFERENCE; fails if a column differs by more than `--tolerance` of the
@@ -242,8 +378,11 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("run") => run(false, &args[1..]),
         Some("resume") => run(true, &args[1..]),
+        Some("me") => me(&args[1..]),
         Some("compare") => compare(&args[1..]),
-        _ => Err("usage: platform-master run|resume|compare ... (see the source's header)".into()),
+        _ => {
+            Err("usage: platform-master run|resume|me|compare ... (see the source's header)".into())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
