@@ -2,6 +2,7 @@
 //! built on the controller's nominal friction parameters (Table 1).
 
 use crate::params::ControllerParams;
+use ode::math::exp_neg;
 
 /// Nominal LuGre parameters the observer assumes.
 #[allow(non_snake_case)]
@@ -62,13 +63,6 @@ impl NominalFriction {
 /// dtheta1_hat/dt = -gamma1 r(v) z_hat (z_m - z_hat), eq 17.
 pub fn theta1_hat_dot(gamma1: f64, r: f64, z_hat: f64, z_m: f64) -> f64 {
     -gamma1 * r * z_hat * (z_m - z_hat)
-}
-
-/// exp(-a), the same bits as `(-a).exp()`: beyond a = 746 that is 0, and returning it directly
-/// skips libm's underflow path (errno and all), costly when sliding (|v| / vs = 300: a = 9e4).
-#[inline]
-fn exp_neg(a: f64) -> f64 {
-    if a > 746.0 { 0.0 } else { (-a).exp() }
 }
 
 #[cfg(test)]

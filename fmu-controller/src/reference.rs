@@ -1,5 +1,7 @@
 //! The reference trajectory xd(t) and its first two derivatives.
 
+use ode::math;
+
 /// xd, xd' and xd'' at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RefSample {
@@ -38,7 +40,7 @@ impl Reference {
                 omega,
                 phase,
             } => {
-                let (s, c) = (omega * t + phase).sin_cos();
+                let (s, c) = math::sin_cos(omega * t + phase);
                 RefSample {
                     xd: offset + amplitude * s,
                     xd_dot: amplitude * omega * c,

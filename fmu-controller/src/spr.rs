@@ -16,6 +16,7 @@
 
 use crate::params::ControllerParams;
 use nalgebra::{Complex, DMatrix};
+use ode::math;
 use std::fmt;
 
 /// A real polynomial, coefficients in ascending powers, no zero leading coefficient.
@@ -295,12 +296,15 @@ fn worst_real_part(g: &Rational, roots: &[Complex<f64>]) -> (f64, f64) {
     let lo = moduli.clone().fold(f64::INFINITY, f64::min);
     let hi = moduli.fold(0.0, f64::max);
     let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (1.0, 1.0) };
-    let (l0, l1) = (lo.log10() - DECADES_BEYOND, hi.log10() + DECADES_BEYOND);
+    let (l0, l1) = (
+        math::log10(lo) - DECADES_BEYOND,
+        math::log10(hi) + DECADES_BEYOND,
+    );
     let n = (((l1 - l0) * PER_DECADE as f64).ceil() as usize).clamp(1, MAX_SAMPLES);
     let log_w = |i: usize| l0 + (l1 - l0) * i as f64 / n as f64;
     let (mut worst_i, mut worst) = (0, f64::INFINITY);
     for i in 0..=n {
-        let re = g.re_at(10f64.powf(log_w(i)));
+        let re = g.re_at(math::powf(10.0, log_w(i)));
         if re < worst {
             (worst_i, worst) = (i, re);
         }
@@ -313,13 +317,13 @@ fn worst_real_part(g: &Rational, roots: &[Complex<f64>]) -> (f64, f64) {
     let phi = (5f64.sqrt() - 1.0) / 2.0;
     for _ in 0..60 {
         let (c, d) = (b - phi * (b - a), a + phi * (b - a));
-        if g.re_at(10f64.powf(c)) < g.re_at(10f64.powf(d)) {
+        if g.re_at(math::powf(10.0, c)) < g.re_at(math::powf(10.0, d)) {
             b = d;
         } else {
             a = c;
         }
     }
-    let omega = 10f64.powf(0.5 * (a + b));
+    let omega = math::powf(10.0, 0.5 * (a + b));
     let (omega, worst) = (omega, g.re_at(omega).min(worst));
     let at_zero = g.re_at(0.0);
     if at_zero <= worst {

@@ -6,6 +6,8 @@
 //! g(v)  = Fc + (Fs - Fc) exp(-(v/vs)^2)                       (4)
 //! ```
 
+use ode::math::exp_neg;
+
 /// LuGre parameters; `Default` is the paper's Table 1 (sigma1 = sqrt(1e5), see README, "Readings of the paper").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LugreParams {
@@ -142,14 +144,6 @@ impl LugreParams {
     pub fn steady_state_friction_scaled(&self, theta: f64, v: f64) -> f64 {
         self.sigma0 * self.steady_state_z(theta, v) + self.sigma2 * v
     }
-}
-
-/// exp(-a), the same bits as `(-a).exp()`: beyond a = 746 that is 0, and returning it directly
-/// skips libm's underflow path (errno and all), which cost about a sixth of a 1 ms plant step
-/// when sliding (|v| / vs = 300 puts a at 9e4).
-#[inline]
-pub fn exp_neg(a: f64) -> f64 {
-    if a > 746.0 { 0.0 } else { (-a).exp() }
 }
 
 #[cfg(test)]
@@ -303,28 +297,5 @@ mod tests {
         assert_eq!(p.steady_state_friction(0.0), 0.0);
         assert_eq!(sgn(0.0), 0.0);
         assert_eq!(sgn(-0.0), 0.0);
-    }
-}
-
-#[cfg(test)]
-mod exp_neg_tests {
-    #[test]
-    fn the_same_bits_as_exp_of_the_negation() {
-        for a in [
-            0.0,
-            1e-3,
-            1.0,
-            700.0,
-            745.0,
-            745.13,
-            745.2,
-            746.0,
-            746.5,
-            9e4,
-            f64::INFINITY,
-        ] {
-            assert_eq!(super::exp_neg(a).to_bits(), (-a).exp().to_bits(), "a = {a}");
-        }
-        assert!(super::exp_neg(f64::NAN).is_nan());
     }
 }

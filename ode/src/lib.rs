@@ -16,6 +16,7 @@ pub mod dopri5;
 mod fixed;
 mod hybrid;
 mod linalg;
+pub mod math;
 mod rodas4;
 mod rosenbrock;
 #[cfg(test)]

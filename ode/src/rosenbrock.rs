@@ -1,5 +1,6 @@
 //! Error-controlled RODAS4 integration on static nalgebra types (no heap).
 
+use crate::math;
 use crate::rodas4::{AttemptFailure, all_finite, bump, rodas4_step};
 use crate::{Limits, OdeError, OdeSystem, Rosenbrock, Stats, Stepping, Tolerance};
 use nalgebra::{SMatrix, SVector};
@@ -228,7 +229,7 @@ impl StepControl {
     /// After an accepted step of size `h_step` with error `err`: the next size, also kept.
     fn accept(&mut self, h_step: f64, err: f64) -> f64 {
         self.failures = 0;
-        let mut fac = SAFETY * err.powf(-ERR_EXPONENT);
+        let mut fac = SAFETY * math::powf(err, -ERR_EXPONENT);
         // Only full-size steps feed the predictive rule: the ratio of a step shortened to land
         // on t1 to the previous one says nothing about the solution.
         if h_step == self.h {
@@ -237,7 +238,7 @@ impl StepControl {
                 // error trend into account, which avoids most of the rejections of the plain
                 // rule on stiff problems.
                 let fac_gus =
-                    SAFETY * (h_step / h_acc) * (err_acc / (err * err)).powf(ERR_EXPONENT);
+                    SAFETY * (h_step / h_acc) * math::powf(err_acc / (err * err), ERR_EXPONENT);
                 fac = fac.min(fac_gus);
             }
             self.prev_accepted = Some((h_step, err.max(1e-2)));
@@ -256,7 +257,7 @@ impl StepControl {
     fn reject(&mut self, h_step: f64, err: f64, h_min: f64, t: f64) -> Result<(), OdeError> {
         self.failures = 0;
         self.last_rejected = true;
-        self.h = h_step * (SAFETY * err.powf(-ERR_EXPONENT)).max(FAC_MIN);
+        self.h = h_step * (SAFETY * math::powf(err, -ERR_EXPONENT)).max(FAC_MIN);
         if self.h < h_min {
             return Err(OdeError::StepTooSmall { t, h: self.h });
         }
@@ -380,7 +381,7 @@ fn initial_step<S: OdeSystem<N>, const N: usize>(
     let h1 = if dmax <= 1e-15 {
         (h0 * 1e-3).max(1e-6)
     } else {
-        (0.01 / dmax).powf(ERR_EXPONENT)
+        math::powf(0.01 / dmax, ERR_EXPONENT)
     };
     (100.0 * h0).min(h1).min(span)
 }

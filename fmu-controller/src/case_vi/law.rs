@@ -10,17 +10,18 @@
 //! same low-pass filter 1/(Tf s + 1), so the regression holds between filtered signals.
 
 use crate::observer::NominalFriction;
+use ode::math;
 
 /// The smooth sliding shape g(v) tanh(v/v_eps), the friction regressor before filtering (N).
 pub fn sliding_shape(f: &NominalFriction, v: f64, v_eps: f64) -> f64 {
-    f.g(v) * (v / v_eps).tanh()
+    f.g(v) * math::tanh(v / v_eps)
 }
 
 /// d/dv of [`sliding_shape`].
 pub fn sliding_shape_slope(f: &NominalFriction, v: f64, v_eps: f64) -> f64 {
     let s = v / f.vs;
-    let dg = -2.0 * (f.Fs - f.Fc) * s / f.vs * (-s * s).exp();
-    let th = (v / v_eps).tanh();
+    let dg = -2.0 * (f.Fs - f.Fc) * s / f.vs * math::exp(-s * s);
+    let th = math::tanh(v / v_eps);
     dg * th + f.g(v) * (1.0 - th * th) / v_eps
 }
 
