@@ -5,16 +5,20 @@
 # closed loops (30 s, h = 1 ms): natively, under wine 10 (scripts/wine.sh) and under
 # qemu-aarch64. Every trace is compared with the linux64 run of the same loop:
 #
-# - aarch64-linux must be bit-identical (the same IEEE operations; glibc's libm on both): it is,
-#   every column of every run, and its serialized FMU states equal linux64's byte for byte;
-# - win64 within 1e-5 of each column's largest value. The Windows binaries call mingw-w64's libm
-#   (exp, tanh, ... of mingwex/msvcrt), which rounds some results differently from glibc's in the
-#   last bit; every other operation is the same. The loop does not keep those differences at 1e-16:
-#   the FMUs' error-controlled integrators decide on thresholds (step accepted or not), and case
-#   V's mass estimate does not converge, so they grow to (measured) 6.6e-7 of the largest value in
-#   case V (plant.F, u, F_hat) and 4.9e-11 in case VI (plant.a); x stays within 9.1e-11 (V) and
-#   7.8e-16 (VI). Bit-identical Windows results need one libm for every platform in the models
-#   (for instance the `libm` crate for exp/tanh/sin), not a packaging change.
+# every platform must be bit-identical, every column of every run, and the serialized FMU states
+# equal linux64's byte for byte. That holds because the models and their integrators take exp,
+# tanh, sin, cos and pow from one pure-Rust libm (ode/src/math.rs), not from each platform's C
+# libm: with mingw-w64's, whose last bits differ from glibc's, the error-controlled loop grew those
+# bits to 6.6e-7 of a signal's largest value in case V (4.9e-11 in case VI). The rest is IEEE
+# arithmetic and sqrt, the same on every platform.
+#
+# Cases I-IV in co-simulation, and the loop of both FMUs in model exchange (every case, FMI 2.0
+# and 3.0, fixed-step RK4 by the master, platform-master/src/me_loop.rs), are compared the same
+# way over shorter spans, with the load steps and the end of case VI's calibration moved inside
+# them so that every event of the 30 s scenario happens: co-simulation 3 s (loads at 1.5 s and
+# 2.5 s, calibration until 1 s, as in the fmpy model-exchange checks), model exchange 1.5 s
+# (0.5 s, 1 s, 0.4 s) with RK4 at 100 us (10 steps per recorded 1 ms point), below the bristles'
+# stiff rate; qemu makes the model-exchange runs the costly part (about 3 s each).
 #
 # Then the FMU state across platforms: each run serializes both FMUs' states at t = 15 s; the
 # state serialized on linux64 is restored in the win64 and aarch64 binaries and the reverse, each
@@ -47,18 +51,44 @@ master() { # platform, arguments...
     aarch64-linux) qemu-aarch64 -L /usr/aarch64-linux-gnu "$out/bin/aarch64-linux/platform-master" "$@" ;;
   esac
 }
-tolerance() { # platform: see the header
-  case $1 in
-    x86_64-windows) echo 1e-5 ;;
-    *) echo 0 ;;
-  esac
+tolerance() { # platform: 0 for every one, bit-identical (see the header)
+  echo 0
 }
 compare() { # reference, run, tolerance
   "$out/bin/x86_64-linux/platform-master" compare "$1" "$2" --tolerance "$3"
 }
 
 loop="--fmu-dir target/fmu --h 1e-3 --t-end 30"
+cs_short="--fmu-dir target/fmu --h 1e-3 --t-end 3 --plant-reals load1_time=1.5,load2_time=2.5
+  --controller-reals cal_T=1.0"
+me_short="--fmu-dir target/fmu --h 1e-3 --t-end 1.5 --plant-reals load1_time=0.5,load2_time=1
+  --controller-reals cal_T=0.4 --substeps 10"
 status=0
+# Cases I-IV in co-simulation and cases I-VI in model exchange, over the short span.
+for fmi in 2 3; do
+  platforms="x86_64-linux x86_64-windows"
+  [ "$fmi" = 2 ] || platforms="$platforms aarch64-linux"
+  t0=$SECONDS
+  for run in cs1 cs2 cs3 cs4 me1 me2 me3 me4 me5 me6; do
+    name="fmi${fmi}_short_$run" case=${run#??}
+    for p in $platforms; do
+      mkdir -p "$out/$p"
+      if [ "${run%?}" = cs ]; then
+        # shellcheck disable=SC2086
+        master "$p" run $cs_short --fmi "$fmi" --case "$case" --out "$out/$p/$name.csv" >/dev/null \
+          || { status=1; continue; }
+      else
+        # shellcheck disable=SC2086
+        master "$p" me $me_short --fmi "$fmi" --case "$case" --out "$out/$p/$name.csv" >/dev/null \
+          || { status=1; continue; }
+      fi
+      [ "$p" = x86_64-linux ] || compare "$out/x86_64-linux/$name.csv" "$out/$p/$name.csv" \
+        "$(tolerance "$p")" || status=1
+    done
+  done
+  echo "platforms.sh: FMI $fmi cases I-IV (co-simulation, 3 s) and I-VI (model exchange, 1.5 s)" \
+    "took $((SECONDS - t0)) s"
+done
 for fmi in 2 3; do
   platforms="x86_64-linux x86_64-windows"
   [ "$fmi" = 2 ] || platforms="$platforms aarch64-linux"
