@@ -71,6 +71,21 @@ impl Loop<'_> {
         })
     }
 
+    /// One RK4 step from (t, y) to `to`; then both FMUs at the new point, their integrator step
+    /// completed.
+    fn advance(
+        &mut self,
+        t: f64,
+        to: f64,
+        y: &mut [f64],
+        k: &mut [Vec<f64>; 5],
+    ) -> Result<(), String> {
+        self.rk4(t, to - t, y, k)?;
+        self.at(to, y)?;
+        self.plant.completed_integrator_step()?;
+        self.controller.completed_integrator_step()
+    }
+
     /// One classical RK4 step of `h` from (t, y).
     fn rk4(&mut self, t: f64, h: f64, y: &mut [f64], k: &mut [Vec<f64>; 5]) -> Result<(), String> {
         let [k1, k2, k3, k4, tmp] = k;
@@ -132,21 +147,15 @@ pub fn run(
                 // step goes on to t_sub.
                 while let Some(te) = next_event.filter(|te| *te <= t_sub) {
                     if te > t {
-                        lp.rk4(t, te - t, &mut y, &mut k)?;
+                        lp.advance(t, te, &mut y, &mut k)?;
                         t = te;
                     }
-                    lp.at(t, &y)?;
-                    lp.plant.completed_integrator_step()?;
-                    lp.controller.completed_integrator_step()?;
                     next_event = lp.event(t)?;
                     lp.states(&mut y)?;
                 }
                 if t_sub > t {
-                    lp.rk4(t, t_sub - t, &mut y, &mut k)?;
+                    lp.advance(t, t_sub, &mut y, &mut k)?;
                     t = t_sub;
-                    lp.at(t, &y)?;
-                    lp.plant.completed_integrator_step()?;
-                    lp.controller.completed_integrator_step()?;
                 }
             }
         }
