@@ -84,11 +84,12 @@ impl Platform {
                 "run natively by the project's masters, fmpy, fmusim and the other importers"
             }
             Platform::Win64 => {
-                "cross-built with mingw-w64; run under wine 10 by the project's platform master"
+                "cross-built with mingw-w64; run under wine 10 by the project's platform master, \
+                 every case in both interfaces, bit-identical to x86-64 Linux"
             }
             Platform::Aarch64Linux => {
                 "cross-built with zig for glibc 2.17; run under qemu-aarch64 by the project's \
-                 platform master"
+                 platform master, every case in both interfaces, bit-identical to x86-64 Linux"
             }
         }
     }
