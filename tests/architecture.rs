@@ -28,11 +28,7 @@ use std::process::Command;
 /// the crate root. Issue 21 asks for no circle; until they are gone these edges are listed here,
 /// so that any NEW circle fails the test, and so does a listed edge that no longer closes a
 /// circle (remove it then: this list only shrinks).
-const KNOWN_BACK_EDGES: &[(&str, &str, &str)] = &[
-    // Issue 21: `ModelDescription::to_xml` (lib.rs) calls the renderer, xml.rs, which takes the
-    // description and `DescriptionError` from lib.rs.
-    ("model-description", "", "xml"),
-];
+const KNOWN_BACK_EDGES: &[(&str, &str, &str)] = &[];
 
 /// `unsafe` that exists today in a crate whose row says "no", by file and line (trimmed).
 /// Issue 21: a model overrides `Model::release_info` (an `unsafe fn` of fmi2-slave's trait) to

@@ -281,19 +281,6 @@ impl ModelDescription {
         deps.dedup();
         deps
     }
-
-    /// The GUID: a hash of the rendered description without its GUID, so that any change to the
-    /// variables, units, structure or capabilities changes it.
-    pub fn guid(&self) -> Result<String, DescriptionError> {
-        let body = xml::render(self, None)?;
-        Ok(content_guid(body.as_bytes()))
-    }
-
-    /// The complete `modelDescription.xml`, GUID included.
-    pub fn to_xml(&self) -> Result<String, DescriptionError> {
-        let guid = self.guid()?;
-        xml::render(self, Some(&guid))
-    }
 }
 
 /// Declares an FMU's variables once: an enum whose discriminants are the value references, and

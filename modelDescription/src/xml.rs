@@ -2,11 +2,26 @@
 
 use crate::{
     Causality, DependencyKind, DescriptionError, Initial, Kind, ModelDescription, UnitElements,
-    Variability, write_unit_definitions,
+    Variability, content_guid, write_unit_definitions,
 };
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, Event};
 use std::io;
+
+impl ModelDescription {
+    /// The GUID: a hash of the rendered description without its GUID, so that any change to the
+    /// variables, units, structure or capabilities changes it.
+    pub fn guid(&self) -> Result<String, DescriptionError> {
+        let body = render(self, None)?;
+        Ok(content_guid(body.as_bytes()))
+    }
+
+    /// The complete `modelDescription.xml`, GUID included.
+    pub fn to_xml(&self) -> Result<String, DescriptionError> {
+        let guid = self.guid()?;
+        render(self, Some(&guid))
+    }
+}
 
 /// Shortest text that reads back as the same f64 (Rust's `{:?}` is round-trip exact).
 pub(crate) fn real(x: f64) -> String {
