@@ -30,17 +30,10 @@ use std::process::Command;
 /// circle (remove it then: this list only shrinks).
 const KNOWN_BACK_EDGES: &[(&str, &str, &str)] = &[];
 
-/// `unsafe` that exists today in a crate whose row says "no", by file and line (trimmed).
-/// Issue 21: a model overrides `Model::release_info` (an `unsafe fn` of fmi2-slave's trait) to
-/// free its description when the FMU binary is unloaded; the trait could take the `InfoCell`
-/// instead and keep the `unsafe` in the FMI layer. Listed so that any other `unsafe` fails, and
-/// a listed one that has gone fails too.
-const KNOWN_UNSAFE: &[(&str, &str)] = &[
-    ("fmu-plant/src/fmu.rs", "unsafe fn release_info() {"),
-    ("fmu-plant/src/fmu.rs", "unsafe { INFO.release() }"),
-    ("fmu-controller/src/fmu.rs", "unsafe fn release_info() {"),
-    ("fmu-controller/src/fmu.rs", "unsafe { INFO.release() }"),
-];
+/// `unsafe` that exists today in a crate whose row says "no", by file and line (trimmed): none.
+/// Listed here it would be an exception the test tolerates; the list only shrinks, and a listed
+/// line that has gone fails the test too.
+const KNOWN_UNSAFE: &[(&str, &str)] = &[];
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -163,11 +163,13 @@ macro_rules! __fmi2_common_exports {
             #[unsafe(link_section = ".fini_array")]
             static RELEASE_INFO: extern "C" fn() = {
                 extern "C" fn release_info() {
-                    // SAFETY: the binary is being unloaded: no FMI call is running or will run
-                    // on the code and data of this load (FMI 2.0: the master frees its
-                    // instances before unloading), and no instance keeps a reference to the
-                    // description across calls.
-                    unsafe { <$model as $crate::Model>::release_info() }
+                    if let Some(cell) = <$model as $crate::Model>::info_cell() {
+                        // SAFETY: the binary is being unloaded: no FMI call is running or will run
+                        // on the code and data of this load (FMI 2.0: the master frees its
+                        // instances before unloading), and no instance keeps a reference to the
+                        // description across calls.
+                        unsafe { cell.release() }
+                    }
                 }
                 release_info
             };

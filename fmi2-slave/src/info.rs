@@ -42,7 +42,7 @@ impl FmuInfo {
 }
 
 /// Where a model keeps its [`FmuInfo`]: built at the first use after the FMU binary is loaded
-/// and freed when it is unloaded ([`crate::export_fmi2!`] registers [`Model::release_info`] as
+/// and freed when it is unloaded ([`crate::export_fmi2!`] frees the cell of [`Model::info_cell`] as
 /// a destructor of the binary), so a master that loads and unloads the binary again and again
 /// (the `fmi` crate does so around every instance) does not leak a description each time.
 pub struct InfoCell {

@@ -14,12 +14,12 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// across FMI calls.
     fn info() -> &'static FmuInfo;
 
-    /// Frees what [`Model::info`] built; [`crate::export_fmi2!`] calls it when the FMU binary
-    /// is unloaded. Default: nothing (for a description that lives as long as the process).
-    ///
-    /// # Safety
-    /// No reference returned by [`Model::info`] may be used afterwards.
-    unsafe fn release_info() {}
+    /// The cell [`Model::info`] builds its description in, if it has one: the export macros
+    /// free it when the FMU binary is unloaded (the `unsafe` stays in the FMI layer). Default:
+    /// none, for a description that lives as long as the process.
+    fn info_cell() -> Option<&'static crate::InfoCell> {
+        None
+    }
 
     /// A model with every variable at its start value.
     fn new() -> Self;
@@ -170,7 +170,7 @@ pub fn describe(
 /// Declares an FMU's description once, in its model crate: `description()`, built from the
 /// fields given and the variable table, and `fmu_info()`, that description with its XML and GUID,
 /// built once per process, kept in a `static INFO` of the calling module (which
-/// `Model::release_info` frees when the binary is unloaded, see [`InfoCell`]).
+/// the FMI layer frees when the binary is unloaded (`Model::info_cell`), see [`InfoCell`]).
 ///
 /// `experiment: (start, stop, step)` is the default experiment; the version is the calling
 /// crate's; `model_exchange: ModelExchangeCapabilities { .. }` (optional, last) declares the
@@ -209,7 +209,7 @@ macro_rules! fmu_description {
             INFO.get_or_init(|| $crate::FmuInfo::new(description()))
         }
 
-        /// Where [`fmu_info`] keeps it; `Model::release_info` frees it at unload.
+        /// Where [`fmu_info`] keeps it; the FMI layer frees it at unload (`Model::info_cell`).
         static INFO: $crate::InfoCell = $crate::InfoCell::new();
     };
 }

@@ -300,10 +300,12 @@ macro_rules! __fmi3_common_exports {
             #[unsafe(link_section = ".fini_array")]
             static RELEASE_INFO: extern "C" fn() = {
                 extern "C" fn release_info() {
-                    // SAFETY: the binary is being unloaded: no FMI call is running or will run
-                    // on the code and data of this load, and no instance keeps a reference to
-                    // the description across calls.
-                    unsafe { <$model as $crate::__fmi2_slave::Model>::release_info() }
+                    if let Some(cell) = <$model as $crate::__fmi2_slave::Model>::info_cell() {
+                        // SAFETY: the binary is being unloaded: no FMI call is running or will run
+                        // on the code and data of this load, and no instance keeps a reference to
+                        // the description across calls.
+                        unsafe { cell.release() }
+                    }
                 }
                 release_info
             };

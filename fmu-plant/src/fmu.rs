@@ -81,9 +81,8 @@ impl Model for LuGreMover {
         fmu_info()
     }
 
-    unsafe fn release_info() {
-        // SAFETY: the caller's guarantee (the FMU binary is being unloaded).
-        unsafe { INFO.release() }
+    fn info_cell() -> Option<&'static fmi2_slave::InfoCell> {
+        Some(&INFO)
     }
 
     fn new() -> Self {
