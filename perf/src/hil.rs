@@ -476,3 +476,21 @@ pub fn work_bound(h: f64) -> Result<String, String> {
     }
     Ok(s)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn worst_names_the_case_and_time_and_leaves_out_each_cases_first_step() {
+        // Two cases of 4 steps at h = 1 ms: case 1's first step is the longest of all, case 2's
+        // third (t = 2 ms) the longest of the rest.
+        let ns = [9000, 100, 200, 300, 8000, 400, 700, 500];
+        let w = Worst::of(&ns, 4, 1e-3);
+        assert_eq!(w.at, "case 1, t = 0.000 s");
+        assert!((w.warm_max - 0.7).abs() < 1e-12, "{}", w.warm_max);
+        let w = Worst::of(&[100, 200, 5000, 300, 1, 2, 3, 4], 4, 1e-3);
+        assert_eq!(w.at, "case 1, t = 0.002 s");
+        assert!((w.warm_max - 5.0).abs() < 1e-12, "{}", w.warm_max);
+    }
+}
