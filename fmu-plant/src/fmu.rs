@@ -147,6 +147,7 @@ impl Model for LuGreMover {
     /// x, v and z are the state itself: a get of only those (the master's read after every
     /// step) copies them and leaves a, F, M, theta and the derivatives to the next get that
     /// asks for one, which saves evaluating the friction law.
+    #[inline]
     fn refresh_outputs(&mut self, t: f64, vrs: &[u32]) -> bool {
         const STATE: [u32; 3] = [P::X.vr(), P::Vel.vr(), P::Z.vr()];
         if let Some(plant) = &self.plant
@@ -164,6 +165,7 @@ impl Model for LuGreMover {
         true
     }
 
+    #[inline]
     fn do_step(&mut self, t: f64, h: f64, log: &mut Log) -> Result<(), String> {
         let Some(plant) = &mut self.plant else {
             return Err("the plant is not initialized".into());

@@ -328,6 +328,7 @@ impl Plant {
     }
 
     /// State [x, v, z].
+    #[inline]
     pub fn state(&self) -> [f64; 3] {
         [self.y[0], self.y[1], self.y[2]]
     }

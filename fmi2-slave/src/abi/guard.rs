@@ -166,18 +166,26 @@ pub unsafe fn with_slot<M: Model, S: Standard>(
     slot.instance.log_mut().take_worst();
     match catch_unwind(AssertUnwindSafe(|| body(&mut *slot))) {
         Ok(status) => status.to_sys(),
-        Err(panic) => {
-            let what = panic_message(&panic);
-            let inst = &mut slot.instance;
-            inst.set_fatal();
-            inst.log_mut()
-                .status(Status::Fatal, format_args!("internal error: {what}"));
-            Status::Fatal.to_sys()
-        }
+        Err(panic) => fatal(&mut slot.instance, &*panic),
     }
 }
 
-fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
+/// [`with_slot`] after a panic in the body: the instance left in state Fatal, the panic's
+/// message logged. Out of line, so the success path of every call carries none of it.
+#[cold]
+#[inline(never)]
+fn fatal<M: Model, S: Standard>(
+    inst: &mut Instance<M, S>,
+    panic: &(dyn std::any::Any + Send),
+) -> fmi2Status {
+    let what = panic_message(panic);
+    inst.set_fatal();
+    inst.log_mut()
+        .status(Status::Fatal, format_args!("internal error: {what}"));
+    Status::Fatal.to_sys()
+}
+
+fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = panic.downcast_ref::<&str>() {
         (*s).to_owned()
     } else if let Some(s) = panic.downcast_ref::<String>() {
