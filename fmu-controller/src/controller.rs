@@ -170,39 +170,55 @@ impl Controller {
         }
     }
 
-    /// Case VI: the outputs at `t` for the inputs a step from `t_k` < `t` integrated with, when
-    /// no newer ones were set since: those of the end of that step, x and v (and an external
-    /// reference) extended to `t` as the step extended them. A master that reads u before it
-    /// sets the new measurements (Jacobi; Gauss-Seidel, the controller first) then gives the
-    /// plant the u of the measurement at `t` to second order in h, not of the one a step old:
-    /// through the observer's sigma1 (v - k e) the old one is short by about sigma1 (a - k v) h,
-    /// an inertia and a negative damping the plant does not have. Cases I-V:
+    /// Case VI: the outputs at `t` after a step from `t_k` < `t` that integrated with the inputs
+    /// `stepped`, the inputs now being `raw`. Each measurement the master has not set anew since
+    /// (x, v, and an external reference's x_ref, v_ref, a_ref) is the step's extension of it to
+    /// `t`; one set anew is taken as set. A master that reads u before it sets the new
+    /// measurements (Jacobi; Gauss-Seidel, the controller first) then gives the plant the u of
+    /// the measurement at `t` to second order in h, not of the one a step old: through the
+    /// observer's sigma1 (v - k e) the old one is short by about sigma1 (a - k v) h, an inertia
+    /// and a negative damping the plant does not have. Input by input, so that an output moves
+    /// only with the inputs its declared dependencies name (setting `a` changes no output). A
+    /// master that has set every input anew gets [`Controller::outputs`] exactly. Cases I-V:
     /// [`Controller::outputs`].
     pub fn outputs_after_step(
         &self,
         t: f64,
         raw: &ControllerInputs,
         t_k: f64,
+        stepped: &ControllerInputs,
     ) -> ControllerOutputs {
         let Some(vi) = &self.vi else {
             return self.outputs(t, raw);
         };
         let p = &self.params;
-        let inputs = &protection::condition(&p.protection, raw).0;
-        let held = self.held(t_k, inputs, 0.0, p.measurement_hold);
+        let pr = &p.protection;
+        let now = &protection::condition(pr, raw).0;
+        let then = &protection::condition(pr, stepped).0;
+        let held = self.held(t_k, then, 0.0, p.measurement_hold);
         // Extended over a long step, x and v (and an external reference) may leave the ranges
         // the inputs are clamped into: clamped again, the outputs keep their declared bounds.
-        let pr = &p.protection;
         let ms = held.measured.at(t);
-        let (x, v) = (
-            ms.x.clamp(-pr.x_max, pr.x_max),
-            ms.v.clamp(-pr.v_max, pr.v_max),
-        );
-        let mut rs = held.reference.at(t);
-        if p.external_reference {
-            rs.xd = rs.xd.clamp(-pr.x_max, pr.x_max);
-            rs.xd_dot = rs.xd_dot.clamp(-pr.v_max, pr.v_max);
-        }
+        let pick = |same: bool, extended: f64, set: f64, max: f64| {
+            if same { extended.clamp(-max, max) } else { set }
+        };
+        let x = pick(raw.x == stepped.x, ms.x, now.x, pr.x_max);
+        let v = pick(raw.v == stepped.v, ms.v, now.v, pr.v_max);
+        let ref_same = [
+            raw.x_ref == stepped.x_ref,
+            raw.v_ref == stepped.v_ref,
+            raw.a_ref == stepped.a_ref,
+        ];
+        let rs = if p.external_reference && ref_same.contains(&true) {
+            let ext = held.reference.at(t);
+            RefSample {
+                xd: pick(ref_same[0], ext.xd, now.x_ref, pr.x_max),
+                xd_dot: pick(ref_same[1], ext.xd_dot, now.v_ref, pr.v_max),
+                xd_ddot: if ref_same[2] { ext.xd_ddot } else { now.a_ref },
+            }
+        } else {
+            self.reference_sample(t, now)
+        };
         clamp_u(vi.outputs(p, x, v, &rs), pr.u_max)
     }
 

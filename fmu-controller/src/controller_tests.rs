@@ -530,7 +530,7 @@ fn case_vi_outputs_after_a_step_are_those_of_its_end() {
         v: 0.05 + 0.3 * h,
         ..inputs
     };
-    let after = vi.outputs_after_step(t_k + h, &inputs, t_k);
+    let after = vi.outputs_after_step(t_k + h, &inputs, t_k, &inputs);
     let direct = vi.outputs(t_k + h, &end);
     assert!((after.u - direct.u).abs() <= 1e-12 * direct.u.abs().max(1.0));
     assert!((after.e - direct.e).abs() <= 1e-15);
@@ -547,7 +547,50 @@ fn case_vi_outputs_after_a_step_are_those_of_its_end() {
     let u = v.outputs(t_k, &inputs).u;
     v.step(t_k, h, &inputs, u).unwrap();
     assert_eq!(
-        v.outputs_after_step(t_k + h, &inputs, t_k),
+        v.outputs_after_step(t_k + h, &inputs, t_k, &inputs),
         v.outputs(t_k + h, &inputs)
     );
+}
+
+/// After a step, each input is extended or taken as set on its own: a set `a` (which no output
+/// depends on) moves nothing, a set x moves e to the new x, and a master that sets every input
+/// anew gets exactly the outputs of those inputs.
+#[test]
+fn case_vi_outputs_after_a_step_extend_each_input_not_set_anew() {
+    for external_reference in [false, true] {
+        let stepped = ControllerInputs {
+            x: 0.42,
+            v: 0.05,
+            a: 0.3,
+            x_ref: 0.4,
+            v_ref: 0.06,
+            a_ref: -0.2,
+        };
+        let (t_k, h) = (5.3, 1e-3);
+        let mut vi = Controller::new(ControllerParams {
+            case: ControlCase::MassFrictionEstimator,
+            external_reference,
+            ..Default::default()
+        })
+        .unwrap();
+        let u = vi.outputs(t_k, &stepped).u;
+        vi.step(t_k, h, &stepped, u).unwrap();
+        let t = t_k + h;
+        let after = |now: &ControllerInputs| vi.outputs_after_step(t, now, t_k, &stepped);
+        let none_set = after(&stepped);
+        let a_set = after(&ControllerInputs { a: 7.0, ..stepped });
+        assert_eq!(a_set, none_set, "external_reference = {external_reference}");
+        let x_set = after(&ControllerInputs { x: 0.5, ..stepped });
+        assert_eq!(x_set.e, 0.5 - none_set.x_ref);
+        assert_ne!(x_set.u, none_set.u);
+        let fresh = ControllerInputs {
+            x: 0.43,
+            v: 0.051,
+            a: 0.2,
+            x_ref: 0.41,
+            v_ref: 0.061,
+            a_ref: -0.21,
+        };
+        assert_eq!(after(&fresh), vi.outputs(t, &fresh));
+    }
 }

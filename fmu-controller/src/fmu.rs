@@ -455,8 +455,9 @@ fn stepped_from(s: &[f64]) -> Result<Option<(f64, ControllerInputs)>, String> {
     }
 }
 
-/// The outputs at `t` for `inputs`: those of the end of the last step (`stepped`: its start and
-/// inputs) while no other inputs were set since, else those of the inputs at `t`.
+/// The outputs at `t` for `inputs`: after a step (`stepped`: its start and inputs), each
+/// measurement not set anew since is that step's extension of it to `t`
+/// ([`Controller::outputs_after_step`]); before any step, those of the inputs at `t`.
 fn outputs_now(
     c: &Controller,
     t: f64,
@@ -464,7 +465,7 @@ fn outputs_now(
     stepped: Option<(f64, ControllerInputs)>,
 ) -> crate::controller::ControllerOutputs {
     match stepped {
-        Some((t_k, given)) if given == *inputs && t_k < t => c.outputs_after_step(t, inputs, t_k),
+        Some((t_k, given)) if t_k < t => c.outputs_after_step(t, inputs, t_k, &given),
         _ => c.outputs(t, inputs),
     }
 }
