@@ -14,11 +14,35 @@ pub fn exp(x: f64) -> f64 {
     libm::exp(x)
 }
 
-/// e^-a. Beyond a = 746 that is 0; returning it directly skips the underflow path, which is
-/// costly when the mover slides (|v| / vs = 300 puts a at 9e4).
+/// Beyond this a, [`exp_neg`] is 0: e^-100 < 2^-144, so that added to an O(1) level it is
+/// below that level's last bit by a factor 2^90 and more.
+pub const EXP_NEG_CUTOFF: f64 = 100.0;
+
+/// e^-a, or 0 beyond a = [`EXP_NEG_CUTOFF`]. The models use it for the Stribeck term
+/// Fc + (Fs - Fc) e^-(v/vs)^2 and its derivative, where Fc > 0 absorbs anything smaller than
+/// 2^-53 Fc: the results are the same bits as with e^-a itself (for Fs / Fc under 2^90).
+/// What the cutoff saves is subnormal arithmetic: between a = 354 and 746, e^-a, its products
+/// with the states and the Jacobian's products of two such terms in the LU elimination fall
+/// below the smallest normal double, and each operation on one takes a microcode assist on
+/// x86 (tens to hundreds of cycles). At every velocity reversal of the mover a fixed-cost plant
+/// step cost 2.4 times its median from that alone. Returning early also skips the underflow
+/// path while the mover slides (|v| / vs = 300 puts a at 9e4).
 #[inline]
 pub fn exp_neg(a: f64) -> f64 {
-    if a > 746.0 { 0.0 } else { libm::exp(-a) }
+    if a > EXP_NEG_CUTOFF {
+        0.0
+    } else {
+        libm::exp(-a)
+    }
+}
+
+/// x^(1/4), as two square roots: the step-size controllers raise error ratios to 1/4 on every
+/// step, and IEEE 754 rounds sqrt correctly on every target, so this is as portable as `pow` at
+/// a tenth of the portable `pow`'s work (within 1 unit in the last place of it; the error ratio
+/// needs far less). Infinity for infinity, 0 for 0, NaN below 0.
+#[inline]
+pub fn quarter_root(x: f64) -> f64 {
+    x.sqrt().sqrt()
 }
 
 /// tanh x.
@@ -83,16 +107,36 @@ mod tests {
         );
     }
 
+    /// Within one unit in the last place of pow(x, 1/4) over the error ratios a controller
+    /// meets (1e-12 to 1e12), and exact where x is a fourth power of a power of two.
     #[test]
-    fn exp_neg_is_exp_of_minus_a_and_zero_past_underflow() {
-        let around_underflow = [745.0, 745.13, 745.2, 746.0, 746.5, 9e4, f64::INFINITY];
-        for a in [0.0, 1e-3, 0.5, 1.0, 30.0, 700.0]
-            .into_iter()
-            .chain(around_underflow)
-        {
+    fn quarter_root_is_pow_one_quarter() {
+        let mut worst = 0;
+        for k in 0..200_000 {
+            let x = powf(10.0, -12.0 + 24.0 * k as f64 / 200_000.0);
+            worst = worst.max(ulps(quarter_root(x), powf(x, 0.25)));
+        }
+        assert!(worst <= 1, "{worst} ulps");
+        for (x, r) in [(16.0, 2.0), (0.0625, 0.5), (1.0, 1.0), (0.0, 0.0)] {
+            assert_eq!(quarter_root(x), r);
+        }
+        assert_eq!(quarter_root(f64::INFINITY), f64::INFINITY);
+        assert!(quarter_root(-1.0).is_nan());
+    }
+
+    #[test]
+    fn exp_neg_is_exp_of_minus_a_up_to_the_cutoff_and_zero_beyond() {
+        for a in [0.0, 1e-3, 0.5, 1.0, 30.0, 99.9, EXP_NEG_CUTOFF] {
             assert_eq!(exp_neg(a).to_bits(), exp(-a).to_bits(), "a = {a}");
         }
-        assert_eq!(exp_neg(9e4), 0.0);
+        for a in [100.000_000_1, 354.0, 708.4, 745.13, 746.0, 9e4, f64::INFINITY] {
+            assert_eq!(exp_neg(a), 0.0, "a = {a}");
+        }
+        // What is left out is absorbed by an O(1) level with 90 bits to spare ...
+        assert!(exp(-EXP_NEG_CUTOFF) < 2f64.powi(-144));
+        assert_eq!(1.0 + exp(-EXP_NEG_CUTOFF) * 2f64.powi(90), 1.0);
+        // ... and the square of what is kept is a normal double, 200 decades above the smallest.
+        assert!(exp(-EXP_NEG_CUTOFF).powi(2) > 1e200 * f64::MIN_POSITIVE);
         assert!(exp_neg(f64::NAN).is_nan());
         assert_eq!(exp(0.0), 1.0);
         assert_eq!(tanh(0.0), 0.0);

@@ -11,8 +11,8 @@ const SAFETY: f64 = 0.9;
 const FAC_MIN: f64 = 0.2;
 /// Largest growth per accepted step.
 const FAC_MAX: f64 = 6.0;
-/// The embedded solution has order 3, so the estimate scales as h^4.
-const ERR_EXPONENT: f64 = 0.25;
+// The embedded solution has order 3, so the estimate scales as h^4: the controller takes
+// fourth roots of error ratios (`math::quarter_root`).
 /// Shrink applied when an attempt produced non-finite values or a singular matrix: a too large
 /// step can overflow (exp of a large argument) or hit 1/(h gamma) = an eigenvalue of J.
 const FAC_FAILURE: f64 = 0.25;
@@ -229,7 +229,7 @@ impl StepControl {
     /// After an accepted step of size `h_step` with error `err`: the next size, also kept.
     fn accept(&mut self, h_step: f64, err: f64) -> f64 {
         self.failures = 0;
-        let mut fac = SAFETY * math::powf(err, -ERR_EXPONENT);
+        let mut fac = SAFETY / math::quarter_root(err);
         // Only full-size steps feed the predictive rule: the ratio of a step shortened to land
         // on t1 to the previous one says nothing about the solution.
         if h_step == self.h {
@@ -237,8 +237,7 @@ impl StepControl {
                 // Gustafsson's predictive controller (HW II, IV.8, as in RODAS): takes the
                 // error trend into account, which avoids most of the rejections of the plain
                 // rule on stiff problems.
-                let fac_gus =
-                    SAFETY * (h_step / h_acc) * math::powf(err_acc / (err * err), ERR_EXPONENT);
+                let fac_gus = SAFETY * (h_step / h_acc) * math::quarter_root(err_acc / (err * err));
                 fac = fac.min(fac_gus);
             }
             self.prev_accepted = Some((h_step, err.max(1e-2)));
@@ -257,7 +256,7 @@ impl StepControl {
     fn reject(&mut self, h_step: f64, err: f64, h_min: f64, t: f64) -> Result<(), OdeError> {
         self.failures = 0;
         self.last_rejected = true;
-        self.h = h_step * (SAFETY * math::powf(err, -ERR_EXPONENT)).max(FAC_MIN);
+        self.h = h_step * (SAFETY / math::quarter_root(err)).max(FAC_MIN);
         if self.h < h_min {
             return Err(OdeError::StepTooSmall { t, h: self.h });
         }
@@ -381,7 +380,7 @@ fn initial_step<S: OdeSystem<N>, const N: usize>(
     let h1 = if dmax <= 1e-15 {
         (h0 * 1e-3).max(1e-6)
     } else {
-        math::powf(0.01 / dmax, ERR_EXPONENT)
+        math::quarter_root(0.01 / dmax)
     };
     (100.0 * h0).min(h1).min(span)
 }

@@ -50,9 +50,9 @@ typedef struct {
 
 /* RODAS4, transformed coefficients (Hairer & Wanner, RODAS METH = 1). */
 #define STAGES 6
-/* exp(-a), the same bits as exp(-a): beyond a = 746 that is 0, returned without libm's
- * underflow path (errno), as the Rust plant does. */
-static double exp_neg(double a) { return a > 746.0 ? 0.0 : exp(-a); }
+/* exp(-a), or 0 beyond a = 100 (e^-100 < 2^-144), as the Rust plant does (ode/src/math.rs
+ * exp_neg): no subnormal arithmetic, no underflow path (errno). */
+static double exp_neg(double a) { return a > 100.0 ? 0.0 : exp(-a); }
 
 static const double GAMMA = 0.25;
 static const double A[STAGES][STAGES - 1] = {
@@ -73,7 +73,9 @@ static const double CC[STAGES][STAGES - 1] = {
      -0.6058818238834054e1},
 };
 
-static const double SAFETY = 0.9, FAC_MIN = 0.2, FAC_MAX = 6.0, ERR_EXPONENT = 0.25;
+static const double SAFETY = 0.9, FAC_MIN = 0.2, FAC_MAX = 6.0;
+/* x^(1/4) as two correctly rounded square roots, as ode/src/math.rs quarter_root. */
+static double quarter_root(double x) { return sqrt(sqrt(x)); }
 static const double FAC_FAILURE = 0.25;
 static const unsigned MAX_FAILURES = 8;
 
@@ -247,7 +249,7 @@ static double initial_step(const sys_t *s, const double y[3], const double f0[3]
     if (dmax <= 1e-15) {
         h1 = h0 * 1e-3 > 1e-6 ? h0 * 1e-3 : 1e-6;
     } else {
-        h1 = pow(0.01 / dmax, ERR_EXPONENT);
+        h1 = quarter_root(0.01 / dmax);
     }
     double h = 100.0 * h0;
     if (h1 < h) h = h1;
@@ -302,11 +304,11 @@ static int integrate(lp_plant *p, const sys_t *s, double t0, double t1, double y
                 accepted++;
                 t = last ? t1 : t + h_step;
                 yc[0] = y_new[0]; yc[1] = y_new[1]; yc[2] = y_new[2];
-                double fac = SAFETY * pow(err, -ERR_EXPONENT);
+                double fac = SAFETY / quarter_root(err);
                 if (h_step == h) {
                     if (have_prev) {
                         double fac_gus = SAFETY * (h_step / prev_h) *
-                                         pow(prev_err / (err * err), ERR_EXPONENT);
+                                         quarter_root(prev_err / (err * err));
                         if (fac_gus < fac) fac = fac_gus;
                     }
                     have_prev = 1;
@@ -331,7 +333,7 @@ static int integrate(lp_plant *p, const sys_t *s, double t0, double t1, double y
             } else {
                 rejected++;
                 last_rejected = 1;
-                double fac = SAFETY * pow(err, -ERR_EXPONENT);
+                double fac = SAFETY / quarter_root(err);
                 if (fac < FAC_MIN) fac = FAC_MIN;
                 h = h_step * fac;
             }
