@@ -13,6 +13,7 @@ use crate::variables::{
     CASE_TYPE, ControllerVar as C, HOLD_TYPE, REGRESSOR_TYPE, SOLVER_TYPE, SPR_CHECK_TYPE,
 };
 use fmi2_slave::{FmuInfo, Log, Model, ModelExchange};
+use std::borrow::Cow;
 
 fmi2_slave::fmu_description! {
     model_identifier: "AdaptiveController",
@@ -84,6 +85,26 @@ pub struct AdaptiveController {
     /// ([`Controller::outputs_after_step`]): what a read answers depends on the inputs and the
     /// steps, never on earlier reads.
     stepped: Option<(f64, ControllerInputs)>,
+    /// The u the last output refresh computed, and from what: a master reads u before every
+    /// doStep, and the step holds that same u, so it takes it from here rather than evaluating
+    /// the control law again. Cleared whenever the controller's state changes.
+    computed_u: Option<ComputedU>,
+}
+
+/// Whether two sets of inputs give the same u: all but the acceleration equal. u does not depend
+/// on a (its declared dependencies are x, v and the reference inputs, which
+/// `tests/model_structure.rs` checks), and a master along the dependencies sets a after it has
+/// read u.
+fn same_but_a(p: &ControllerInputs, q: &ControllerInputs) -> bool {
+    ControllerInputs { a: q.a, ..*p } == *q
+}
+
+/// A u of [`Model::update_outputs`] with the time and inputs it is the u of.
+#[derive(Clone, Copy)]
+struct ComputedU {
+    t: f64,
+    inputs: ControllerInputs,
+    u: f64,
 }
 
 impl AdaptiveController {
@@ -246,6 +267,7 @@ impl Model for AdaptiveController {
             stretch_inputs: [f64::NAN; 7],
             watch: StepWatch::default(),
             stepped: None,
+            computed_u: None,
         }
     }
 
@@ -257,7 +279,8 @@ impl Model for AdaptiveController {
         &mut self.values
     }
 
-    fn configure(&mut self, _start_time: f64, log: &mut Log) -> Result<(), String> {
+    fn configure(&mut self, start_time: f64, log: &mut Log) -> Result<(), String> {
+        self.computed_u = None;
         let params = self.params()?;
         let controller = Controller::new(params)?;
         let p = controller.params().clone();
@@ -278,6 +301,10 @@ impl Model for AdaptiveController {
         if self.notices.is_new(&m) {
             log.event(format_args!("{m}"));
         }
+        if matches!(p.stepping, ode::Stepping::Fixed { .. }) {
+            // Real-time use: the first doStep should cost what the others do.
+            controller.warm_up(start_time, &self.inputs());
+        }
         self.states = initial_continuous_states(&p);
         self.stretch_time = None;
         self.stretch_inputs = [f64::NAN; 7];
@@ -292,7 +319,15 @@ impl Model for AdaptiveController {
         };
         // In model exchange an estimate may lie outside its bounds: it acts as the bound.
         let controller = controller.projected();
-        let out = outputs_now(&controller, t, &self.inputs(), self.stepped);
+        let inputs = self.inputs();
+        let out = outputs_now(&controller, t, &inputs, self.stepped);
+        // A projected controller is not the one a step integrates: only the u of the controller
+        // as it is may be held.
+        self.computed_u = matches!(controller, Cow::Borrowed(_)).then_some(ComputedU {
+            t,
+            inputs,
+            u: out.u,
+        });
         let v = &mut self.values;
         v[C::U.index()] = out.u;
         v[C::E.index()] = out.e;
@@ -333,14 +368,21 @@ impl Model for AdaptiveController {
     fn do_step(&mut self, t: f64, h: f64, log: &mut Log) -> Result<(), String> {
         let inputs = self.inputs();
         let mass_known = self.flag(C::MassKnown);
+        let computed = self.computed_u.take();
         let Some(controller) = &mut self.controller else {
             return Err("the controller is not initialized".into());
         };
+        let mut same_mode = true;
         if let Some(vi) = controller.case_vi_mut() {
+            same_mode = vi.mass_known() == mass_known;
             vi.set_mass_known(mass_known);
         }
-        // The u the master reads at t_k, held by the plant over the step.
-        let u_held = outputs_now(controller, t, &inputs, self.stepped).u;
+        // The u the master reads at t_k, held by the plant over the step: the one computed for
+        // the master's read if nothing it depends on changed since (bit for bit the same).
+        let u_held = match computed {
+            Some(c) if same_mode && c.t == t && same_but_a(&c.inputs, &inputs) => c.u,
+            _ => outputs_now(controller, t, &inputs, self.stepped).u,
+        };
         let report = controller
             .step(t, h, &inputs, u_held)
             .map_err(|e| e.to_string())?;
@@ -375,6 +417,7 @@ impl Model for AdaptiveController {
     }
 
     fn restore_internal(&mut self, data: &[f64]) -> Result<(), String> {
+        self.computed_u = None;
         let Some(m) = &mut self.controller else {
             return Err("no controller to restore into".into());
         };
@@ -504,6 +547,7 @@ impl ModelExchange for AdaptiveController {
     }
 
     fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        self.computed_u = None;
         let Some(c) = &mut self.controller else {
             return Err("the controller is not initialized".into());
         };
@@ -555,6 +599,7 @@ impl ModelExchange for AdaptiveController {
     }
 
     fn enter_stretch(&mut self, t: f64) -> bool {
+        self.computed_u = None;
         let key = self.stretch_key();
         let known = key[6] != 0.0;
         let Some(c) = &mut self.controller else {

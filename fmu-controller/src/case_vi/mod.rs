@@ -63,6 +63,10 @@ impl CaseVi {
         self.mass_known = known;
     }
 
+    pub fn mass_known(&self) -> bool {
+        self.mass_known
+    }
+
     /// Whether the estimator calibrates (M_hat held at M0, kF_hat adapting) at time `t`.
     pub fn calibrating(&self, vi: &ViParams, t: f64) -> bool {
         self.mass_known || t < vi.cal_T
