@@ -96,6 +96,17 @@ impl Controller {
         &self.params
     }
 
+    /// Steps a copy of the controller once from `t` (1 ms, `inputs` held, u of those inputs)
+    /// and drops it: the code and data of a step are then in the caches when the first real
+    /// step comes. With fixed-cost stepping the first doStep after initialization otherwise
+    /// runs cold, at two to three times the cost of the others. The controller itself is
+    /// unchanged.
+    pub fn warm_up(&self, t: f64, inputs: &ControllerInputs) {
+        let mut copy = self.clone();
+        let u = copy.outputs(t, inputs).u;
+        let _ = std::hint::black_box(copy.step(t, 1e-3, inputs, u));
+    }
+
     /// The states in the order of [`dynamics`]: w, z_hat, theta1_hat, u_f, q, theta2_hat.
     pub fn states(&self) -> [f64; N] {
         self.y.into()

@@ -120,6 +120,10 @@ impl Model for LuGreMover {
                     format!("fixed-cost stepping, {substeps} RODAS4 steps per doStep"),
             }
         ));
+        if matches!(p.stepping, ode::Stepping::Fixed { .. }) {
+            // Real-time use: the first doStep should cost what the others do.
+            plant.warm_up(start_time, self.get(P::MLoad));
+        }
         self.plant = Some(plant);
         self.stretch_time = None;
         self.stretch_inputs = [f64::NAN; 2];

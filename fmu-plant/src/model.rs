@@ -327,6 +327,15 @@ impl Plant {
         &self.params
     }
 
+    /// Steps a copy of the plant once from `t` (1 ms, thrust 0, `m_ext`) and drops it: the code
+    /// and data of a step are then in the caches when the first real step comes. With
+    /// fixed-cost stepping the first doStep after initialization otherwise runs cold, at two to
+    /// three times the cost of the others. The plant itself is unchanged.
+    pub fn warm_up(&self, t: f64, m_ext: f64) {
+        let mut copy = self.clone();
+        let _ = std::hint::black_box(copy.step(t, 1e-3, 0.0, m_ext));
+    }
+
     /// State [x, v, z].
     #[inline]
     pub fn state(&self) -> [f64; 3] {
