@@ -174,10 +174,20 @@ pub fn median(xs: &mut [f64]) -> f64 {
     }
 }
 
-/// `lugre-perf drive-plant`: the FMU (`fmu`) or the plain-Rust plant stepped over case V's
-/// thrust at h = 1 ms for `seconds`; the report says ns per doStep (under a profiler, the
-/// instruction counts are the figure).
-pub fn drive_for_profile(fmu: bool, seconds: f64) -> Result<String, String> {
+/// Which plant `lugre-perf drive-plant` steps.
+pub enum Profiled {
+    /// The packaged FMU through its C ABI.
+    Fmu,
+    /// The same plant in plain Rust.
+    Rust,
+    /// The hand-written C RODAS4, from the library built at this path.
+    C(std::path::PathBuf),
+}
+
+/// `lugre-perf drive-plant`: one plant implementation stepped over case V's thrust at h = 1 ms
+/// for `seconds`; the report says ns per doStep (under a profiler, the instruction counts are
+/// the figure).
+pub fn drive_for_profile(implementation: Profiled, seconds: f64) -> Result<String, String> {
     let h = 1e-3;
     let us: Vec<f64> = crate::plain_loop::plain_loop(
         fmu_controller::params::ControlCase::MassEstimator,
@@ -188,17 +198,28 @@ pub fn drive_for_profile(fmu: bool, seconds: f64) -> Result<String, String> {
     .map(|s| s.u)
     .collect();
     let mut xs = vec![0.0; us.len()];
-    let elapsed = if fmu {
-        let dir = lugre_servo::package::default_fmu_dir();
-        lugre_servo::package::package_all(&dir)?;
-        let lib =
-            crate::ffi::FmuLibrary::load(&dir.join(lugre_servo::package::PLANT.archive_name()))?;
-        let inst = lib.instantiate("plant")?;
-        inst.initialize(&[], &[])?;
-        drive(&mut FmuPlant { inst }, h, &us, &mut xs)?
-    } else {
-        let plant = Plant::new(PlantParams::default(), 0.0, 0.0)?;
-        drive(&mut RustPlant(plant), h, &us, &mut xs)?
+    let elapsed = match implementation {
+        Profiled::Fmu => {
+            let dir = lugre_servo::package::default_fmu_dir();
+            lugre_servo::package::package_all(&dir)?;
+            let lib = crate::ffi::FmuLibrary::load(
+                &dir.join(lugre_servo::package::PLANT.archive_name()),
+            )?;
+            let inst = lib.instantiate("plant")?;
+            inst.initialize(&[], &[])?;
+            drive(&mut FmuPlant { inst }, h, &us, &mut xs)?
+        }
+        Profiled::Rust => {
+            let plant = Plant::new(PlantParams::default(), 0.0, 0.0)?;
+            drive(&mut RustPlant(plant), h, &us, &mut xs)?
+        }
+        Profiled::C(path) => {
+            let lib = crate::ffi::CPlantLibrary::load(&path)?;
+            // The mapping stays valid; one library file per run would pile up.
+            let _ = std::fs::remove_file(&path);
+            let plant = lib.plant(&c_params(&PlantParams::default()))?;
+            drive(&mut CRodas4(plant), h, &us, &mut xs)?
+        }
     };
     Ok(format!(
         "{} doSteps, {:.1} ns each, x(end) = {:e}\n",

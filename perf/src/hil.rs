@@ -319,6 +319,10 @@ struct Worst {
     at: String,
     /// The longest step other than each case's first [us].
     warm_max: f64,
+    /// Case by case, the largest of (its longest step after its first) / (its median), and the
+    /// case: a real-time target runs one configuration, and the cases' models differ in size
+    /// (case I has no observer, case VI more states), so the pooled median mixes their costs.
+    per_case: (f64, usize),
 }
 
 impl Worst {
@@ -337,6 +341,18 @@ impl Worst {
             .max()
             .unwrap_or(0);
         let (case, k) = (i_max / per_case.max(1), i_max % per_case.max(1));
+        let per_case_worst = ns
+            .chunks(per_case.max(1))
+            .enumerate()
+            .map(|(c, steps)| {
+                let mut sorted = steps.to_vec();
+                sorted.sort_unstable();
+                let median = f64::from(sorted[(sorted.len() - 1) / 2]).max(1.0);
+                let warm = steps.iter().skip(1).copied().max().unwrap_or(0);
+                (f64::from(warm) / median, c)
+            })
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap_or((f64::NAN, 0));
         Worst {
             at: format!(
                 "case {}, t = {:.3} s",
@@ -346,6 +362,7 @@ impl Worst {
                 master::communication_point(k, h)
             ),
             warm_max: f64::from(warm_max) * 1e-3,
+            per_case: per_case_worst,
         }
     }
 }
@@ -373,9 +390,12 @@ pub fn work_distribution(
     );
     let _ = writeln!(
         w,
-        "| mode | work [us] | median | p99 | p99.9 | max | max / median | where (case, t) | max after each case's first period | its / median | max of one run (stalls included) |"
+        "| mode | work [us] | median | p99 | p99.9 | max | max / median | where (case, t) | max after each case's first period | its / median | case by case: worst (max after the first) / (the case's median) | max of one run (stalls included) |"
     );
-    let _ = writeln!(w, "|---|---|---:|---:|---:|---:|---:|---|---:|---:|---:|");
+    let _ = writeln!(
+        w,
+        "|---|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|"
+    );
     for mode in MODES {
         eprintln!("hil: work distribution, {}", mode.name());
         let mut least: [Vec<u32>; 3] = std::array::from_fn(|_| vec![u32::MAX; n]);
@@ -400,18 +420,22 @@ pub fn work_distribution(
             let [med, p99, p999, max] = quantiles(l);
             let _ = writeln!(
                 w,
-                "| {} | {name} | {med:.2} | {p99:.2} | {p999:.2} | {max:.2} | {:.2} | {} | {:.2} | {:.2} | {:.1} |",
+                "| {} | {name} | {med:.2} | {p99:.2} | {p999:.2} | {max:.2} | {:.2} | {} | {:.2} | {:.2} | {:.2} (case {}) | {:.1} |",
                 mode.name(),
                 max / med,
                 worst.at,
                 worst.warm_max,
                 worst.warm_max / med,
+                worst.per_case.0,
+                ControlCase::ALL
+                    .get(worst.per_case.1)
+                    .map_or(0, |c| c.index()),
                 f64::from(m) * 1e-3
             );
         }
         let _ = writeln!(
             w,
-            "| {} | machine baseline: longest clock gap in 0.5 s | | | | {:.1} | | |",
+            "| {} | machine baseline: longest clock gap in 0.5 s | | | | {:.1} | | | | | | |",
             mode.name(),
             baseline.0.as_secs_f64() * 1e6
         );
@@ -489,6 +513,9 @@ mod tests {
         let w = Worst::of(&ns, 4, 1e-3);
         assert_eq!(w.at, "case 1, t = 0.000 s");
         assert!((w.warm_max - 0.7).abs() < 1e-12, "{}", w.warm_max);
+        // Case 1: 300 / median(100, 200, 300, 9000) = 300 / 200; case 2: 700 / 500.
+        assert!((w.per_case.0 - 1.5).abs() < 1e-12, "{:?}", w.per_case);
+        assert_eq!(w.per_case.1, 0);
         let w = Worst::of(&[100, 200, 5000, 300, 1, 2, 3, 4], 4, 1e-3);
         assert_eq!(w.at, "case 1, t = 0.002 s");
         assert!((w.warm_max - 5.0).abs() < 1e-12, "{}", w.warm_max);

@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use fmu_controller::params::ControlCase;
 use lugre_perf::accuracy::Mode;
+use lugre_perf::driver::Profiled;
 use lugre_perf::{accuracy, compare, hil};
 use lugre_servo::master::fmu_log;
 use std::process::ExitCode;
@@ -67,8 +68,9 @@ enum Command {
     /// time per doStep: a workload for profilers (valgrind --tool=callgrind counts instructions,
     /// so the FMI layer's share is the difference of the `fmu` and `rust` runs).
     DrivePlant {
-        /// fmu (the packaged FMU through its C ABI) or rust (plain Rust, no FMI layer).
-        #[arg(long, value_parser = ["fmu", "rust"])]
+        /// fmu (the packaged FMU through its C ABI), rust (plain Rust, no FMI layer) or c (the
+        /// hand-written C RODAS4 of perf/c, compiled first).
+        #[arg(long, value_parser = ["fmu", "rust", "c"])]
         implementation: String,
         /// Simulated time [s].
         #[arg(long, default_value_t = 3.0)]
@@ -116,7 +118,16 @@ fn run(command: Command) -> Result<String, String> {
         Command::DrivePlant {
             implementation,
             seconds,
-        } => lugre_perf::driver::drive_for_profile(implementation == "fmu", seconds),
+        } => {
+            let profiled = match implementation.as_str() {
+                "fmu" => Profiled::Fmu,
+                "rust" => Profiled::Rust,
+                _ => Profiled::C(compare::build_c_library(
+                    &lugre_servo::package::target_dir()?.join("bench"),
+                )?),
+            };
+            lugre_perf::driver::drive_for_profile(profiled, seconds)
+        }
     }
 }
 

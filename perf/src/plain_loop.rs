@@ -228,9 +228,14 @@ pub fn plain_loop_stepping(
 
 /// The scenario of [`crate::scenario::raw_c_abi`] with the plain-Rust models behind the same
 /// master (no FMI layer, nothing to load, no clock read): x(t_k) for k = 0..=n per case.
-pub fn plain_scenario(cases: &[ControlCase], h: f64, t_end: f64) -> Result<Vec<Vec<f64>>, String> {
+pub fn plain_scenario(
+    cases: &[ControlCase],
+    h: f64,
+    t_end: f64,
+) -> Result<crate::scenario::TimedTraces, String> {
     let n = master::steps(h, t_end)?;
-    cases
+    let mut stepping = Duration::ZERO;
+    let xs = cases
         .iter()
         .map(|&case| {
             let mut plant = PlainPlant::new(Plant::new(PlantParams::default(), 0.0, 0.0)?);
@@ -241,6 +246,7 @@ pub fn plain_scenario(cases: &[ControlCase], h: f64, t_end: f64) -> Result<Vec<V
             plant.timed = false;
             controller.timed = false;
             let mut xs = Vec::with_capacity(n + 1);
+            let start = Instant::now();
             master::run(
                 &mut plant,
                 &mut controller,
@@ -251,7 +257,9 @@ pub fn plain_scenario(cases: &[ControlCase], h: f64, t_end: f64) -> Result<Vec<V
                     Ok(())
                 },
             )?;
+            stepping += start.elapsed();
             Ok(xs)
         })
-        .collect()
+        .collect::<Result<_, String>>()?;
+    Ok(crate::scenario::TimedTraces { xs, stepping })
 }

@@ -10,6 +10,7 @@ use lugre_servo::master::importer::Fmu;
 use lugre_servo::master::{self, steps};
 use lugre_servo::package;
 use std::path::Path;
+use std::time::{Duration, Instant};
 
 /// The controller's Integer parameters for `case`, as the raw instance takes them.
 pub fn controller_integers(case: ControlCase) -> [(u32, i32); 1] {
@@ -24,17 +25,26 @@ pub fn load_raw(fmu_dir: &Path) -> Result<(FmuLibrary, FmuLibrary), String> {
     ))
 }
 
+/// x(t_k) for k = 0..=n of each case, and the wall time spent in the master's loops alone
+/// (what the models' steps and the exchanges cost, without loading, instantiating or
+/// initializing).
+pub struct TimedTraces {
+    pub xs: Vec<Vec<f64>>,
+    pub stepping: Duration,
+}
+
 /// Through the raw C ABI: both archives imported and their libraries loaded, then for each case
-/// a fresh instance pair run by the master; x(t_k) for k = 0..=n per case.
+/// a fresh instance pair run by the master.
 pub fn raw_c_abi(
     fmu_dir: &Path,
     cases: &[ControlCase],
     h: f64,
     t_end: f64,
-) -> Result<Vec<Vec<f64>>, String> {
+) -> Result<TimedTraces, String> {
     let (plant_lib, ctrl_lib) = load_raw(fmu_dir)?;
     let n = steps(h, t_end)?;
-    cases
+    let mut stepping = Duration::ZERO;
+    let xs = cases
         .iter()
         .map(|&case| {
             let mut plant = plant_lib.instantiate("plant")?;
@@ -42,14 +52,17 @@ pub fn raw_c_abi(
             plant.initialize(&[], &[])?;
             ctrl.initialize(&[], &controller_integers(case))?;
             let mut xs = Vec::with_capacity(n + 1);
+            let start = Instant::now();
             master::run(&mut plant, &mut ctrl, h, n, |_, _, _, _, exchanged| {
                 xs.push(exchanged.x);
                 Ok(())
             })
             .map_err(|e| format!("case {case}: {e}"))?;
+            stepping += start.elapsed();
             Ok(xs)
         })
-        .collect()
+        .collect::<Result<_, String>>()?;
+    Ok(TimedTraces { xs, stepping })
 }
 
 /// As the `paper` command runs it, on one thread: both archives imported, then every case

@@ -96,7 +96,9 @@ fn c_rodas4_fmu_and_plain_rust_take_the_same_steps_and_the_first_order_scheme_co
 #[test]
 fn the_raw_c_abi_master_and_the_fmi_importer_master_give_the_same_trajectories() {
     let cases = [ControlCase::Pid, ControlCase::MassEstimator];
-    let raw = scenario::raw_c_abi(&fmu_dir(), &cases, 1e-3, 1.0).unwrap();
+    let raw = scenario::raw_c_abi(&fmu_dir(), &cases, 1e-3, 1.0)
+        .unwrap()
+        .xs;
     let traces = scenario::fmi_importer(&fmu_dir(), &cases, 1e-3, 1.0).unwrap();
     assert_eq!(raw.len(), 2);
     for (x_raw, trace) in raw.iter().zip(&traces) {

@@ -3,6 +3,7 @@
 
 use super::harness::ACCURACY_TARGET;
 use super::rows::{PlantRow, ScenarioRow};
+use super::scenario_rows::STEPPING_PLAIN;
 use std::fmt::Write as _;
 
 /// Everything the report shows. `plant[0]` is the FMU and `scenario[0]` the raw C ABI master:
@@ -134,11 +135,11 @@ fn targets(w: &mut String, r: &Report<'_>) {
         );
     }
     let project = &r.scenario[0];
-    if let Some(plain) = r.scenario.iter().find(|row| row.name.starts_with("(a')")) {
+    if let Some(plain) = r.scenario.iter().find(|row| row.name == STEPPING_PLAIN) {
         let ratio = project.seconds / plain.seconds;
         let _ = writeln!(
             w,
-            "- (4) closed loop through the raw C ABI (loading included) / the same models in plain Rust = {ratio:.3} (target <= 1.2): {}",
+            "- (4) closed loop through the raw C ABI / the same models in plain Rust, the master's loops alone = {ratio:.3} (target <= 1.2): {}",
             verdict(ratio <= 1.2)
         );
     }

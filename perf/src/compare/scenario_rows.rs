@@ -7,7 +7,7 @@ use super::harness::Harness;
 use super::python;
 use super::rows::ScenarioRow;
 use crate::driver::{max_abs_diff, median};
-use crate::scenario;
+use crate::scenario::{self, TimedTraces};
 use fmu_controller::params::{ControlCase, ControllerParams};
 use lugre_servo::continuous;
 use std::time::Instant;
@@ -38,26 +38,38 @@ fn continuous_reference(harness: &Harness, cases: &[ControlCase]) -> Result<Vec<
         .collect()
 }
 
-/// Runs `cosimulate` `repeats` times; the median wall time, and the largest deviation of the
-/// first run's x traces from `x_cont`.
+/// Runs `cosimulate` `repeats` times; the median wall time of the whole call and of its
+/// stepping alone, and the largest deviation of the first run's x traces from `x_cont`.
 fn time_cosimulation(
     repeats: usize,
     x_cont: &[Vec<f64>],
-    mut cosimulate: impl FnMut() -> Result<Vec<Vec<f64>>, String>,
-) -> Result<(f64, f64), String> {
-    let mut secs = Vec::with_capacity(repeats);
+    mut cosimulate: impl FnMut() -> Result<TimedTraces, String>,
+) -> Result<Timing, String> {
+    let (mut secs, mut stepping) = (Vec::with_capacity(repeats), Vec::with_capacity(repeats));
     let mut max_dx = 0.0f64;
     for r in 0..repeats {
         let start = Instant::now();
-        let xs = cosimulate()?;
+        let run = cosimulate()?;
         secs.push(start.elapsed().as_secs_f64());
+        stepping.push(run.stepping.as_secs_f64());
         if r == 0 {
-            for (x, xc) in xs.iter().zip(x_cont) {
+            for (x, xc) in run.xs.iter().zip(x_cont) {
                 max_dx = max_dx.max(max_abs_diff(x, xc));
             }
         }
     }
-    Ok((median(&mut secs), max_dx))
+    Ok(Timing {
+        seconds: median(&mut secs),
+        stepping: median(&mut stepping),
+        max_dx,
+    })
+}
+
+/// Medians of [`time_cosimulation`].
+struct Timing {
+    seconds: f64,
+    stepping: f64,
+    max_dx: f64,
 }
 
 /// scipy's methods and relative tolerances, coarse to fine.
@@ -79,6 +91,13 @@ fn scipy_ladder(short: bool) -> &'static [(&'static str, &'static str)] {
     }
 }
 
+/// The first row: the raw C ABI master's loops alone (archives loaded, instances made and
+/// initialized beforehand), what the closed-loop target weighs.
+pub const STEPPING_RAW: &str = "(a) project FMUs, raw C ABI master (dlopen), stepping only (loading and initialization excluded)";
+/// The same loops with the plain-Rust models: the target's denominator.
+pub const STEPPING_PLAIN: &str =
+    "(a') the same plant and controller in plain Rust, same master (no FMI layer), stepping only";
+
 /// The rows, the raw C ABI master's first (the table's ratios are to it); a scipy run that
 /// could not run becomes a note.
 pub fn measure(harness: &Harness, notes: &mut Vec<String>) -> Result<Vec<ScenarioRow>, String> {
@@ -87,48 +106,60 @@ pub fn measure(harness: &Harness, notes: &mut Vec<String>) -> Result<Vec<Scenari
     let x_cont = continuous_reference(harness, &cases)?;
     eprintln!("bench-compare: co-simulating the scenario from the .fmu archives");
     let repeats = if harness.opts.short { 3 } else { 5 };
-    let (importer_secs, importer_dx) = time_cosimulation(repeats, &x_cont, || {
+    let importer = time_cosimulation(repeats, &x_cont, || {
+        let start = Instant::now();
         let traces = scenario::fmi_importer(fmu_dir, &cases, h, t_end)?;
-        Ok(traces.iter().map(|t| t.column("x").collect()).collect())
+        Ok(TimedTraces {
+            xs: traces.iter().map(|t| t.column("x").collect()).collect(),
+            // Not separated from loading in the `paper` command's path; the row shows the whole.
+            stepping: start.elapsed(),
+        })
     })?;
-    let (raw_secs, raw_dx) = time_cosimulation(repeats, &x_cont, || {
+    let raw = time_cosimulation(repeats, &x_cont, || {
         scenario::raw_c_abi(fmu_dir, &cases, h, t_end)
     })?;
-    let (plain_secs, plain_dx) = time_cosimulation(repeats, &x_cont, || {
+    let plain = time_cosimulation(repeats, &x_cont, || {
         crate::plain_loop::plain_scenario(&cases, h, t_end)
     })?;
     let with_vi = harness.cases_with_vi();
     let x_cont_vi = continuous_reference(harness, &with_vi)?;
-    let (vi_secs, vi_dx) = time_cosimulation(repeats, &x_cont_vi, || {
+    let vi = time_cosimulation(repeats, &x_cont_vi, || {
         scenario::raw_c_abi(fmu_dir, &with_vi, h, t_end)
     })?;
+    let row = |name: &str, cases: usize, seconds: f64, max_dx: f64| ScenarioRow {
+        name: name.into(),
+        cases,
+        seconds,
+        max_dx,
+    };
+    let n = cases.len();
     let mut rows = vec![
-        ScenarioRow {
-            name: "(a) project FMUs, raw C ABI master (dlopen), loading included".into(),
-            cases: cases.len(),
-            seconds: raw_secs,
-            max_dx: raw_dx,
-        },
-        ScenarioRow {
-            name: "(a) project FMUs, `fmi` importer master (paper command), loading included"
-                .into(),
-            cases: cases.len(),
-            seconds: importer_secs,
-            max_dx: importer_dx,
-        },
-        ScenarioRow {
-            name: "(a') the same plant and controller in plain Rust, same master (no FMI layer)"
-                .into(),
-            cases: cases.len(),
-            seconds: plain_secs,
-            max_dx: plain_dx,
-        },
-        ScenarioRow {
-            name: "(a) project FMUs, raw C ABI master, with case VI, loading included".into(),
-            cases: with_vi.len(),
-            seconds: vi_secs,
-            max_dx: vi_dx,
-        },
+        row(STEPPING_RAW, n, raw.stepping, raw.max_dx),
+        row(STEPPING_PLAIN, n, plain.stepping, plain.max_dx),
+        row(
+            "(a) project FMUs, raw C ABI master (dlopen), loading included",
+            n,
+            raw.seconds,
+            raw.max_dx,
+        ),
+        row(
+            "(a) project FMUs, `fmi` importer master (paper command), loading included",
+            n,
+            importer.seconds,
+            importer.max_dx,
+        ),
+        row(
+            "(a') the same plant and controller in plain Rust, construction included",
+            n,
+            plain.seconds,
+            plain.max_dx,
+        ),
+        row(
+            "(a) project FMUs, raw C ABI master, with case VI, loading included",
+            with_vi.len(),
+            vi.seconds,
+            vi.max_dx,
+        ),
     ];
     let case_list = cases
         .iter()
