@@ -36,18 +36,30 @@ CC = (
     (0.8083246795921522e1, -0.7981132988064893e1, -0.3152159432874371e2, 0.1631930543123136e2,
      -0.6058818238834054e1),
 )
-SAFETY, FAC_MIN, FAC_MAX, EXPO, FAC_FAILURE, MAX_FAILURES = 0.9, 0.2, 6.0, 0.25, 0.25, 8
+SAFETY, FAC_MIN, FAC_MAX, FAC_FAILURE, MAX_FAILURES = 0.9, 0.2, 6.0, 0.25, 8
+# Beyond this (v / vs)^2 the Stribeck term is 0 (e^-100 < 2^-144), as ode::math::exp_neg.
+EXP_NEG_CUTOFF = 100.0
 TINY = 2.2250738585072014e-308
 
 
-def neg_root4(err):
-    """err^(-1/4) with IEEE semantics (inf at 0, as Rust's powf), which Python's ** refuses."""
-    return math.inf if err == 0.0 else err ** -EXPO
+def root4(x):
+    """x^(1/4) as two square roots, as ode::math::quarter_root (inf at inf)."""
+    return math.sqrt(math.sqrt(x))
+
+
+def safety_over_root4(err):
+    """SAFETY err^(-1/4) with IEEE semantics (inf at 0, as Rust's SAFETY / quarter_root), which
+    Python's division refuses."""
+    return math.inf if err == 0.0 else SAFETY / root4(err)
+
+
+def exp_neg(a):
+    return 0.0 if a > EXP_NEG_CUTOFF else math.exp(-a)
 
 
 def g_of(v):
     r = v / VS
-    return FC + (FS - FC) * math.exp(-(r * r))
+    return FC + (FS - FC) * exp_neg(r * r)
 
 
 def rhs(mass, theta, u, y):
@@ -61,7 +73,7 @@ def jacobian(mass, theta, y):
     v, z = y[1], y[2]
     g = g_of(v)
     r = v / VS
-    dg = -2.0 * r / VS * (FS - FC) * math.exp(-r * r)
+    dg = -2.0 * r / VS * (FS - FC) * exp_neg(r * r)
     sgn = 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)
     drate = theta * SIGMA0 * (sgn * g - abs(v) * dg) / (g * g)
     dzd_dv = 1.0 - drate * z
@@ -169,7 +181,7 @@ def initial_step(mass, theta, u, y, f0, span):
     if not math.isfinite(d2):
         return h0
     dmax = max(d1, d2)
-    h1 = max(h0 * 1e-3, 1e-6) if dmax <= 1e-15 else (0.01 / dmax) ** EXPO
+    h1 = max(h0 * 1e-3, 1e-6) if dmax <= 1e-15 else root4(0.01 / dmax)
     return min(100.0 * h0, h1, span)
 
 
@@ -215,10 +227,10 @@ class Solver:
                 if err <= 1.0:
                     t = t1 if last else t + h_step
                     yc = y_new
-                    fac = SAFETY * neg_root4(err)
+                    fac = safety_over_root4(err)
                     if h_step == h:
                         if prev is not None:
-                            fac_gus = SAFETY * (h_step / prev[0]) * (prev[1] / (err * err) if err != 0.0 else math.inf) ** EXPO
+                            fac_gus = SAFETY * (h_step / prev[0]) * root4(prev[1] / (err * err) if err != 0.0 else math.inf)
                             fac = min(fac, fac_gus)
                         prev = (h_step, max(err, 1e-2))
                     fac = min(max(fac, FAC_MIN), FAC_MAX)
@@ -233,7 +245,7 @@ class Solver:
                     need_rhs = need_jac = True
                 else:
                     last_rejected = True
-                    h = h_step * max(SAFETY * neg_root4(err), FAC_MIN)
+                    h = h_step * max(safety_over_root4(err), FAC_MIN)
             else:
                 failures += 1
                 last_rejected = True

@@ -38,34 +38,43 @@ fn continuous_reference(harness: &Harness, cases: &[ControlCase]) -> Result<Vec<
         .collect()
 }
 
-/// Runs `cosimulate` `repeats` times; the median wall time of the whole call and of its
-/// stepping alone, and the largest deviation of the first run's x traces from `x_cont`.
-fn time_cosimulation(
-    repeats: usize,
-    x_cont: &[Vec<f64>],
-    mut cosimulate: impl FnMut() -> Result<TimedTraces, String>,
-) -> Result<Timing, String> {
-    let (mut secs, mut stepping) = (Vec::with_capacity(repeats), Vec::with_capacity(repeats));
-    let mut max_dx = 0.0f64;
+/// A co-simulation to time, and the continuous reference its x traces are compared with.
+type Timed<'a> = (
+    &'a [Vec<f64>],
+    Box<dyn FnMut() -> Result<TimedTraces, String> + 'a>,
+);
+
+/// Runs each co-simulation `repeats` times, interleaved (one of each per round, so that a
+/// machine whose speed drifts over the minutes of the run weighs on all of them alike); per
+/// co-simulation the median wall time of the whole call and of its stepping alone, and the
+/// largest deviation of its first run's x traces from its reference.
+fn time_cosimulations(repeats: usize, runs: &mut [Timed<'_>]) -> Result<Vec<Timing>, String> {
+    let mut secs = vec![Vec::with_capacity(repeats); runs.len()];
+    let mut stepping = vec![Vec::with_capacity(repeats); runs.len()];
+    let mut max_dx = vec![0.0f64; runs.len()];
     for r in 0..repeats {
-        let start = Instant::now();
-        let run = cosimulate()?;
-        secs.push(start.elapsed().as_secs_f64());
-        stepping.push(run.stepping.as_secs_f64());
-        if r == 0 {
-            for (x, xc) in run.xs.iter().zip(x_cont) {
-                max_dx = max_dx.max(max_abs_diff(x, xc));
+        for (k, (x_cont, cosimulate)) in runs.iter_mut().enumerate() {
+            let start = Instant::now();
+            let run = cosimulate()?;
+            secs[k].push(start.elapsed().as_secs_f64());
+            stepping[k].push(run.stepping.as_secs_f64());
+            if r == 0 {
+                for (x, xc) in run.xs.iter().zip(x_cont.iter()) {
+                    max_dx[k] = max_dx[k].max(max_abs_diff(x, xc));
+                }
             }
         }
     }
-    Ok(Timing {
-        seconds: median(&mut secs),
-        stepping: median(&mut stepping),
-        max_dx,
-    })
+    Ok((0..runs.len())
+        .map(|k| Timing {
+            seconds: median(&mut secs[k]),
+            stepping: median(&mut stepping[k]),
+            max_dx: max_dx[k],
+        })
+        .collect())
 }
 
-/// Medians of [`time_cosimulation`].
+/// Medians of [`time_cosimulations`].
 struct Timing {
     seconds: f64,
     stepping: f64,
@@ -106,26 +115,40 @@ pub fn measure(harness: &Harness, notes: &mut Vec<String>) -> Result<Vec<Scenari
     let x_cont = continuous_reference(harness, &cases)?;
     eprintln!("bench-compare: co-simulating the scenario from the .fmu archives");
     let repeats = if harness.opts.short { 3 } else { 5 };
-    let importer = time_cosimulation(repeats, &x_cont, || {
-        let start = Instant::now();
-        let traces = scenario::fmi_importer(fmu_dir, &cases, h, t_end)?;
-        Ok(TimedTraces {
-            xs: traces.iter().map(|t| t.column("x").collect()).collect(),
-            // Not separated from loading in the `paper` command's path; the row shows the whole.
-            stepping: start.elapsed(),
-        })
-    })?;
-    let raw = time_cosimulation(repeats, &x_cont, || {
-        scenario::raw_c_abi(fmu_dir, &cases, h, t_end)
-    })?;
-    let plain = time_cosimulation(repeats, &x_cont, || {
-        crate::plain_loop::plain_scenario(&cases, h, t_end)
-    })?;
     let with_vi = harness.cases_with_vi();
     let x_cont_vi = continuous_reference(harness, &with_vi)?;
-    let vi = time_cosimulation(repeats, &x_cont_vi, || {
-        scenario::raw_c_abi(fmu_dir, &with_vi, h, t_end)
-    })?;
+    let timings = time_cosimulations(
+        repeats,
+        &mut [
+            (
+                &x_cont,
+                Box::new(|| {
+                    let start = Instant::now();
+                    let traces = scenario::fmi_importer(fmu_dir, &cases, h, t_end)?;
+                    Ok(TimedTraces {
+                        xs: traces.iter().map(|t| t.column("x").collect()).collect(),
+                        // Not separated from loading in the `paper` command's path; the row
+                        // shows the whole.
+                        stepping: start.elapsed(),
+                    })
+                }),
+            ),
+            (
+                &x_cont,
+                Box::new(|| scenario::raw_c_abi(fmu_dir, &cases, h, t_end)),
+            ),
+            (
+                &x_cont,
+                Box::new(|| crate::plain_loop::plain_scenario(&cases, h, t_end)),
+            ),
+            (
+                &x_cont_vi,
+                Box::new(|| scenario::raw_c_abi(fmu_dir, &with_vi, h, t_end)),
+            ),
+        ],
+    )?;
+    let [importer, raw, plain, vi] = <[Timing; 4]>::try_from(timings)
+        .map_err(|_| "four co-simulations were timed".to_string())?;
     let row = |name: &str, cases: usize, seconds: f64, max_dx: f64| ScenarioRow {
         name: name.into(),
         cases,
