@@ -129,7 +129,15 @@ mod tests {
         for a in [0.0, 1e-3, 0.5, 1.0, 30.0, 99.9, EXP_NEG_CUTOFF] {
             assert_eq!(exp_neg(a).to_bits(), exp(-a).to_bits(), "a = {a}");
         }
-        for a in [100.000_000_1, 354.0, 708.4, 745.13, 746.0, 9e4, f64::INFINITY] {
+        for a in [
+            100.000_000_1,
+            354.0,
+            708.4,
+            745.13,
+            746.0,
+            9e4,
+            f64::INFINITY,
+        ] {
             assert_eq!(exp_neg(a), 0.0, "a = {a}");
         }
         // What is left out is absorbed by an O(1) level with 90 bits to spare ...
