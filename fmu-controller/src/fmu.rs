@@ -629,6 +629,44 @@ mod tests {
         assert_eq!(params, Ok(ControllerParams::default()));
     }
 
+    /// A doStep holds the u of the master's read only while nothing that u depends on changed:
+    /// stepped with a read of u before every step, and with x and a set anew after some of
+    /// the reads, each case lands on the state of the same steps taken without any read, bit
+    /// for bit (a stale u would move it at the first set after a read).
+    #[test]
+    fn a_step_holds_the_u_of_its_own_inputs_whether_or_not_u_was_read() {
+        for case in ControlCase::ALL {
+            let make = || {
+                let mut m = <AdaptiveController as Model>::new();
+                m.values_mut()[C::Case.index()] = case.index() as f64;
+                m.configure(0.0, &mut Log::silent()).unwrap();
+                m
+            };
+            let (mut read, mut unread) = (make(), make());
+            for k in 0..300 {
+                let t = k as f64 * 1e-3;
+                for m in [&mut read, &mut unread] {
+                    m.values_mut()[C::X.index()] = 0.01 * (0.05 * k as f64).sin();
+                    m.values_mut()[C::Vel.index()] = 5e-4 * (0.05 * k as f64).cos();
+                }
+                read.update_outputs(t);
+                if k % 3 == 0 {
+                    for m in [&mut read, &mut unread] {
+                        m.values_mut()[C::X.index()] += 1e-4;
+                        m.values_mut()[C::A.index()] = 0.3;
+                    }
+                }
+                read.do_step(t, 1e-3, &mut Log::silent()).unwrap();
+                unread.do_step(t, 1e-3, &mut Log::silent()).unwrap();
+            }
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            read.save_internal(&mut a);
+            unread.save_internal(&mut b);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a), bits(&b), "case {case}");
+        }
+    }
+
     #[test]
     fn the_state_vector_is_the_declared_one() {
         let md = description();
