@@ -56,8 +56,9 @@ enum Command {
         #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=1000))]
         fixed_substeps: u32,
         /// Repeats of the whole scenario per mode for the work distribution (the least time of
-        /// each step over the repeats is its work outside the machine's stalls).
-        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=20))]
+        /// each step over the repeats is its work outside the machine's stalls; with 3 a stall
+        /// on a shared machine still lands on the same step of every run now and then).
+        #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=20))]
         repeats: u32,
     },
     /// The accuracy of fixed-cost stepping: the paper's six cases at h = 1 ms and 100 us, both
