@@ -40,12 +40,17 @@ impl NominalFriction {
         self.sigma0 * v.abs() / self.g(v)
     }
 
-    /// dr/dv = sigma0 (sgn(v)/g - |v| g'(v)/g^2), g'(v) = -2 (Fs - Fc) (v/vs^2) exp(-(v/vs)^2).
+    /// g'(v) = -2 (Fs - Fc) (v/vs^2) exp(-(v/vs)^2).
+    pub fn g_slope(&self, v: f64) -> f64 {
+        let s = v / self.vs;
+        -2.0 * (self.Fs - self.Fc) * s / self.vs * exp_neg(s * s)
+    }
+
+    /// dr/dv = sigma0 (sgn(v)/g - |v| g'(v)/g^2).
     /// r has a kink at v = 0; there the one-sided slopes are +-sigma0/Fs and 0 is returned.
     pub fn rate_slope(&self, v: f64) -> f64 {
-        let s = v / self.vs;
         let g = self.g(v);
-        let dg = -2.0 * (self.Fs - self.Fc) * s / self.vs * exp_neg(s * s);
+        let dg = self.g_slope(v);
         self.sigma0 * (v.signum() / g - v.abs() * dg / (g * g)) * f64::from(v != 0.0)
     }
 

@@ -19,10 +19,8 @@ pub fn sliding_shape(f: &NominalFriction, v: f64, v_eps: f64) -> f64 {
 
 /// d/dv of [`sliding_shape`].
 pub fn sliding_shape_slope(f: &NominalFriction, v: f64, v_eps: f64) -> f64 {
-    let s = v / f.vs;
-    let dg = -2.0 * (f.Fs - f.Fc) * s / f.vs * math::exp_neg(s * s);
     let th = math::tanh(v / v_eps);
-    dg * th + f.g(v) * (1.0 - th * th) / v_eps
+    f.g_slope(v) * th + f.g(v) * (1.0 - th * th) / v_eps
 }
 
 /// The presliding gate: 1 when |v| > v_dz, else 0 (no adaptation while the bristles stick).
