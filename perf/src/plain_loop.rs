@@ -245,19 +245,8 @@ pub fn plain_scenario(
             })?);
             plant.timed = false;
             controller.timed = false;
-            let mut xs = Vec::with_capacity(n + 1);
-            let start = Instant::now();
-            master::run(
-                &mut plant,
-                &mut controller,
-                h,
-                n,
-                |_, _, _, _, exchanged| {
-                    xs.push(exchanged.x);
-                    Ok(())
-                },
-            )?;
-            stepping += start.elapsed();
+            let (xs, took) = crate::scenario::timed_run(&mut plant, &mut controller, h, n)?;
+            stepping += took;
             Ok(xs)
         })
         .collect::<Result<_, String>>()?;

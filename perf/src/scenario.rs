@@ -7,7 +7,7 @@ use fmu_controller::params::ControlCase;
 use fmu_controller::variables::ControllerVar as C;
 use lugre_servo::master::closed_loop::{self, Setup};
 use lugre_servo::master::importer::Fmu;
-use lugre_servo::master::{self, steps};
+use lugre_servo::master::{self, Slave, steps};
 use lugre_servo::package;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -33,6 +33,23 @@ pub struct TimedTraces {
     pub stepping: Duration,
 }
 
+/// One case run by the master: x(t_k) for k = 0..=n, and the wall time of the master's loop
+/// alone.
+pub fn timed_run(
+    plant: &mut impl Slave,
+    controller: &mut impl Slave,
+    h: f64,
+    n: usize,
+) -> Result<(Vec<f64>, Duration), String> {
+    let mut xs = Vec::with_capacity(n + 1);
+    let start = Instant::now();
+    master::run(plant, controller, h, n, |_, _, _, _, exchanged| {
+        xs.push(exchanged.x);
+        Ok(())
+    })?;
+    Ok((xs, start.elapsed()))
+}
+
 /// Through the raw C ABI: both archives imported and their libraries loaded, then for each case
 /// a fresh instance pair run by the master.
 pub fn raw_c_abi(
@@ -51,14 +68,9 @@ pub fn raw_c_abi(
             let mut ctrl = ctrl_lib.instantiate("controller")?;
             plant.initialize(&[], &[])?;
             ctrl.initialize(&[], &controller_integers(case))?;
-            let mut xs = Vec::with_capacity(n + 1);
-            let start = Instant::now();
-            master::run(&mut plant, &mut ctrl, h, n, |_, _, _, _, exchanged| {
-                xs.push(exchanged.x);
-                Ok(())
-            })
-            .map_err(|e| format!("case {case}: {e}"))?;
-            stepping += start.elapsed();
+            let (xs, took) =
+                timed_run(&mut plant, &mut ctrl, h, n).map_err(|e| format!("case {case}: {e}"))?;
+            stepping += took;
             Ok(xs)
         })
         .collect::<Result<_, String>>()?;
