@@ -221,7 +221,7 @@ def cmd_examples(args) -> int:
     if rust_blocks and not args.only:
         t0 = time.monotonic()
         env = dict(os.environ, RUSTDOCFLAGS=f"{os.environ.get('RUSTDOCFLAGS', '')} --cfg {RUST_CFG}".strip())
-        r = subprocess.run(["cargo", "test", "--locked", "--doc", "-p", "lugre-servo", "--", "docs_examples"],
+        r = subprocess.run(["cargo", "test", "--release", "--locked", "--doc", "-p", "lugre-servo", "--", "docs_examples"],
                            cwd=ROOT, env=env, capture_output=True, text=True, timeout=BLOCK_TIMEOUT)
         passed = re.search(r"test result: ok\. (\d+) passed", r.stdout)
         n = int(passed.group(1)) if passed else 0

@@ -13,8 +13,10 @@ stage setup scripts/setup.sh
 
 stage fmt cargo fmt --all -- --check
 stage clippy cargo clippy --workspace --all-targets --locked -- -D warnings
-# --no-fail-fast: one run reports every failing test binary, not only the first.
-stage cargo-test cargo test --workspace --locked --no-fail-fast
+# --no-fail-fast: one run reports every failing test binary, not only the first. --release: the
+# dependency graph is then compiled once for the tests, the packaging and the tools below (a
+# debug graph as well cost about 3 minutes more), and the tests drive optimized code as users do.
+stage cargo-test cargo test --workspace --release --locked --no-fail-fast
 stage package cargo run --release --locked -- package
 # The pages: every relative link and anchor, then every bash, python and rust block run as a
 # reader runs it (scripts/docs_check.py; docs/testing.md says how a block is marked no-ci).

@@ -45,20 +45,20 @@ valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
 
 echo "valgrind.sh: fmi3_abi (the FMI 3.0 layer) under valgrind memcheck"
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q" \
-  cargo test --locked --test fmi3_abi
+  cargo test --release --locked --test fmi3_abi
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=no -q" \
-  PROPTEST_CASES=${VALGRIND_FUZZ_CASES:-24} cargo test --locked --test fuzz_fmi3
+  PROPTEST_CASES=${VALGRIND_FUZZ_CASES:-24} cargo test --release --locked --test fuzz_fmi3
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q" \
-  cargo test --locked --test fmi3_me -- --skip the_integrators_path_does_not_allocate \
+  cargo test --release --locked --test fmi3_me -- --skip the_integrators_path_does_not_allocate \
   --skip fmi3_model_exchange_is_fmi2_model_exchange_bit_for_bit
 
 echo "valgrind.sh: fuzz_abi under valgrind memcheck"
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=no -q" \
   PROPTEST_CASES=${VALGRIND_FUZZ_CASES:-24} FUZZ_CALL_BUDGET=120 \
-  cargo test --locked --test fuzz_abi -- --nocapture hostile
+  cargo test --release --locked --test fuzz_abi -- --nocapture hostile
 
 echo "valgrind.sh: plant_me and controller_me (model exchange) under valgrind memcheck"
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q" \
-  cargo test --locked --test plant_me
+  cargo test --release --locked --test plant_me
 CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q" \
-  cargo test --locked --test controller_me -- --skip the_closed_loop
+  cargo test --release --locked --test controller_me -- --skip the_closed_loop
