@@ -15,8 +15,8 @@
 #    lost block fails; its hostile-input fuzz test (tests/fuzz_fmi3.rs), 24 cases per FMU and
 #    24 model-exchange sequences of the plant; and the FMI 3.0 model-exchange test of both FMUs
 #    (tests/fmi3_me.rs) but the plant's two long loops, native only: the 200,000-evaluation
-#    no-allocation loop (~80 s here) and the 23 s RODAS4 master run twice (~65 s here), whose
-#    calls the other tests of the file make too.
+#    no-allocation loop and the 23 s RODAS4 master run twice (~80 s and ~65 s under valgrind
+#    with the debug test build), whose calls the other tests of the file make too.
 # 4. The hostile-input fuzz test (tests/fuzz_abi.rs) under valgrind for 24 cases per FMU: invalid
 #    reads or writes behind the pointer guards of the C ABI would show here.
 # 5. The plant's model-exchange test (tests/plant_me.rs) under valgrind: a model-exchange
