@@ -54,6 +54,9 @@ pub struct ControllerOde<'a> {
 /// The signals every rate is built from, at one (t, y).
 struct Signals {
     v: f64,
+    /// g(v) and g'(v), from one exponential for the whole evaluation.
+    g: f64,
+    dg: f64,
     /// r(v(t)) = sigma0 |v| / g(v).
     r: f64,
     e: f64,
@@ -84,7 +87,8 @@ impl<'a> ControllerOde<'a> {
         let (p, f, h) = (self.p, &self.f, &self.held);
         let rs = h.reference.at(t);
         let ms = h.measured.at(t);
-        let r = f.rate(ms.v);
+        let (g, dg) = f.g_and_slope(ms.v);
+        let r = f.rate_given_g(ms.v, g);
         let e = ms.x - rs.xd;
         let free = f.z_hat_dot(ms.v, r, y[THETA1_HAT], y[Z_HAT], p.k, e);
         let (z_hat_dot, z_projected) = protection::project_z_hat(self.z_max, y[Z_HAT], free);
@@ -96,6 +100,8 @@ impl<'a> ControllerOde<'a> {
             protection::normalisers(p, r * y[Z_HAT], z_m - y[Z_HAT], phi, h.measured.a);
         Signals {
             v: ms.v,
+            g,
+            dg,
             r,
             e,
             e_rate: h.measured.x_rate(t) - rs.xd_dot,
@@ -221,7 +227,7 @@ impl ode::OdeSystem<N> for ControllerOde<'_> {
         let dr = if p.measurement_hold == MeasurementHold::Held {
             0.0
         } else {
-            f.rate_slope(s.v) * dv
+            f.rate_slope_given(s.v, s.g, s.dg) * dv
         };
         let z_hat = y[Z_HAT];
         let mut dt = SVector::<f64, N>::zeros();

@@ -37,20 +37,40 @@ impl NominalFriction {
     /// Bristle relaxation rate at theta = 1: r(v) = sigma0 |v| / g(v) (1/s).
     /// This is the observer's stiffness (up to ~3e4 1/s at the paper's peak speed).
     pub fn rate(&self, v: f64) -> f64 {
-        self.sigma0 * v.abs() / self.g(v)
+        self.rate_given_g(v, self.g(v))
     }
 
     /// g'(v) = -2 (Fs - Fc) (v/vs^2) exp(-(v/vs)^2).
     pub fn g_slope(&self, v: f64) -> f64 {
+        self.g_and_slope(v).1
+    }
+
+    /// (g(v), g'(v)) from one exponential: the same operations as [`Self::g`] and
+    /// [`Self::g_slope`], so the same bits, at one exp instead of two (near a velocity reversal,
+    /// where the exp is evaluated at all, it is most of the cost of either).
+    pub fn g_and_slope(&self, v: f64) -> (f64, f64) {
         let s = v / self.vs;
-        -2.0 * (self.Fs - self.Fc) * s / self.vs * exp_neg(s * s)
+        let e = exp_neg(s * s);
+        (
+            self.Fc + (self.Fs - self.Fc) * e,
+            -2.0 * (self.Fs - self.Fc) * s / self.vs * e,
+        )
+    }
+
+    /// r(v) from g(v) already evaluated at this v (the same bits as [`Self::rate`]).
+    pub fn rate_given_g(&self, v: f64, g: f64) -> f64 {
+        self.sigma0 * v.abs() / g
     }
 
     /// dr/dv = sigma0 (sgn(v)/g - |v| g'(v)/g^2).
     /// r has a kink at v = 0; there the one-sided slopes are +-sigma0/Fs and 0 is returned.
     pub fn rate_slope(&self, v: f64) -> f64 {
-        let g = self.g(v);
-        let dg = self.g_slope(v);
+        let (g, dg) = self.g_and_slope(v);
+        self.rate_slope_given(v, g, dg)
+    }
+
+    /// [`Self::rate_slope`] from (g, g') already evaluated at this v.
+    pub fn rate_slope_given(&self, v: f64, g: f64, dg: f64) -> f64 {
         self.sigma0 * (v.signum() / g - v.abs() * dg / (g * g)) * f64::from(v != 0.0)
     }
 

@@ -84,20 +84,41 @@ impl LugreParams {
 
     /// dg/dv = -2 v / vs^2 (Fs - Fc) exp(-(v/vs)^2).
     pub fn dg_dv(&self, v: f64) -> f64 {
+        self.g_and_slope(v).1
+    }
+
+    /// (g(v), dg/dv) from one exponential: the same operations as [`Self::g`] and
+    /// [`Self::dg_dv`], so the same bits, at one exp instead of two (near a velocity reversal,
+    /// where the exp is evaluated at all, it is the costliest operation of either).
+    pub fn g_and_slope(&self, v: f64) -> (f64, f64) {
         let r = v / self.vs;
-        -2.0 * r / self.vs * (self.fs - self.fc) * exp_neg(r * r)
+        let e = exp_neg(r * r);
+        (
+            self.fc + (self.fs - self.fc) * e,
+            -2.0 * r / self.vs * (self.fs - self.fc) * e,
+        )
     }
 
     /// Bristle relaxation rate r = theta sigma0 |v| / g(v) [1/s]: dz/dt = v - r z.
     /// This is the stiff eigenvalue of the plant (about 1e5 |v| 1/s with Table 1).
     pub fn bristle_rate(&self, theta: f64, v: f64) -> f64 {
-        theta * self.sigma0 * v.abs() / self.g(v)
+        self.bristle_rate_given_g(theta, v, self.g(v))
+    }
+
+    /// [`Self::bristle_rate`] from g(v) already evaluated at this v.
+    fn bristle_rate_given_g(&self, theta: f64, v: f64, g: f64) -> f64 {
+        theta * self.sigma0 * v.abs() / g
     }
 
     /// dr/dv = theta sigma0 (sgn(v) g - |v| g') / g^2 (d|v|/dv = sgn v, 0 at v = 0).
     pub fn dbristle_rate_dv(&self, theta: f64, v: f64) -> f64 {
-        let g = self.g(v);
-        theta * self.sigma0 * (sgn(v) * g - v.abs() * self.dg_dv(v)) / (g * g)
+        let (g, dg) = self.g_and_slope(v);
+        self.dbristle_rate_dv_given(theta, v, g, dg)
+    }
+
+    /// [`Self::dbristle_rate_dv`] from (g, g') already evaluated at this v.
+    fn dbristle_rate_dv_given(&self, theta: f64, v: f64, g: f64, dg: f64) -> f64 {
+        theta * self.sigma0 * (sgn(v) * g - v.abs() * dg) / (g * g)
     }
 
     /// dz/dt (eq 5).
@@ -105,11 +126,12 @@ impl LugreParams {
         v - self.bristle_rate(theta, v) * z
     }
 
-    /// (d z_dot / dv, d z_dot / dz).
+    /// (d z_dot / dv, d z_dot / dz), from one exponential (three before, the same bits).
     pub fn z_dot_partials(&self, theta: f64, v: f64, z: f64) -> (f64, f64) {
+        let (g, dg) = self.g_and_slope(v);
         (
-            1.0 - self.dbristle_rate_dv(theta, v) * z,
-            -self.bristle_rate(theta, v),
+            1.0 - self.dbristle_rate_dv_given(theta, v, g, dg) * z,
+            -self.bristle_rate_given_g(theta, v, g),
         )
     }
 
@@ -149,6 +171,23 @@ impl LugreParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn g_and_slope_are_g_and_its_derivative_from_one_exponential() {
+        let p = LugreParams::TABLE1;
+        for k in -2400..=2400 {
+            // Through the Stribeck range, the cutoff at (v/vs)^2 = 100 and beyond.
+            let v = f64::from(k) * 1e-5;
+            let (g, dg) = p.g_and_slope(v);
+            assert_eq!(g.to_bits(), p.g(v).to_bits(), "v = {v}");
+            let d = 1e-9;
+            let fd = (p.g(v + d) - p.g(v - d)) / (2.0 * d);
+            assert!(
+                (dg - fd).abs() <= 1e-5 * (1.0 + fd.abs()),
+                "v = {v}: {dg} vs {fd}"
+            );
+        }
+    }
 
     #[test]
     fn table1_sigma1_is_sqrt_1e5() {

@@ -153,8 +153,8 @@ impl OdeSystem<3> for MoverDynamics {
     fn jacobian(&self, _t: f64, y: &SVector<f64, 3>) -> Matrix3<f64> {
         let (v, z) = (y[1], y[2]);
         let (dzd_dv, dzd_dz) = self.lugre.z_dot_partials(self.theta, v, z);
-        // friction_partials from these (it would evaluate z_dot_partials, three exp calls,
-        // again): the same numbers, at 2/3 of the Jacobian's cost.
+        // friction_partials from these (it would evaluate z_dot_partials, and its exp,
+        // again): the same numbers.
         let p = &self.lugre;
         let (df_dv, df_dz) = (p.sigma1 * dzd_dv + p.sigma2, p.sigma0 + p.sigma1 * dzd_dz);
         let m = self.mass;

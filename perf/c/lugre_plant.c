@@ -106,12 +106,14 @@ static void rhs(const sys_t *s, const double y[3], double f[3]) {
 static void jacobian(const sys_t *s, const double y[3], double j[3][3]) {
     const lp_plant *p = s->p;
     double v = y[1], z = y[2], th = s->theta;
-    double g = g_of(p, v);
+    /* g, g' and the bristle rate from one exponential, as the Rust plant (z_dot_partials). */
     double r = v / p->vs;
-    double dg = -2.0 * r / p->vs * (p->fs - p->fc) * exp_neg(r * r);
+    double e = exp_neg(r * r);
+    double g = p->fc + (p->fs - p->fc) * e;
+    double dg = -2.0 * r / p->vs * (p->fs - p->fc) * e;
     double drate = th * p->sigma0 * (sgn(v) * g - fabs(v) * dg) / (g * g);
     double dzd_dv = 1.0 - drate * z;
-    double dzd_dz = -bristle_rate(p, th, v);
+    double dzd_dz = -(th * p->sigma0 * fabs(v) / g);
     double df_dv = p->sigma1 * dzd_dv + p->sigma2;
     double df_dz = p->sigma0 + p->sigma1 * dzd_dz;
     double m = s->mass;

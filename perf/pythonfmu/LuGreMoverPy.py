@@ -71,9 +71,11 @@ def rhs(mass, theta, u, y):
 
 def jacobian(mass, theta, y):
     v, z = y[1], y[2]
-    g = g_of(v)
+    # g and g' from one exponential, as the Rust plant (z_dot_partials).
     r = v / VS
-    dg = -2.0 * r / VS * (FS - FC) * exp_neg(r * r)
+    e = exp_neg(r * r)
+    g = FC + (FS - FC) * e
+    dg = -2.0 * r / VS * (FS - FC) * e
     sgn = 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)
     drate = theta * SIGMA0 * (sgn * g - abs(v) * dg) / (g * g)
     dzd_dv = 1.0 - drate * z

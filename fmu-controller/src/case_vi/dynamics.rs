@@ -52,6 +52,9 @@ pub struct ViOde<'a> {
 /// The signals every rate is built from, at one (t, y).
 struct Signals {
     v: f64,
+    /// g(v) and g'(v), from one exponential for the whole evaluation.
+    g: f64,
+    dg: f64,
     r: f64,
     e: f64,
     e_rate: f64,
@@ -81,7 +84,8 @@ impl<'a> ViOde<'a> {
         let (p, h) = (self.p, &self.held);
         let rs = h.reference.at(t);
         let ms = h.measured.at(t);
-        let r = self.f.rate(ms.v);
+        let (g, dg) = self.f.g_and_slope(ms.v);
+        let r = self.f.rate_given_g(ms.v, g);
         let e = ms.x - rs.xd;
         let theta1 = theta1_hat(p.M0, y);
         let phi = y[AF] + y[KF_HAT] * y[FF] / p.M0;
@@ -92,6 +96,8 @@ impl<'a> ViOde<'a> {
         );
         Signals {
             v: ms.v,
+            g,
+            dg,
             r,
             e,
             e_rate: h.measured.x_rate(t) - rs.xd_dot,
@@ -179,7 +185,7 @@ impl ode::OdeSystem<NV> for ViOde<'_> {
         dy[Z_HAT] = s.z_hat_dot;
         dy[YF] = (self.held.u - f.sigma2 * s.v - y[YF]) / vi.Tf;
         dy[AF] = (self.held.measured.a - y[AF]) / vi.Tf;
-        dy[FF] = (law::sliding_shape(f, s.v, vi.v_eps) - y[FF]) / vi.Tf;
+        dy[FF] = (law::sliding_shape_given_g(s.g, s.v, vi.v_eps) - y[FF]) / vi.Tf;
         let (i, rate, _) = self.adaptation(y, &s);
         dy[i] = rate;
         dy
@@ -217,14 +223,14 @@ impl ode::OdeSystem<NV> for ViOde<'_> {
         let dr = if p.measurement_hold == MeasurementHold::Held {
             0.0
         } else {
-            f.rate_slope(s.v) * dv
+            f.rate_slope_given(s.v, s.g, s.dg) * dv
         };
         let mut dt = SVector::<f64, NV>::zeros();
         dt[W] = s.e_rate / p.tau;
         // d/dt of z_hat' = v - theta1 r z_hat - k e, and 0 where projected (see `jacobian`).
         dt[Z_HAT] = (dv - s.theta1 * y[Z_HAT] * dr - p.k * s.e_rate) * f64::from(!s.z_projected);
         dt[YF] = -f.sigma2 * dv / vi.Tf;
-        dt[FF] = law::sliding_shape_slope(f, s.v, vi.v_eps) * dv / vi.Tf;
+        dt[FF] = law::sliding_shape_slope_given(s.g, s.dg, s.v, vi.v_eps) * dv / vi.Tf;
         dt
     }
 }

@@ -14,13 +14,24 @@ use ode::math;
 
 /// The smooth sliding shape g(v) tanh(v/v_eps), the friction regressor before filtering (N).
 pub fn sliding_shape(f: &NominalFriction, v: f64, v_eps: f64) -> f64 {
-    f.g(v) * math::tanh(v / v_eps)
+    sliding_shape_given_g(f.g(v), v, v_eps)
+}
+
+/// [`sliding_shape`] from g(v) already evaluated at this v (the same bits).
+pub fn sliding_shape_given_g(g: f64, v: f64, v_eps: f64) -> f64 {
+    g * math::tanh(v / v_eps)
 }
 
 /// d/dv of [`sliding_shape`].
 pub fn sliding_shape_slope(f: &NominalFriction, v: f64, v_eps: f64) -> f64 {
+    let (g, dg) = f.g_and_slope(v);
+    sliding_shape_slope_given(g, dg, v, v_eps)
+}
+
+/// [`sliding_shape_slope`] from (g, g') already evaluated at this v (the same bits).
+pub fn sliding_shape_slope_given(g: f64, dg: f64, v: f64, v_eps: f64) -> f64 {
     let th = math::tanh(v / v_eps);
-    f.g_slope(v) * th + f.g(v) * (1.0 - th * th) / v_eps
+    dg * th + g * (1.0 - th * th) / v_eps
 }
 
 /// The presliding gate: 1 when |v| > v_dz, else 0 (no adaptation while the bristles stick).
