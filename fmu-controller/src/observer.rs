@@ -40,14 +40,9 @@ impl NominalFriction {
         self.rate_given_g(v, self.g(v))
     }
 
-    /// g'(v) = -2 (Fs - Fc) (v/vs^2) exp(-(v/vs)^2).
-    pub fn g_slope(&self, v: f64) -> f64 {
-        self.g_and_slope(v).1
-    }
-
-    /// (g(v), g'(v)) from one exponential: the same operations as [`Self::g`] and
-    /// [`Self::g_slope`], so the same bits, at one exp instead of two (near a velocity reversal,
-    /// where the exp is evaluated at all, it is most of the cost of either).
+    /// (g(v), g'(v)), g'(v) = -2 (Fs - Fc) (v/vs^2) exp(-(v/vs)^2), from one exponential; g is
+    /// the same bits as [`Self::g`]. Near a velocity reversal, where the exp is evaluated at
+    /// all, it is most of the cost of either.
     pub fn g_and_slope(&self, v: f64) -> (f64, f64) {
         let s = v / self.vs;
         let e = exp_neg(s * s);

@@ -82,14 +82,9 @@ impl LugreParams {
         self.fc + (self.fs - self.fc) * exp_neg((v / self.vs).powi(2))
     }
 
-    /// dg/dv = -2 v / vs^2 (Fs - Fc) exp(-(v/vs)^2).
-    pub fn dg_dv(&self, v: f64) -> f64 {
-        self.g_and_slope(v).1
-    }
-
-    /// (g(v), dg/dv) from one exponential: the same operations as [`Self::g`] and
-    /// [`Self::dg_dv`], so the same bits, at one exp instead of two (near a velocity reversal,
-    /// where the exp is evaluated at all, it is the costliest operation of either).
+    /// (g(v), dg/dv), dg/dv = -2 v / vs^2 (Fs - Fc) exp(-(v/vs)^2), from one exponential; g
+    /// is the same bits as [`Self::g`]. Near a velocity reversal, where the exp is evaluated at
+    /// all, it is the costliest operation of either.
     pub fn g_and_slope(&self, v: f64) -> (f64, f64) {
         let r = v / self.vs;
         let e = exp_neg(r * r);
@@ -110,13 +105,8 @@ impl LugreParams {
         theta * self.sigma0 * v.abs() / g
     }
 
-    /// dr/dv = theta sigma0 (sgn(v) g - |v| g') / g^2 (d|v|/dv = sgn v, 0 at v = 0).
-    pub fn dbristle_rate_dv(&self, theta: f64, v: f64) -> f64 {
-        let (g, dg) = self.g_and_slope(v);
-        self.dbristle_rate_dv_given(theta, v, g, dg)
-    }
-
-    /// [`Self::dbristle_rate_dv`] from (g, g') already evaluated at this v.
+    /// dr/dv = theta sigma0 (sgn(v) g - |v| g') / g^2 (d|v|/dv = sgn v, 0 at v = 0), from
+    /// (g, g') already evaluated at this v.
     fn dbristle_rate_dv_given(&self, theta: f64, v: f64, g: f64, dg: f64) -> f64 {
         theta * self.sigma0 * (sgn(v) * g - v.abs() * dg) / (g * g)
     }
