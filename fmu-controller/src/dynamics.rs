@@ -54,9 +54,9 @@ pub struct ControllerOde<'a> {
 /// The signals every rate is built from, at one (t, y).
 struct Signals {
     v: f64,
-    /// g(v) and g'(v), from one exponential for the whole evaluation.
+    /// g(v), and the exponential it shares with g'(v), which only df/dt needs.
     g: f64,
-    dg: f64,
+    stribeck_exp: f64,
     /// r(v(t)) = sigma0 |v| / g(v).
     r: f64,
     e: f64,
@@ -87,7 +87,8 @@ impl<'a> ControllerOde<'a> {
         let (p, f, h) = (self.p, &self.f, &self.held);
         let rs = h.reference.at(t);
         let ms = h.measured.at(t);
-        let (g, dg) = f.g_and_slope(ms.v);
+        let stribeck_exp = f.stribeck_exp(ms.v);
+        let g = f.g_given_exp(stribeck_exp);
         let r = f.rate_given_g(ms.v, g);
         let e = ms.x - rs.xd;
         let free = f.z_hat_dot(ms.v, r, y[THETA1_HAT], y[Z_HAT], p.k, e);
@@ -101,7 +102,7 @@ impl<'a> ControllerOde<'a> {
         Signals {
             v: ms.v,
             g,
-            dg,
+            stribeck_exp,
             r,
             e,
             e_rate: h.measured.x_rate(t) - rs.xd_dot,
@@ -224,10 +225,11 @@ impl ode::OdeSystem<N> for ControllerOde<'_> {
         let (p, f) = (self.p, &self.f);
         let s = self.signals(t, y);
         let dv = self.held.measured.v_rate();
+        let dg = f.g_slope_given_exp(s.v, s.stribeck_exp);
         let dr = if p.measurement_hold == MeasurementHold::Held {
             0.0
         } else {
-            f.rate_slope_given(s.v, s.g, s.dg) * dv
+            f.rate_slope_given(s.v, s.g, dg) * dv
         };
         let z_hat = y[Z_HAT];
         let mut dt = SVector::<f64, N>::zeros();

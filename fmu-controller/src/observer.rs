@@ -30,8 +30,7 @@ impl NominalFriction {
 
     /// Stribeck curve g(v) = Fc + (Fs - Fc) exp(-(v/vs)^2), eq 4.
     pub fn g(&self, v: f64) -> f64 {
-        let s = v / self.vs;
-        self.Fc + (self.Fs - self.Fc) * exp_neg(s * s)
+        self.g_given_exp(self.stribeck_exp(v))
     }
 
     /// Bristle relaxation rate at theta = 1: r(v) = sigma0 |v| / g(v) (1/s).
@@ -44,12 +43,25 @@ impl NominalFriction {
     /// the same bits as [`Self::g`]. Near a velocity reversal, where the exp is evaluated at
     /// all, it is most of the cost of either.
     pub fn g_and_slope(&self, v: f64) -> (f64, f64) {
+        let e = self.stribeck_exp(v);
+        (self.g_given_exp(e), self.g_slope_given_exp(v, e))
+    }
+
+    /// exp(-(v/vs)^2), the one exponential g(v) and g'(v) share: an evaluation that may need
+    /// g' keeps it and derives g' only where it is used.
+    pub fn stribeck_exp(&self, v: f64) -> f64 {
         let s = v / self.vs;
-        let e = exp_neg(s * s);
-        (
-            self.Fc + (self.Fs - self.Fc) * e,
-            -2.0 * (self.Fs - self.Fc) * s / self.vs * e,
-        )
+        exp_neg(s * s)
+    }
+
+    /// g(v) from [`Self::stribeck_exp`] at this v (the same bits as [`Self::g`]).
+    pub fn g_given_exp(&self, e: f64) -> f64 {
+        self.Fc + (self.Fs - self.Fc) * e
+    }
+
+    /// g'(v) from [`Self::stribeck_exp`] at this v (the same bits as [`Self::g_and_slope`]).
+    pub fn g_slope_given_exp(&self, v: f64, e: f64) -> f64 {
+        -2.0 * (self.Fs - self.Fc) * (v / self.vs) / self.vs * e
     }
 
     /// r(v) from g(v) already evaluated at this v (the same bits as [`Self::rate`]).

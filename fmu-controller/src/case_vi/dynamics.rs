@@ -52,9 +52,9 @@ pub struct ViOde<'a> {
 /// The signals every rate is built from, at one (t, y).
 struct Signals {
     v: f64,
-    /// g(v) and g'(v), from one exponential for the whole evaluation.
+    /// g(v), and the exponential it shares with g'(v), which only df/dt needs.
     g: f64,
-    dg: f64,
+    stribeck_exp: f64,
     r: f64,
     e: f64,
     e_rate: f64,
@@ -84,7 +84,8 @@ impl<'a> ViOde<'a> {
         let (p, h) = (self.p, &self.held);
         let rs = h.reference.at(t);
         let ms = h.measured.at(t);
-        let (g, dg) = self.f.g_and_slope(ms.v);
+        let stribeck_exp = self.f.stribeck_exp(ms.v);
+        let g = self.f.g_given_exp(stribeck_exp);
         let r = self.f.rate_given_g(ms.v, g);
         let e = ms.x - rs.xd;
         let theta1 = theta1_hat(p.M0, y);
@@ -97,7 +98,7 @@ impl<'a> ViOde<'a> {
         Signals {
             v: ms.v,
             g,
-            dg,
+            stribeck_exp,
             r,
             e,
             e_rate: h.measured.x_rate(t) - rs.xd_dot,
@@ -220,17 +221,18 @@ impl ode::OdeSystem<NV> for ViOde<'_> {
         let (p, vi, f) = (self.p, self.vi, &self.f);
         let s = self.signals(t, y);
         let dv = self.held.measured.v_rate();
+        let dg = f.g_slope_given_exp(s.v, s.stribeck_exp);
         let dr = if p.measurement_hold == MeasurementHold::Held {
             0.0
         } else {
-            f.rate_slope_given(s.v, s.g, s.dg) * dv
+            f.rate_slope_given(s.v, s.g, dg) * dv
         };
         let mut dt = SVector::<f64, NV>::zeros();
         dt[W] = s.e_rate / p.tau;
         // d/dt of z_hat' = v - theta1 r z_hat - k e, and 0 where projected (see `jacobian`).
         dt[Z_HAT] = (dv - s.theta1 * y[Z_HAT] * dr - p.k * s.e_rate) * f64::from(!s.z_projected);
         dt[YF] = -f.sigma2 * dv / vi.Tf;
-        dt[FF] = law::sliding_shape_slope_given(s.g, s.dg, s.v, vi.v_eps) * dv / vi.Tf;
+        dt[FF] = law::sliding_shape_slope_given(s.g, dg, s.v, vi.v_eps) * dv / vi.Tf;
         dt
     }
 }
