@@ -8,6 +8,8 @@ use nalgebra::{SMatrix, SVector};
 pub(crate) struct Lu<const N: usize> {
     lu: SMatrix<f64, N, N>,
     perm: [usize; N],
+    /// 1 / U_ii: a solve multiplies where it would divide, once per stage and row.
+    inv_diag: [f64; N],
 }
 
 impl<const N: usize> Lu<N> {
@@ -49,7 +51,15 @@ impl<const N: usize> Lu<N> {
                 }
             }
         }
-        Some(Self { lu: a, perm })
+        let mut inv_diag = [0.0; N];
+        for (k, d) in inv_diag.iter_mut().enumerate() {
+            *d = 1.0 / a[(k, k)];
+        }
+        Some(Self {
+            lu: a,
+            perm,
+            inv_diag,
+        })
     }
 
     /// Solves A x = b.
@@ -68,7 +78,7 @@ impl<const N: usize> Lu<N> {
             for j in i + 1..N {
                 s -= self.lu[(i, j)] * x[j];
             }
-            x[i] = s / self.lu[(i, i)];
+            x[i] = s * self.inv_diag[i];
         }
         x
     }

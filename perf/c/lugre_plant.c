@@ -127,7 +127,8 @@ static int finite3(const double v[3]) {
 }
 
 /* LU with partial pivoting, as ode/src/linalg.rs. Returns 0 if singular or not finite. */
-typedef struct { double a[3][3]; int perm[3]; } lu_t;
+/* inv_diag holds 1 / U_ii: the solve multiplies where it would divide, as the Rust Lu. */
+typedef struct { double a[3][3]; double inv_diag[3]; int perm[3]; } lu_t;
 
 static int lu_factor(lu_t *lu) {
     double scale = 0.0;
@@ -157,6 +158,7 @@ static int lu_factor(lu_t *lu) {
             for (int j = k + 1; j < 3; j++) lu->a[i][j] -= l * lu->a[k][j];
         }
     }
+    for (int k = 0; k < 3; k++) lu->inv_diag[k] = 1.0 / lu->a[k][k];
     return 1;
 }
 
@@ -169,7 +171,7 @@ static void lu_solve(const lu_t *lu, const double b[3], double x[3]) {
     for (int i = 2; i >= 0; i--) {
         double s = x[i];
         for (int j = i + 1; j < 3; j++) s -= lu->a[i][j] * x[j];
-        x[i] = s / lu->a[i][i];
+        x[i] = s * lu->inv_diag[i];
     }
 }
 

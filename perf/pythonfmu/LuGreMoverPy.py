@@ -86,7 +86,7 @@ def jacobian(mass, theta, y):
 
 
 def lu_factor(a):
-    """In place; returns perm or None when singular."""
+    """In place; returns (perm, 1 / U_ii) or None when singular."""
     scale = max(abs(x) for row in a for x in row)
     if scale == 0.0 or not math.isfinite(scale):
         return None
@@ -108,10 +108,10 @@ def lu_factor(a):
             a[i][k] = l
             for j in range(k + 1, 3):
                 a[i][j] -= l * a[k][j]
-    return perm
+    return perm, [1.0 / a[k][k] for k in range(3)]
 
 
-def lu_solve(a, perm, b):
+def lu_solve(a, perm, inv_diag, b):
     x = [0.0, 0.0, 0.0]
     for i in range(3):
         s = b[perm[i]]
@@ -122,7 +122,7 @@ def lu_solve(a, perm, b):
         s = x[i]
         for j in range(i + 1, 3):
             s -= a[i][j] * x[j]
-        x[i] = s / a[i][i]
+        x[i] = s * inv_diag[i]
     return x
 
 
@@ -147,9 +147,10 @@ def rms_scaled(vec, y):
 def attempt(mass, theta, u, y, f0, jac, h):
     c = 1.0 / (h * GAMMA)
     w = [[(c if i == j else 0.0) - jac[i][j] for j in range(3)] for i in range(3)]
-    perm = lu_factor(w)
-    if perm is None:
+    lu = lu_factor(w)
+    if lu is None:
         return None
+    perm, inv_diag = lu
     stages = []
     arg = y
     for i in range(6):
@@ -164,7 +165,7 @@ def attempt(mass, theta, u, y, f0, jac, h):
         for j in range(i):
             cj, uj = CC[i][j] / h, stages[j]
             r = [r[k] + uj[k] * cj for k in range(3)]
-        stages.append(lu_solve(w, perm, r))
+        stages.append(lu_solve(w, perm, inv_diag, r))
     err_vec = stages[5]
     y_new = [arg[k] + err_vec[k] for k in range(3)]
     err = error_norm(y, y_new, err_vec)
