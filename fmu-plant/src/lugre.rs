@@ -100,9 +100,11 @@ impl LugreParams {
         self.bristle_rate_given_g(theta, v, self.g(v))
     }
 
-    /// [`Self::bristle_rate`] from g(v) already evaluated at this v.
+    /// [`Self::bristle_rate`] from g(v) already evaluated at this v. Divided before |v| is
+    /// multiplied in: away from a reversal g is Fc whatever v is, so the division does not wait
+    /// for v, which each RODAS4 stage computes just before.
     fn bristle_rate_given_g(&self, theta: f64, v: f64, g: f64) -> f64 {
-        theta * self.sigma0 * v.abs() / g
+        theta * self.sigma0 / g * v.abs()
     }
 
     /// dr/dv = theta sigma0 (sgn(v) g - |v| g') / g^2 (d|v|/dv = sgn v, 0 at v = 0), from

@@ -147,7 +147,9 @@ impl OdeSystem<3> for MoverDynamics {
         let z_dot = self.lugre.z_dot(self.theta, v, z);
         let p = &self.lugre;
         let friction = p.sigma0 * z + p.sigma1 * z_dot + p.sigma2 * v;
-        Vector3::new(v, (self.u - friction) / self.mass, z_dot)
+        // A product by 1/mass, which does not depend on the state: a division here would sit on
+        // the chain from one RODAS4 stage to the next.
+        Vector3::new(v, (self.u - friction) * (1.0 / self.mass), z_dot)
     }
 
     fn jacobian(&self, _t: f64, y: &SVector<f64, 3>) -> Matrix3<f64> {

@@ -90,7 +90,7 @@ static double g_of(const lp_plant *p, double v) {
 }
 
 static double bristle_rate(const lp_plant *p, double theta, double v) {
-    return theta * p->sigma0 * fabs(v) / g_of(p, v);
+    return theta * p->sigma0 / g_of(p, v) * fabs(v);
 }
 
 static void rhs(const sys_t *s, const double y[3], double f[3]) {
@@ -99,7 +99,7 @@ static void rhs(const sys_t *s, const double y[3], double f[3]) {
     double z_dot = v - bristle_rate(p, s->theta, v) * z;
     double friction = p->sigma0 * z + p->sigma1 * z_dot + p->sigma2 * v;
     f[0] = v;
-    f[1] = (s->u - friction) / s->mass;
+    f[1] = (s->u - friction) * (1.0 / s->mass);
     f[2] = z_dot;
 }
 
@@ -113,7 +113,7 @@ static void jacobian(const sys_t *s, const double y[3], double j[3][3]) {
     double dg = -2.0 * r / p->vs * (p->fs - p->fc) * e;
     double drate = th * p->sigma0 * (sgn(v) * g - fabs(v) * dg) / (g * g);
     double dzd_dv = 1.0 - drate * z;
-    double dzd_dz = -(th * p->sigma0 * fabs(v) / g);
+    double dzd_dz = -(th * p->sigma0 / g * fabs(v));
     double df_dv = p->sigma1 * dzd_dv + p->sigma2;
     double df_dz = p->sigma0 + p->sigma1 * dzd_dz;
     double m = s->mass;

@@ -64,9 +64,9 @@ def g_of(v):
 
 def rhs(mass, theta, u, y):
     v, z = y[1], y[2]
-    z_dot = v - theta * SIGMA0 * abs(v) / g_of(v) * z
+    z_dot = v - theta * SIGMA0 / g_of(v) * abs(v) * z
     friction = SIGMA0 * z + SIGMA1 * z_dot + SIGMA2 * v
-    return [v, (u - friction) / mass, z_dot]
+    return [v, (u - friction) * (1.0 / mass), z_dot]
 
 
 def jacobian(mass, theta, y):
@@ -79,7 +79,7 @@ def jacobian(mass, theta, y):
     sgn = 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)
     drate = theta * SIGMA0 * (sgn * g - abs(v) * dg) / (g * g)
     dzd_dv = 1.0 - drate * z
-    dzd_dz = -(theta * SIGMA0 * abs(v) / g)
+    dzd_dz = -(theta * SIGMA0 / g * abs(v))
     df_dv = SIGMA1 * dzd_dv + SIGMA2
     df_dz = SIGMA0 + SIGMA1 * dzd_dz
     return [[0.0, 1.0, 0.0], [0.0, -df_dv / mass, -df_dz / mass], [0.0, dzd_dv, dzd_dz]]
