@@ -23,7 +23,8 @@ pub(super) struct Harness {
     /// Communication step [s].
     pub(super) h: f64,
     pub(super) t_end: f64,
-    /// Timing rounds of the plant steppers.
+    /// Timing rounds of the plant steppers: a round of the three RODAS4 steppers is about 50 ms,
+    /// so a few of them caught by the shared machine's stalls must not move the median.
     pub(super) repeats: usize,
     /// target/bench: the C library, the Python FMU, the files exchanged with Python, the report.
     pub(super) bench_dir: PathBuf,
@@ -51,7 +52,7 @@ impl Harness {
             opts,
             h: 1e-3,
             t_end: if opts.short { 3.0 } else { 30.0 },
-            repeats: if opts.short { 3 } else { 9 },
+            repeats: if opts.short { 3 } else { 31 },
             bench_dir,
             fmu_dir,
             c_lib,
