@@ -79,14 +79,16 @@ impl LugreParams {
 
     /// Stribeck curve g(v) (eq 4), between Fc and Fs.
     pub fn g(&self, v: f64) -> f64 {
-        self.fc + (self.fs - self.fc) * exp_neg((v / self.vs).powi(2))
+        // v times 1/vs, not v / vs: the reciprocal does not wait for v, which each RODAS4 stage
+        // computes just before, and near a velocity reversal this is on the chain to the next.
+        self.fc + (self.fs - self.fc) * exp_neg((v * (1.0 / self.vs)).powi(2))
     }
 
     /// (g(v), dg/dv), dg/dv = -2 v / vs^2 (Fs - Fc) exp(-(v/vs)^2), from one exponential; g
     /// is the same bits as [`Self::g`]. Near a velocity reversal, where the exp is evaluated at
     /// all, it is the costliest operation of either.
     pub fn g_and_slope(&self, v: f64) -> (f64, f64) {
-        let r = v / self.vs;
+        let r = v * (1.0 / self.vs);
         let e = exp_neg(r * r);
         (
             self.fc + (self.fs - self.fc) * e,

@@ -85,7 +85,7 @@ enum { OK = 0, ERR_TOO_MANY_STEPS = 1, ERR_STEP_TOO_SMALL = 2, ERR_NON_FINITE = 
 static double sgn(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
 
 static double g_of(const lp_plant *p, double v) {
-    double r = v / p->vs;
+    double r = v * (1.0 / p->vs);
     return p->fc + (p->fs - p->fc) * exp_neg(r * r);
 }
 
@@ -107,7 +107,7 @@ static void jacobian(const sys_t *s, const double y[3], double j[3][3]) {
     const lp_plant *p = s->p;
     double v = y[1], z = y[2], th = s->theta;
     /* g, g' and the bristle rate from one exponential, as the Rust plant (z_dot_partials). */
-    double r = v / p->vs;
+    double r = v * (1.0 / p->vs);
     double e = exp_neg(r * r);
     double g = p->fc + (p->fs - p->fc) * e;
     double dg = -2.0 * r / p->vs * (p->fs - p->fc) * e;

@@ -58,7 +58,7 @@ def exp_neg(a):
 
 
 def g_of(v):
-    r = v / VS
+    r = v * (1.0 / VS)
     return FC + (FS - FC) * exp_neg(r * r)
 
 
@@ -72,7 +72,7 @@ def rhs(mass, theta, u, y):
 def jacobian(mass, theta, y):
     v, z = y[1], y[2]
     # g and g' from one exponential, as the Rust plant (z_dot_partials).
-    r = v / VS
+    r = v * (1.0 / VS)
     e = exp_neg(r * r)
     g = FC + (FS - FC) * e
     dg = -2.0 * r / VS * (FS - FC) * e
