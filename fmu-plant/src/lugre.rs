@@ -79,21 +79,31 @@ impl LugreParams {
 
     /// Stribeck curve g(v) (eq 4), between Fc and Fs.
     pub fn g(&self, v: f64) -> f64 {
-        // v times 1/vs, not v / vs: the reciprocal does not wait for v, which each RODAS4 stage
-        // computes just before, and near a velocity reversal this is on the chain to the next.
-        self.fc + (self.fs - self.fc) * exp_neg((v * (1.0 / self.vs)).powi(2))
+        self.g_given_exp(self.stribeck_exp(v).1)
     }
 
     /// (g(v), dg/dv), dg/dv = -2 v / vs^2 (Fs - Fc) exp(-(v/vs)^2), from one exponential; g
     /// is the same bits as [`Self::g`]. Near a velocity reversal, where the exp is evaluated at
     /// all, it is the costliest operation of either.
     pub fn g_and_slope(&self, v: f64) -> (f64, f64) {
-        let r = v * (1.0 / self.vs);
-        let e = exp_neg(r * r);
+        let (r, e) = self.stribeck_exp(v);
         (
-            self.fc + (self.fs - self.fc) * e,
+            self.g_given_exp(e),
             -2.0 * r / self.vs * (self.fs - self.fc) * e,
         )
+    }
+
+    /// (v/vs, exp(-(v/vs)^2)), what g and dg/dv share. v times 1/vs, not v / vs: the
+    /// reciprocal does not wait for v, which each RODAS4 stage computes just before, and near a
+    /// velocity reversal this is on the chain to the next.
+    fn stribeck_exp(&self, v: f64) -> (f64, f64) {
+        let r = v * (1.0 / self.vs);
+        (r, exp_neg(r * r))
+    }
+
+    /// g(v) from [`Self::stribeck_exp`]'s exponential at this v.
+    fn g_given_exp(&self, e: f64) -> f64 {
+        self.fc + (self.fs - self.fc) * e
     }
 
     /// Bristle relaxation rate r = theta sigma0 |v| / g(v) [1/s]: dz/dt = v - r z.
