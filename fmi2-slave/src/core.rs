@@ -2,6 +2,7 @@
 //! the model. An FMU state saves and restores exactly this, so both the instance and the FMU
 //! states (`snapshot.rs`) build on it, and neither on the other.
 
+use crate::access::Access;
 use crate::{Interface, Model, SlaveState};
 
 #[derive(Clone)]
@@ -40,31 +41,28 @@ impl<M: Model> Core<M> {
     }
 
     /// Brings what a get of `vrs` reads up to date: the outputs when an input or the state
-    /// changed since they were computed (those `vrs` reads, at least: [`Model::refresh_outputs`]),
-    /// and the model's on-demand locals
-    /// ([`Model::update_locals`]) when `vrs` asks for a local variable.
+    /// changed since they were computed (only the state, when `vrs` reads only states:
+    /// [`Model::refresh_outputs`]), and the model's on-demand locals ([`Model::update_locals`])
+    /// when `vrs` asks for a local variable. `vrs` empty brings everything.
     pub fn refresh(&mut self, vrs: &[u32]) {
-        let wants_local = vrs.iter().any(|&vr| Self::is_local(vr));
-        self.refresh_looked_up(vrs, wants_local);
+        let table = &M::info().access;
+        let access = |vr: u32| table.get(vr as usize).copied().unwrap_or(Access::NONE);
+        let wants_local = vrs.iter().any(|&vr| access(vr).has(Access::LOCAL));
+        let only_states = !vrs.is_empty() && vrs.iter().all(|&vr| access(vr).has(Access::STATE));
+        self.refresh_looked_up(only_states, wants_local);
     }
 
     /// [`Core::refresh`] for a get whose value references were looked up already, which said
-    /// whether one of them is a local.
+    /// whether they are all states and whether one of them is a local.
     #[inline]
-    pub fn refresh_looked_up(&mut self, vrs: &[u32], wants_local: bool) {
+    pub fn refresh_looked_up(&mut self, only_states: bool, wants_local: bool) {
         if self.outputs_stale {
-            self.outputs_stale = !self.model.refresh_outputs(self.time, vrs);
+            self.outputs_stale = !self.model.refresh_outputs(self.time, only_states);
             self.locals_stale = true;
         }
         if self.locals_stale && wants_local {
             self.model.update_locals(self.time);
             self.locals_stale = false;
         }
-    }
-
-    fn is_local(vr: u32) -> bool {
-        let md = &M::info().description;
-        md.variable(vr)
-            .is_some_and(|v| v.causality == model_description::Causality::Local)
     }
 }

@@ -41,14 +41,15 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// inputs.
     fn update_outputs(&mut self, t: f64);
 
-    /// Brings the outputs a get of `vrs` reads up to date after an input or the state changed,
-    /// at `t`, and says whether it brought all of them (as [`Model::update_outputs`] does). A
-    /// model whose outputs include plain copies of its state may copy only those when only
-    /// those are read (a master reads the position after every step), leaving the computed ones
-    /// to the next get that asks for one: it returns false, and the layer calls again then.
-    /// `vrs` empty asks for all of them. Default: all.
-    fn refresh_outputs(&mut self, t: f64, vrs: &[u32]) -> bool {
-        let _ = vrs;
+    /// Brings the outputs up to date after an input or the state changed, at `t`, for a get
+    /// that reads only continuous states when `only_states` (the variables `<Derivatives>`
+    /// names), and says whether it brought all of them (as [`Model::update_outputs`] does). A
+    /// model whose value table keeps plain copies of its state may copy only those for such a
+    /// get (a master reads the position after every step), leaving the computed outputs to the
+    /// next get that asks for one: it returns false, and the layer calls again then. Default:
+    /// all.
+    fn refresh_outputs(&mut self, t: f64, only_states: bool) -> bool {
+        let _ = only_states;
         self.update_outputs(t);
         true
     }

@@ -61,15 +61,15 @@ impl BaseType {
 }
 
 impl BaseType {
-    /// The [`Access`] bit of a variable got and set as this type.
+    /// The [`Access`] type code of a variable got and set as this type.
     #[inline]
     const fn access(self) -> u8 {
         match self {
             BaseType::Real => Access::REAL,
             BaseType::Integer => Access::INTEGER,
             BaseType::Boolean => Access::BOOLEAN,
-            // No variable is a String: bits that no variable has together.
-            BaseType::String => Access::REAL | Access::INTEGER,
+            // No variable is a String: the code no variable has.
+            BaseType::String => 0,
         }
     }
 }
@@ -117,24 +117,32 @@ impl<M: Model> Instance<M> {
         Ok(var)
     }
 
-    /// fmi2GetReal/Integer/Boolean: `emit(i, value)` receives each value.
+    /// fmi2GetReal/Integer/Boolean: the values of `vrs` into `out`, converted (as many; the
+    /// C layer makes both from one count).
     #[inline]
-    pub fn get(&mut self, ty: BaseType, vrs: &[u32], mut emit: impl FnMut(usize, f64)) -> Status {
+    pub fn get<T>(
+        &mut self,
+        ty: BaseType,
+        vrs: &[u32],
+        out: &mut [T],
+        convert: impl Fn(f64) -> T,
+    ) -> Status {
         let call = ty.get_call();
         if let Err(s) = self.guard(call) {
             return s;
         }
         let table = &M::info().access;
-        let mut wants_local = false;
+        // What one of them is (a local) and what all of them are (states).
+        let (mut one, mut all) = (Access::NONE, Access::ALL);
         for &vr in vrs {
             let access = access_of(table, vr);
             // The bits refuse it: the full check names why.
-            if !access.has(ty.access())
+            if !access.is_of(ty.access())
                 && let Err(s) = self.lookup(call.c_name(), ty, vr)
             {
                 return s;
             }
-            wants_local |= access.has(Access::LOCAL);
+            (one, all) = (one.either(access), all.both(access));
         }
         if self.core.state == SlaveState::InitializationMode
             && let Err(s) = self.configure(call)
@@ -142,16 +150,19 @@ impl<M: Model> Instance<M> {
             return s;
         }
         if !vrs.is_empty() {
-            self.core.refresh_looked_up(vrs, wants_local);
+            self.core
+                .refresh_looked_up(all.has(Access::STATE), one.has(Access::LOCAL));
         }
         let values = self.core.model.values();
         // A non-finite value is never handed out: the inputs or the state are outside what the
-        // model can evaluate (a total mass of 0, say), and the master must hear it.
-        if let Some(&vr) = vrs.iter().find(|&&vr| !values[vr as usize].is_finite()) {
-            return self.refuse_non_finite(call, vr);
-        }
-        for (i, &vr) in vrs.iter().enumerate() {
-            emit(i, values[vr as usize]);
+        // model can evaluate (a total mass of 0, say), and the master must hear it. The values
+        // before it are (as after any fmi2Error, the array's contents are then undefined).
+        for (&vr, out) in vrs.iter().zip(out) {
+            let x = values[vr as usize];
+            if !x.is_finite() {
+                return self.refuse_non_finite(call, vr);
+            }
+            *out = convert(x);
         }
         self.finish()
     }
@@ -168,10 +179,17 @@ impl<M: Model> Instance<M> {
         ))
     }
 
-    /// fmi2SetReal/Integer/Boolean. All-or-nothing: every value is checked before any is
-    /// written, so a refused call leaves the instance as it was.
+    /// fmi2SetReal/Integer/Boolean: `values` (as many as `vrs`; the C layer makes both from
+    /// one count), converted. All-or-nothing: every value is checked before any is written, so
+    /// a refused call leaves the instance as it was.
     #[inline]
-    pub fn set(&mut self, ty: BaseType, vrs: &[u32], value: impl Fn(usize) -> f64) -> Status {
+    pub fn set<T: Copy>(
+        &mut self,
+        ty: BaseType,
+        vrs: &[u32],
+        values: &[T],
+        convert: impl Fn(T) -> f64,
+    ) -> Status {
         let call = ty.set_call();
         if let Err(s) = self.guard(call) {
             return s;
@@ -186,24 +204,25 @@ impl<M: Model> Instance<M> {
             Access::SET_BEFORE
         };
         let table = &M::info().access;
-        let mut parameter_changed = false;
-        for (i, &vr) in vrs.iter().enumerate() {
+        // What one of them is: a parameter.
+        let mut one = Access::NONE;
+        for (&vr, &value) in vrs.iter().zip(values) {
             let access = access_of(table, vr);
-            let x = value(i);
+            let x = convert(value);
             // Of the type, settable now, finite and without bounds: nothing more to check.
-            let plain = access.has(ty.access() | settable) && !access.has(Access::BOUNDED);
+            let plain = access.plain_set(ty.access(), settable);
             if !(plain && x.is_finite())
                 && let Err(s) = self.check_set(call, ty, vr, x)
             {
                 return s;
             }
-            parameter_changed |= access.has(Access::PARAMETER);
+            one = one.either(access);
         }
-        let values = self.core.model.values_mut();
-        for (i, &vr) in vrs.iter().enumerate() {
-            values[vr as usize] = value(i);
+        let table = self.core.model.values_mut();
+        for (&vr, &value) in vrs.iter().zip(values) {
+            table[vr as usize] = convert(value);
         }
-        self.core.needs_configure |= parameter_changed;
+        self.core.needs_configure |= one.has(Access::PARAMETER);
         self.core.outputs_stale |= !vrs.is_empty();
         Status::Ok
     }

@@ -151,12 +151,8 @@ impl Model for LuGreMover {
     /// step) copies them and leaves a, F, M, theta and the derivatives to the next get that
     /// asks for one, which saves evaluating the friction law.
     #[inline]
-    fn refresh_outputs(&mut self, t: f64, vrs: &[u32]) -> bool {
-        const STATE: [u32; 3] = [P::X.vr(), P::Vel.vr(), P::Z.vr()];
-        if let Some(plant) = &self.plant
-            && !vrs.is_empty()
-            && vrs.iter().all(|vr| STATE.contains(vr))
-        {
+    fn refresh_outputs(&mut self, t: f64, only_states: bool) -> bool {
+        if only_states && let Some(plant) = &self.plant {
             let [x, v, z] = plant.state();
             let values = &mut self.values;
             values[P::X.index()] = x;

@@ -23,7 +23,7 @@ unsafe fn get_values<M: Model, T>(
         let (Some(vrs), Some(out)) = (unsafe { (slice(vr, nvr), slice_mut(out, nvr)) }) else {
             return null_array(inst, ty.get_call());
         };
-        inst.get(ty, vrs, |i, x| out[i] = convert(x))
+        inst.get(ty, vrs, out, convert)
     };
     // SAFETY: the caller's contract for `c`.
     unsafe { with::<M, Fmi2>(c, body) }
@@ -45,7 +45,7 @@ unsafe fn set_values<M: Model, T: Copy>(
         let (Some(vrs), Some(values)) = (unsafe { (slice(vr, nvr), slice(values, nvr)) }) else {
             return null_array(inst, ty.set_call());
         };
-        inst.set(ty, vrs, |i| convert(values[i]))
+        inst.set(ty, vrs, values, convert)
     };
     // SAFETY: the caller's contract for `c`.
     unsafe { with::<M, Fmi2>(c, body) }
