@@ -2574,6 +2574,24 @@ fn a_total_mass_of_zero_refuses_a_and_discards_the_step() {
         fmi2Status_fmi2Error
     );
     assert!(logged(&take_lines(), &name, "'a' evaluates to"));
+    // In an array the values before the non-finite one are written, it and those after are
+    // not; a refused value reference writes nothing.
+    let sentinel = 12345.0;
+    let vrs = [Pv::X.vr(), Pv::A.vr(), Pv::Vel.vr()];
+    let mut out = [sentinel; 3];
+    assert_eq!(
+        abi::get_real::<LuGreMover>(p, vrs.as_ptr(), 3, out.as_mut_ptr()),
+        fmi2Status_fmi2Error
+    );
+    assert_eq!(out, [0.0, sentinel, sentinel]);
+    let vrs = [Pv::X.vr(), 9999];
+    let mut out = [sentinel; 2];
+    assert_eq!(
+        abi::get_real::<LuGreMover>(p, vrs.as_ptr(), 2, out.as_mut_ptr()),
+        fmi2Status_fmi2Error
+    );
+    assert_eq!(out, [sentinel; 2]);
+    let _ = take_lines();
     // x and v do not depend on the mass: still readable. The step itself is discarded.
     let mut x = f64::NAN;
     assert_eq!(
