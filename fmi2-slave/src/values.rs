@@ -127,6 +127,7 @@ impl<M: Model> Instance<M> {
         out: &mut [T],
         convert: impl Fn(f64) -> T,
     ) -> Status {
+        debug_assert_eq!(vrs.len(), out.len(), "one count for both arrays");
         let call = ty.get_call();
         if let Err(s) = self.guard(call) {
             return s;
@@ -190,6 +191,7 @@ impl<M: Model> Instance<M> {
         values: &[T],
         convert: impl Fn(T) -> f64,
     ) -> Status {
+        debug_assert_eq!(vrs.len(), values.len(), "one count for both arrays");
         let call = ty.set_call();
         if let Err(s) = self.guard(call) {
             return s;
