@@ -98,6 +98,12 @@ impl Access {
         Access(bits)
     }
 
+    /// The bits of `vr` in `table` (none for a value reference that names no variable).
+    #[inline]
+    pub fn of_vr(table: &[Access], vr: u32) -> Access {
+        table.get(vr as usize).copied().unwrap_or(Access::NONE)
+    }
+
     /// The bits of every variable of `md`, by value reference.
     pub fn table(md: &ModelDescription) -> Vec<Access> {
         md.variables.iter().map(|v| Access::of(md, v)).collect()

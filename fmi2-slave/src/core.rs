@@ -46,10 +46,17 @@ impl<M: Model> Core<M> {
     /// when `vrs` asks for a local variable. `vrs` empty brings everything.
     pub fn refresh(&mut self, vrs: &[u32]) {
         let table = &M::info().access;
-        let access = |vr: u32| table.get(vr as usize).copied().unwrap_or(Access::NONE);
-        let wants_local = vrs.iter().any(|&vr| access(vr).has(Access::LOCAL));
-        let only_states = !vrs.is_empty() && vrs.iter().all(|&vr| access(vr).has(Access::STATE));
-        self.refresh_looked_up(only_states, wants_local);
+        // What one of them is (a local) and what all of them are (states), as a get gathers.
+        let (one, all) = vrs
+            .iter()
+            .fold((Access::NONE, Access::ALL), |(one, all), &vr| {
+                let access = Access::of_vr(table, vr);
+                (one.either(access), all.both(access))
+            });
+        self.refresh_looked_up(
+            !vrs.is_empty() && all.has(Access::STATE),
+            one.has(Access::LOCAL),
+        );
     }
 
     /// [`Core::refresh`] for a get whose value references were looked up already, which said

@@ -74,12 +74,6 @@ impl BaseType {
     }
 }
 
-/// The access bits of `vr` in `table` (none for a value reference that names no variable).
-#[inline]
-fn access_of(table: &[Access], vr: u32) -> Access {
-    table.get(vr as usize).copied().unwrap_or(Access::NONE)
-}
-
 impl<M: Model> Instance<M> {
     /// Checks every value reference of a get/set call: known, of the right base type.
     #[inline]
@@ -136,7 +130,7 @@ impl<M: Model> Instance<M> {
         // What one of them is (a local) and what all of them are (states).
         let (mut one, mut all) = (Access::NONE, Access::ALL);
         for &vr in vrs {
-            let access = access_of(table, vr);
+            let access = Access::of_vr(table, vr);
             // The bits refuse it: the full check names why.
             if !access.is_of(ty.access())
                 && let Err(s) = self.lookup(call.c_name(), ty, vr)
@@ -209,7 +203,7 @@ impl<M: Model> Instance<M> {
         // What one of them is: a parameter.
         let mut one = Access::NONE;
         for (&vr, &value) in vrs.iter().zip(values) {
-            let access = access_of(table, vr);
+            let access = Access::of_vr(table, vr);
             let x = convert(value);
             // Of the type, settable now, finite and without bounds: nothing more to check.
             let plain = access.plain_set(ty.access(), settable);
@@ -220,9 +214,9 @@ impl<M: Model> Instance<M> {
             }
             one = one.either(access);
         }
-        let table = self.core.model.values_mut();
+        let stored = self.core.model.values_mut();
         for (&vr, &value) in vrs.iter().zip(values) {
-            table[vr as usize] = convert(value);
+            stored[vr as usize] = convert(value);
         }
         self.core.needs_configure |= one.has(Access::PARAMETER);
         self.core.outputs_stale |= !vrs.is_empty();
