@@ -83,17 +83,30 @@ impl PlantStepper for CFirstOrder<'_> {
 }
 
 /// Steps `plant` from t = 0 with `us[k]` held over [k h, (k + 1) h], writing x(t_{k+1}) into
-/// `xs[k]`; returns the wall time of the loop. No allocation inside. Never inlined, so that a
-/// profiler can collect this function alone (callgrind's --toggle-collect).
-#[inline(never)]
+/// `xs[k]`; returns the wall time of the loop. No allocation inside.
 pub fn drive<S: PlantStepper>(
     plant: &mut S,
     h: f64,
     us: &[f64],
     xs: &mut [f64],
 ) -> Result<Duration, String> {
+    drive_from(plant, 0, h, us, xs)
+}
+
+/// [`drive`] from step `k0` (t = k0 h) on: `us[k]` held over [(k0 + k) h, (k0 + k + 1) h],
+/// x(t_{k0+k+1}) into `xs[k]`, so that a run can be timed in pieces and the times add up to
+/// those of one loop. Never inlined, so that a profiler can collect this function alone
+/// (callgrind's --toggle-collect).
+#[inline(never)]
+pub fn drive_from<S: PlantStepper>(
+    plant: &mut S,
+    k0: usize,
+    h: f64,
+    us: &[f64],
+    xs: &mut [f64],
+) -> Result<Duration, String> {
     let start = Instant::now();
-    for (k, (&u, x)) in us.iter().zip(xs.iter_mut()).enumerate() {
+    for (k, (&u, x)) in (k0..).zip(us.iter().zip(xs.iter_mut())) {
         let t = k as f64 * h;
         let dt = (k + 1) as f64 * h - t;
         *x = plant.step(t, dt, u)?[0];

@@ -1,6 +1,7 @@
 //! The plant table's Rust-driven rows: (a) the FMU through its C ABI, (a') the plain-Rust plant,
-//! (b) the C RODAS4 and (b') the C first-order scheme, timed in interleaved rounds by the same
-//! driver loop under the recorded thrust.
+//! (b) the C RODAS4 and (b') the C first-order scheme, driven by the same loop under the
+//! recorded thrust. The three RODAS4 steppers take turns chunk by chunk within each round, so
+//! that the shared machine's slow phases, which last milliseconds, weigh on all three alike.
 
 use super::c_plant::first_order_substeps;
 use super::harness::{ACCURACY_TARGET, Harness, Thrust};
@@ -9,6 +10,7 @@ use crate::driver::{self, CFirstOrder, CRodas4, FmuPlant, PlantStepper, RustPlan
 use crate::ffi::FmuLibrary;
 use fmu_plant::model::Plant;
 use lugre_servo::package;
+use std::time::Duration;
 
 /// The rows, and the substeps the first-order scheme needed.
 pub struct PlantRows {
@@ -21,13 +23,58 @@ pub struct PlantRows {
 const FIRST_ORDER_STEPS: usize = 3000;
 const FIRST_ORDER_ROUNDS: usize = 3;
 
-/// The Rust-driven implementations, in the table's order.
-#[derive(Clone, Copy)]
-enum Stepper {
-    Fmu,
-    PlainRust,
-    CRodas4,
-    CFirstOrder(u32),
+/// Steps each RODAS4 stepper takes before the next one's turn: about 0.5 ms of work. The
+/// machine's stalls (another guest's time slice) last milliseconds and moved the medians of
+/// whole 15 ms runs by up to a fifth, each stepper's on its own; in turns this short they fall
+/// on all three. The clock is read twice a chunk, a few ns per 1000 steps.
+const CHUNK: usize = 1000;
+
+/// The three RODAS4 steppers of one round, fresh (a new FMU instance, plant and C plant).
+struct Steppers<'a> {
+    fmu: FmuPlant<'a>,
+    rust: RustPlant,
+    c: CRodas4<'a>,
+}
+
+impl<'a> Steppers<'a> {
+    fn new(harness: &'a Harness, fmu_lib: &'a FmuLibrary) -> Result<Self, String> {
+        let inst = fmu_lib.instantiate("plant")?;
+        inst.initialize(&[], &[])?;
+        Ok(Steppers {
+            fmu: FmuPlant { inst },
+            rust: RustPlant(Plant::new(harness.plant_params, 0.0, 0.0)?),
+            c: CRodas4(
+                harness
+                    .c_lib
+                    .plant(&driver::c_params(&harness.plant_params))?,
+            ),
+        })
+    }
+
+    /// Stepper `which` (0 FMU, 1 plain Rust, 2 C) over steps `k0..k0 + us.len()`.
+    fn drive(
+        &mut self,
+        which: usize,
+        k0: usize,
+        h: f64,
+        us: &[f64],
+        xs: &mut [f64],
+    ) -> Result<Duration, String> {
+        match which {
+            0 => driver::drive_from(&mut self.fmu, k0, h, us, xs),
+            1 => driver::drive_from(&mut self.rust, k0, h, us, xs),
+            _ => driver::drive_from(&mut self.c, k0, h, us, xs),
+        }
+    }
+}
+
+/// What one RODAS4 row's rounds measured: ns per doStep of each round, and of each chunk
+/// (rounds one after the other, chunks in step order: the same index is the same steps for
+/// every row).
+#[derive(Default)]
+struct Timings {
+    rounds: Vec<f64>,
+    chunks: Vec<f64>,
 }
 
 /// Makes a fresh `make()` stepper and drives it over `us`; ns per doStep.
@@ -40,48 +87,6 @@ fn time_stepper<S: PlantStepper>(
     let mut s = make()?;
     let elapsed = driver::drive(&mut s, h, us, xs)?;
     Ok(elapsed.as_nanos() as f64 / us.len() as f64)
-}
-
-/// One timed run of `stepper` over `us`, x(t_{k+1}) into `xs`; ns per doStep.
-fn time_once(
-    stepper: Stepper,
-    harness: &Harness,
-    fmu_lib: &FmuLibrary,
-    us: &[f64],
-    xs: &mut [f64],
-) -> Result<f64, String> {
-    let (h, cp) = (harness.h, driver::c_params(&harness.plant_params));
-    let c_lib = &harness.c_lib;
-    match stepper {
-        Stepper::Fmu => time_stepper(
-            || {
-                let inst = fmu_lib.instantiate("plant")?;
-                inst.initialize(&[], &[])?;
-                Ok(FmuPlant { inst })
-            },
-            h,
-            us,
-            xs,
-        ),
-        Stepper::PlainRust => time_stepper(
-            || Ok(RustPlant(Plant::new(harness.plant_params, 0.0, 0.0)?)),
-            h,
-            us,
-            xs,
-        ),
-        Stepper::CRodas4 => time_stepper(|| Ok(CRodas4(c_lib.plant(&cp)?)), h, us, xs),
-        Stepper::CFirstOrder(n) => time_stepper(
-            || {
-                Ok(CFirstOrder {
-                    plant: c_lib.plant(&cp)?,
-                    n,
-                })
-            },
-            h,
-            us,
-            xs,
-        ),
-    }
 }
 
 /// Mean substeps per step of the C RODAS4 (the FMU does not report its own; the plain-Rust run
@@ -102,8 +107,10 @@ fn c_rodas4_substeps(harness: &Harness, us: &[f64]) -> Result<f64, String> {
     Ok(total as f64 / us.len() as f64)
 }
 
-/// Finds the first-order scheme's substeps, then times the four steppers round by round (each
-/// round all of them in turn, so that a disturbance of the machine hits them alike).
+/// Finds the first-order scheme's substeps, then times the steppers round by round: in each
+/// round the three RODAS4 steppers, fresh, take turns every [`CHUNK`] steps (the order rotating
+/// from chunk to chunk, so none always follows the same one), then the first-order scheme runs
+/// in the first rounds.
 pub fn measure(harness: &Harness, thrust: &Thrust) -> Result<PlantRows, String> {
     let (h, us, x_ref) = (harness.h, &thrust.us[..], &thrust.x_ref[..]);
     let cp = driver::c_params(&harness.plant_params);
@@ -111,37 +118,52 @@ pub fn measure(harness: &Harness, thrust: &Thrust) -> Result<PlantRows, String> 
         first_order_substeps(&harness.c_lib, &cp, h, us, x_ref, ACCURACY_TARGET)?;
     eprintln!("bench-compare: the first-order scheme needs {n_first} substeps per 1 ms step");
     let fmu_lib = FmuLibrary::load(&harness.fmu_dir.join(package::PLANT.archive_name()))?;
-    let steppers = [
-        Stepper::Fmu,
-        Stepper::PlainRust,
-        Stepper::CRodas4,
-        Stepper::CFirstOrder(n_first),
-    ];
-    let mut samples: [Vec<f64>; 4] = Default::default();
+    let n = us.len();
+    let n_chunks = n.div_ceil(CHUNK);
+    let mut timings: [Timings; 3] = Default::default();
+    for t in &mut timings {
+        t.rounds.reserve(harness.repeats);
+        t.chunks.reserve(harness.repeats * n_chunks);
+    }
+    let mut first_order = Vec::new();
     let mut errs = [0.0, 0.0, 0.0, err_first];
-    let mut xs = vec![0.0; us.len()];
-    let first_order_steps = us.len().min(FIRST_ORDER_STEPS);
+    let mut xs: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; n]);
+    let first_order_steps = n.min(FIRST_ORDER_STEPS);
     eprintln!(
-        "bench-compare: timing the plant steppers ({} rounds)",
+        "bench-compare: timing the plant steppers ({} rounds, turns of {CHUNK} steps)",
         harness.repeats
     );
     for round in 0..harness.repeats {
-        for (i, &stepper) in steppers.iter().enumerate() {
-            let per_step = match stepper {
-                Stepper::CFirstOrder(_) if round >= FIRST_ORDER_ROUNDS => continue,
-                Stepper::CFirstOrder(_) => {
-                    let n = first_order_steps;
-                    time_once(stepper, harness, &fmu_lib, &us[..n], &mut xs[..n])?
-                }
-                _ => {
-                    let per_step = time_once(stepper, harness, &fmu_lib, us, &mut xs)?;
-                    if round == 0 {
-                        errs[i] = max_abs_diff(&xs, x_ref);
-                    }
-                    per_step
-                }
+        let mut steppers = Steppers::new(harness, &fmu_lib)?;
+        let mut elapsed = [Duration::ZERO; 3];
+        for (j, k0) in (0..n).step_by(CHUNK).enumerate() {
+            let k1 = (k0 + CHUNK).min(n);
+            for turn in 0..3 {
+                let which = (turn + j + round) % 3;
+                let d = steppers.drive(which, k0, h, &us[k0..k1], &mut xs[which][k0..k1])?;
+                elapsed[which] += d;
+                timings[which]
+                    .chunks
+                    .push(d.as_nanos() as f64 / (k1 - k0) as f64);
+            }
+        }
+        for (t, e) in timings.iter_mut().zip(elapsed) {
+            t.rounds.push(e.as_nanos() as f64 / n as f64);
+        }
+        if round == 0 {
+            for (err, x) in errs.iter_mut().zip(&xs) {
+                *err = max_abs_diff(x, x_ref);
+            }
+        }
+        if round < FIRST_ORDER_ROUNDS {
+            let make = || {
+                Ok(CFirstOrder {
+                    plant: harness.c_lib.plant(&cp)?,
+                    n: n_first,
+                })
             };
-            samples[i].push(per_step);
+            let m = first_order_steps;
+            first_order.push(time_stepper(make, h, &us[..m], &mut xs[0][..m])?);
         }
     }
     let c_substeps = c_rodas4_substeps(harness, us)?;
@@ -157,17 +179,27 @@ pub fn measure(harness: &Harness, thrust: &Thrust) -> Result<PlantRows, String> 
         c_substeps,
         f64::from(n_first),
     ];
+    let [fmu, rust, c] = timings;
+    let samples = [
+        (fmu.rounds, fmu.chunks),
+        (rust.rounds, rust.chunks),
+        (c.rounds, c.chunks),
+        (first_order, Vec::new()),
+    ];
     let rows = names
         .into_iter()
-        .zip(samples.iter_mut())
+        .zip(samples)
         .zip(errs.into_iter().zip(substeps))
-        .map(|((name, samples), (max_err, substeps))| PlantRow {
-            name,
-            ns_per_step: driver::median(samples),
-            ns_min: samples.first().copied().unwrap_or(f64::NAN),
-            max_err,
-            substeps: Some(substeps),
-        })
+        .map(
+            |((name, (mut rounds, chunks)), (max_err, substeps))| PlantRow {
+                name,
+                ns_per_step: driver::median(&mut rounds),
+                ns_min: rounds.first().copied().unwrap_or(f64::NAN),
+                chunks,
+                max_err,
+                substeps: Some(substeps),
+            },
+        )
         .collect();
     Ok(PlantRows {
         rows,

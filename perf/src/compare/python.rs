@@ -168,6 +168,7 @@ pub fn pythonfmu_row(harness: &Harness, thrust: &Thrust) -> Result<PlantRow, Str
         name: "(c) PythonFMU (same RODAS4 in Python), fmpy".into(),
         ns_per_step: median(&mut ns),
         ns_min: ns[0],
+        chunks: Vec::new(),
         max_err: max_abs_diff(&xs, &thrust.x_ref),
         substeps: None,
     })

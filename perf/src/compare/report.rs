@@ -104,18 +104,30 @@ fn targets(w: &mut String, r: &Report<'_>) {
     if let Some(c) = r.plant.iter().find(|row| row.name.starts_with("(b)")) {
         let ratio = fmu.ns_per_step / c.ns_per_step;
         let fastest = fmu.ns_min / c.ns_min;
+        let by_chunk = paired(fmu, c, |a, b| a / b).map_or(String::new(), |q| {
+            format!(
+                "; chunk by chunk {:.3} (quartiles {:.3}-{:.3})",
+                q[1], q[0], q[2]
+            )
+        });
         let _ = writeln!(
             w,
-            "- (1) FMU doStep / C RODAS4 = {ratio:.3} on the medians, {fastest:.3} on the fastest rounds (target <= 1.0): {}",
+            "- (1) FMU doStep / C RODAS4 = {ratio:.3} on the medians, {fastest:.3} on the fastest rounds{by_chunk} (target <= 1.0): {}",
             verdict(ratio <= 1.0)
         );
     }
     if let Some(p) = r.plant.iter().find(|row| row.name.starts_with("(a')")) {
         let share = (fmu.ns_per_step - p.ns_per_step) / p.ns_per_step;
         let fastest = (fmu.ns_min - p.ns_min) / p.ns_min;
+        let by_chunk = paired(fmu, p, |a, b| 100.0 * (a - b) / b).map_or(String::new(), |q| {
+            format!(
+                "; chunk by chunk {:.1} % (quartiles {:.1}-{:.1} %)",
+                q[1], q[0], q[2]
+            )
+        });
         let _ = writeln!(
             w,
-            "- (1') FMI layer (C ABI - plain Rust) / plain Rust = {:.1} % on the medians ({:.0} ns), {:.1} % on the fastest rounds (target <= 10 %): {}",
+            "- (1') FMI layer (C ABI - plain Rust) / plain Rust = {:.1} % on the medians ({:.0} ns), {:.1} % on the fastest rounds{by_chunk} (target <= 10 %): {}",
             100.0 * share,
             fmu.ns_per_step - p.ns_per_step,
             100.0 * fastest,
@@ -165,6 +177,66 @@ fn targets(w: &mut String, r: &Report<'_>) {
     };
 }
 
+/// The lower quartile, median and upper quartile of `f(a_k, b_k)` over the chunks both rows
+/// took turns in (`None` if they share none): the same steps, timed within a millisecond of
+/// each other. Their spread is what the machine does to a ratio at that distance; the verdict
+/// stays on the medians of whole rounds.
+fn paired(a: &PlantRow, b: &PlantRow, f: impl Fn(f64, f64) -> f64) -> Option<[f64; 3]> {
+    let mut v: Vec<f64> = a
+        .chunks
+        .iter()
+        .zip(&b.chunks)
+        .map(|(&x, &y)| f(x, y))
+        .collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    // Linear interpolation between order statistics (the "type 7" rule of R and numpy).
+    let q = |p: f64| {
+        let r = p * (v.len() - 1) as f64;
+        let (lo, hi) = (r.floor() as usize, r.ceil() as usize);
+        v[lo] + (r - lo as f64) * (v[hi] - v[lo])
+    };
+    Some([q(0.25), q(0.5), q(0.75)])
+}
+
 fn verdict(ok: bool) -> &'static str {
     if ok { "met" } else { "MISSED" }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(chunks: &[f64]) -> PlantRow {
+        PlantRow {
+            name: String::new(),
+            ns_per_step: f64::NAN,
+            ns_min: f64::NAN,
+            chunks: chunks.to_vec(),
+            max_err: 0.0,
+            substeps: None,
+        }
+    }
+
+    #[test]
+    fn paired_quartiles_follow_the_chunks_not_the_medians() {
+        // The machine slows down over the run and both rows alike: the medians of each row
+        // differ by the drift's spread, the per-chunk ratio is exactly 1.1 in every chunk.
+        let c: Vec<f64> = (0..9).map(|k| 400.0 + 20.0 * f64::from(k)).collect();
+        let fmu: Vec<f64> = c.iter().map(|x| 1.1 * x).collect();
+        let q = paired(&row(&fmu), &row(&c), |a, b| a / b).expect("nine chunks");
+        assert!(q.iter().all(|r| (r - 1.1).abs() < 1e-12), "{q:?}");
+        // Quartiles by linear interpolation: of 1..=5, 2, 3 and 4; of 1..=4, 1.75, 2.5, 3.25.
+        let ones = row(&[1.0; 5]);
+        let q = paired(&row(&[5.0, 1.0, 4.0, 2.0, 3.0]), &ones, |a, b| a / b).unwrap();
+        assert_eq!(q, [2.0, 3.0, 4.0]);
+        let q = paired(&row(&[4.0, 1.0, 3.0, 2.0]), &ones, |a, b| a / b).unwrap();
+        assert_eq!(q, [1.75, 2.5, 3.25]);
+        // Only the chunks both were timed in count; none, none.
+        let q = paired(&row(&[2.0, 4.0, 100.0]), &row(&[1.0, 1.0]), |a, b| a / b).unwrap();
+        assert_eq!(q, [2.5, 3.0, 3.5]);
+        assert!(paired(&row(&[1.0]), &row(&[]), |a, b| a / b).is_none());
+    }
 }

@@ -7,6 +7,9 @@ pub struct PlantRow {
     pub ns_per_step: f64,
     /// The fastest round: the least disturbed by other load on the machine.
     pub ns_min: f64,
+    /// ns per doStep of each timed chunk, in order: rows that took turns in the same chunks
+    /// pair up chunk by chunk (empty for a row timed on its own).
+    pub chunks: Vec<f64>,
     pub max_err: f64,
     pub substeps: Option<f64>,
 }
