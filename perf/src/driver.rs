@@ -174,6 +174,22 @@ pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The lower quartile, median and upper quartile of `xs` (sorted in place; NaN if empty), by
+/// linear interpolation between order statistics (the "type 7" rule of R and numpy), whose
+/// median is [`median`]'s.
+pub fn quartiles(xs: &mut [f64]) -> [f64; 3] {
+    xs.sort_by(f64::total_cmp);
+    if xs.is_empty() {
+        return [f64::NAN; 3];
+    }
+    let q = |p: f64| {
+        let r = p * (xs.len() - 1) as f64;
+        let (lo, hi) = (r.floor() as usize, r.ceil() as usize);
+        xs[lo] + (r - lo as f64) * (xs[hi] - xs[lo])
+    };
+    [q(0.25), q(0.5), q(0.75)]
+}
+
 /// The median of `xs` (sorted in place).
 pub fn median(xs: &mut [f64]) -> f64 {
     xs.sort_by(f64::total_cmp);

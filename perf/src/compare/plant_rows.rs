@@ -37,17 +37,14 @@ struct Steppers<'a> {
 }
 
 impl<'a> Steppers<'a> {
-    fn new(harness: &'a Harness, fmu_lib: &'a FmuLibrary) -> Result<Self, String> {
+    /// `cp`: the plant's parameters as the C plant takes them.
+    fn new(harness: &'a Harness, fmu_lib: &'a FmuLibrary, cp: &[f64]) -> Result<Self, String> {
         let inst = fmu_lib.instantiate("plant")?;
         inst.initialize(&[], &[])?;
         Ok(Steppers {
             fmu: FmuPlant { inst },
             rust: RustPlant(Plant::new(harness.plant_params, 0.0, 0.0)?),
-            c: CRodas4(
-                harness
-                    .c_lib
-                    .plant(&driver::c_params(&harness.plant_params))?,
-            ),
+            c: CRodas4(harness.c_lib.plant(cp)?),
         })
     }
 
@@ -134,7 +131,7 @@ pub fn measure(harness: &Harness, thrust: &Thrust) -> Result<PlantRows, String> 
         harness.repeats
     );
     for round in 0..harness.repeats {
-        let mut steppers = Steppers::new(harness, &fmu_lib)?;
+        let mut steppers = Steppers::new(harness, &fmu_lib, &cp)?;
         let mut elapsed = [Duration::ZERO; 3];
         for (j, k0) in (0..n).step_by(CHUNK).enumerate() {
             let k1 = (k0 + CHUNK).min(n);

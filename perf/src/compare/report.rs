@@ -188,17 +188,7 @@ fn paired(a: &PlantRow, b: &PlantRow, f: impl Fn(f64, f64) -> f64) -> Option<[f6
         .zip(&b.chunks)
         .map(|(&x, &y)| f(x, y))
         .collect();
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    // Linear interpolation between order statistics (the "type 7" rule of R and numpy).
-    let q = |p: f64| {
-        let r = p * (v.len() - 1) as f64;
-        let (lo, hi) = (r.floor() as usize, r.ceil() as usize);
-        v[lo] + (r - lo as f64) * (v[hi] - v[lo])
-    };
-    Some([q(0.25), q(0.5), q(0.75)])
+    (!v.is_empty()).then(|| crate::driver::quartiles(&mut v))
 }
 
 fn verdict(ok: bool) -> &'static str {
