@@ -174,11 +174,12 @@ pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The lower quartile, median and upper quartile of `xs` (sorted in place; NaN if empty), by
-/// linear interpolation between order statistics (the "type 7" rule of R and numpy), whose
-/// median is [`median`]'s.
+/// The lower quartile, median and upper quartile of `xs` (sorted in place; NaN if empty), the
+/// quartiles by linear interpolation between order statistics (the "type 7" rule of R and
+/// numpy), the median [`median`] itself: type 7 gives the same value, and one rule for it
+/// keeps the two from differing in the last bit.
 pub fn quartiles(xs: &mut [f64]) -> [f64; 3] {
-    xs.sort_by(f64::total_cmp);
+    let mid = median(xs);
     if xs.is_empty() {
         return [f64::NAN; 3];
     }
@@ -187,7 +188,7 @@ pub fn quartiles(xs: &mut [f64]) -> [f64; 3] {
         let (lo, hi) = (r.floor() as usize, r.ceil() as usize);
         xs[lo] + (r - lo as f64) * (xs[hi] - xs[lo])
     };
-    [q(0.25), q(0.5), q(0.75)]
+    [q(0.25), mid, q(0.75)]
 }
 
 /// The median of `xs` (sorted in place).
