@@ -1,18 +1,18 @@
-//! The transcendental functions of every FMU step, from one portable implementation.
+//! The transcendental functions of every FMU step, from portable implementations.
 //!
 //! `f64::exp`, `tanh`, `sin_cos` and `powf` call the platform's C libm: glibc on Linux, mingw-w64's
 //! on Windows. Those round some results differently in the last bit, and the FMUs' error-controlled
 //! integrators turn one bit into a different step sequence, so the same archive gave results on
-//! Windows that differ from Linux (6.6e-7 of a signal's largest value in case V). The `libm` crate
-//! is pure Rust (a port of musl's, itself from FreeBSD's msun): the same IEEE operations on every
-//! target, so the same bits. Everything the models and the integrators evaluate on a step path
-//! comes through here; `sqrt` is not here because IEEE 754 rounds it correctly everywhere.
+//! Windows that differ from Linux (6.6e-7 of a signal's largest value in case V). exp is this
+//! crate's own ([`exp`], the one on the models' chains of dependent operations, made fast); the
+//! rest come from the `libm` crate, pure Rust (a port of musl's, itself from FreeBSD's msun).
+//! Both are the same IEEE operations on every target, so the same bits. Everything the models and
+//! the integrators evaluate on a step path comes through here; `sqrt` is not here because IEEE
+//! 754 rounds it correctly everywhere.
 
-/// e^x.
-#[inline]
-pub fn exp(x: f64) -> f64 {
-    libm::exp(x)
-}
+mod exp;
+
+pub use exp::exp;
 
 /// Beyond this a, [`exp_neg`] is 0: e^-100 < 2^-144, so that added to an O(1) level it is
 /// below that level's last bit by a factor 2^90 and more.
@@ -29,11 +29,7 @@ pub const EXP_NEG_CUTOFF: f64 = 100.0;
 /// path while the mover slides (|v| / vs = 300 puts a at 9e4).
 #[inline]
 pub fn exp_neg(a: f64) -> f64 {
-    if a > EXP_NEG_CUTOFF {
-        0.0
-    } else {
-        libm::exp(-a)
-    }
+    if a > EXP_NEG_CUTOFF { 0.0 } else { exp(-a) }
 }
 
 /// x^(1/4), as two square roots: the step-size controllers raise error ratios to 1/4 on every
