@@ -7,7 +7,7 @@
 #
 # every platform must be bit-identical, every column of every run, and the serialized FMU states
 # equal linux64's byte for byte. That holds because the models and their integrators take exp,
-# tanh, sin, cos and pow from one pure-Rust libm (ode/src/math.rs), not from each platform's C
+# tanh, sin, cos and pow from one portable Rust implementation (ode/src/math.rs), not each platform's C
 # libm: with mingw-w64's, whose last bits differ from glibc's, the error-controlled loop grew those
 # bits to 6.6e-7 of a signal's largest value in case V (4.9e-11 in case VI). The rest is IEEE
 # arithmetic and sqrt, the same on every platform.
