@@ -14,7 +14,8 @@ fn scenario(c: &mut Criterion) {
         .expect("the workspace")
         .join("fmu-bench");
     package::package_all(&dir).expect("packaging the FMUs");
-    let cases = ControlCase::ALL;
+    // The group's name promises the paper's five cases; ALL has case VI as well.
+    let cases = ControlCase::PAPER;
     let mut g = c.benchmark_group("paper_scenario_5_cases_30s_h1ms");
     g.sample_size(10)
         .warm_up_time(Duration::from_secs(1))
