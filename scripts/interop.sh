@@ -40,7 +40,10 @@ if [ ! -x "$fmusim" ]; then
   echo "interop.sh: no fmusim at $fmusim (set FMUSIM to your build)" >&2
   exit 1
 fi
-if ldd "$fmusim" | grep -q "not found"; then
+# ldd's output is read whole before grep: with pipefail, `ldd | grep -q` fails now and then
+# (grep -q exits at the first match, and ldd, still writing, dies of SIGPIPE).
+ldd_out=$(ldd "$fmusim" 2>&1 || true)
+if grep -q "not found" <<<"$ldd_out"; then
   echo "interop.sh: installing fmusim's runtime libraries"
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
   $SUDO apt-get update -qq
