@@ -69,7 +69,8 @@ pub fn log10(x: f64) -> f64 {
 mod tests {
     use super::*;
 
-    fn ulps(a: f64, b: f64) -> u64 {
+    /// How many representable f64 values lie between a and b (the exp module's tests use it too).
+    pub(super) fn ulps(a: f64, b: f64) -> u64 {
         (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
     }
 

@@ -119,10 +119,7 @@ fn exp_beyond_fast_range(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn ulps(a: f64, b: f64) -> u64 {
-        (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
-    }
+    use crate::math::tests::ulps;
 
     /// The split of ln 2: the high part has 42 significant bits (so k ln2_hi is exact for the
     /// k the range needs, |k| <= 1075 < 2^11), and the two parts add up to ln 2.
