@@ -14,9 +14,10 @@ fn scenario(c: &mut Criterion) {
         .expect("the workspace")
         .join("fmu-bench");
     package::package_all(&dir).expect("packaging the FMUs");
-    // The group's name promises the paper's five cases; ALL has case VI as well.
+    // The paper's cases (ALL has case VI as well); the group's name counts them, so the two
+    // cannot drift apart again.
     let cases = ControlCase::PAPER;
-    let mut g = c.benchmark_group("paper_scenario_5_cases_30s_h1ms");
+    let mut g = c.benchmark_group(format!("paper_scenario_{}_cases_30s_h1ms", cases.len()));
     g.sample_size(10)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(10));
