@@ -24,9 +24,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Time the plant's doStep (FMU, plain Rust, hand-written C RODAS4, C first-order scheme,
-    /// PythonFMU + fmpy) and the paper's scenario (FMUs vs scipy on the continuous loop); print
-    /// the tables and write target/bench/compare.md.
+    /// Time the plant's doStep (FMU, plain Rust, hand-written C RODAS4 at -O2 and at -O3, C
+    /// first-order scheme, PythonFMU + fmpy) and the paper's scenario (FMUs vs scipy on the
+    /// continuous loop); print the tables and write target/bench/compare.md.
     BenchCompare {
         /// 3 s instead of 30 s, case V only for the scenario, fewer repeats (for CI); writes
         /// target/bench/compare-short.md.
@@ -69,9 +69,9 @@ enum Command {
     /// time per doStep: a workload for profilers (valgrind --tool=callgrind counts instructions,
     /// so the FMI layer's share is the difference of the `fmu` and `rust` runs).
     DrivePlant {
-        /// fmu (the packaged FMU through its C ABI), rust (plain Rust, no FMI layer) or c (the
-        /// hand-written C RODAS4 of perf/c, compiled first).
-        #[arg(long, value_parser = ["fmu", "rust", "c"])]
+        /// fmu (the packaged FMU through its C ABI), rust (plain Rust, no FMI layer), c (the
+        /// hand-written C RODAS4 of perf/c, compiled first at -O2) or c-o3 (the same at -O3).
+        #[arg(long, value_parser = ["fmu", "rust", "c", "c-o3"])]
         implementation: String,
         /// Simulated time [s].
         #[arg(long, default_value_t = 3.0)]
@@ -123,8 +123,13 @@ fn run(command: Command) -> Result<String, String> {
             let profiled = match implementation.as_str() {
                 "fmu" => Profiled::Fmu,
                 "rust" => Profiled::Rust,
-                _ => Profiled::C(compare::build_c_library(
+                c => Profiled::C(compare::build_c_library(
                     &lugre_servo::package::target_dir()?.join("bench"),
+                    if c == "c-o3" {
+                        compare::COpt::O3
+                    } else {
+                        compare::COpt::O2
+                    },
                 )?),
             };
             lugre_perf::driver::drive_for_profile(profiled, seconds)

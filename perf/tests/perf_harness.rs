@@ -5,6 +5,7 @@
 
 use fmu_controller::params::ControlCase;
 use fmu_plant::model::{Plant, PlantParams};
+use lugre_perf::compare::COpt;
 use lugre_perf::driver::{
     self, CFirstOrder, CRodas4, FmuPlant, RustPlant, c_params, drive, max_abs_diff,
 };
@@ -37,9 +38,14 @@ fn c_rodas4_fmu_and_plain_rust_take_the_same_steps_and_the_first_order_scheme_co
     let dir = lugre_servo::package::target_dir()
         .expect("the workspace")
         .join("perf-test-c");
-    let c_path = lugre_perf::compare::build_c_library(&dir).unwrap();
-    let c_lib = CPlantLibrary::load(&c_path).unwrap();
-    std::fs::remove_file(&c_path).unwrap();
+    let load = |opt| {
+        let path = lugre_perf::compare::build_c_library(&dir, opt).unwrap();
+        let lib = CPlantLibrary::load(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        lib
+    };
+    let c_lib = load(COpt::O2);
+    let c_lib_o3 = load(COpt::O3);
     let cp = c_params(&params);
 
     let mut x_rust = vec![0.0; us.len()];
@@ -68,6 +74,17 @@ fn c_rodas4_fmu_and_plain_rust_take_the_same_steps_and_the_first_order_scheme_co
     assert_eq!(x_fmu, x_rust, "the FMU is the plain-Rust plant");
     let d = max_abs_diff(&x_c, &x_rust);
     assert!(d <= 1e-12, "C and Rust RODAS4 differ by {d:e} m");
+    // -O3 may reorder and vectorise, but without -ffast-math or contraction it may not change
+    // a rounding: the harness's -O3 row is the same arithmetic, bit for bit.
+    let mut x_c3 = vec![0.0; us.len()];
+    drive(
+        &mut CRodas4(c_lib_o3.plant(&cp).unwrap()),
+        h,
+        &us,
+        &mut x_c3,
+    )
+    .unwrap();
+    assert_eq!(x_c3, x_c, "the C plant at -O3 and at -O2");
     assert!(x_rust.last().unwrap().abs() > 1e-3, "the mover moved");
 
     let x_ref = driver::tight_plant_reference(&params, h, &us).unwrap();

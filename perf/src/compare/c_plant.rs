@@ -7,23 +7,49 @@ use lugre_servo::package;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// Compiles perf/c/lugre_plant.c with the system C compiler (`$CC`, else `cc`) into `out_dir`;
-/// no contraction into fused multiply-adds, so that it rounds as the Rust plant does.
-pub fn build_c_library(out_dir: &Path) -> Result<PathBuf, String> {
+/// The optimisation levels the C RODAS4 is compiled at: `-O2`, the harness's reference since its
+/// first run, and `-O3`, what a C project's release build commonly uses (CMake's `Release`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum COpt {
+    O2,
+    O3,
+}
+
+impl COpt {
+    /// The compiler flag.
+    pub const fn flag(self) -> &'static str {
+        match self {
+            COpt::O2 => "-O2",
+            COpt::O3 => "-O3",
+        }
+    }
+}
+
+/// Compiles perf/c/lugre_plant.c with the system C compiler (`$CC`, else `cc`) at `opt` into
+/// `out_dir`; no contraction into fused multiply-adds, so that it rounds as the Rust plant does.
+pub fn build_c_library(out_dir: &Path, opt: COpt) -> Result<PathBuf, String> {
     let src = package::workspace_root()?.join("perf/c/lugre_plant.c");
     std::fs::create_dir_all(out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
-    let out = out_dir.join(format!("liblugre_plant_c-{}.so", std::process::id()));
+    let out = out_dir.join(format!(
+        "liblugre_plant_c{}-{}.so",
+        opt.flag(),
+        std::process::id()
+    ));
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     let status = Command::new(&cc)
-        .args(["-O2", "-ffp-contract=off", "-fPIC", "-shared", "-o"])
+        .args([opt.flag(), "-ffp-contract=off", "-fPIC", "-shared", "-o"])
         .arg(&out)
         .arg(&src)
         .arg("-lm")
         .status()
         .map_err(|e| format!("cannot run {cc}: {e}"))?;
     if !status.success() {
-        return Err(format!("{cc} failed on {} ({status})", src.display()));
+        return Err(format!(
+            "{cc} {} failed on {} ({status})",
+            opt.flag(),
+            src.display()
+        ));
     }
     Ok(out)
 }

@@ -1,7 +1,7 @@
 //! What every part of one harness run shares: its options and sizes, its folders, the C plant
-//! library, and the recorded thrust every plant is driven by.
+//! libraries, and the recorded thrust every plant is driven by.
 
-use super::c_plant::build_c_library;
+use super::c_plant::{COpt, build_c_library};
 use crate::ffi::CPlantLibrary;
 use crate::plain_loop;
 use fmu_controller::params::ControlCase;
@@ -17,19 +17,22 @@ pub struct Options {
     pub short: bool,
 }
 
-/// What every part of one harness run shares: its length, folders and the C plant library.
+/// What every part of one harness run shares: its length, folders and the C plant libraries.
 pub(super) struct Harness {
     pub(super) opts: Options,
     /// Communication step [s].
     pub(super) h: f64,
     pub(super) t_end: f64,
-    /// Timing rounds of the plant steppers: a round of the three RODAS4 steppers is about 50 ms,
+    /// Timing rounds of the plant steppers: a round of the four RODAS4 steppers is about 65 ms,
     /// so a few of them caught by the shared machine's stalls must not move the median.
     pub(super) repeats: usize,
     /// target/bench: the C library, the Python FMU, the files exchanged with Python, the report.
     pub(super) bench_dir: PathBuf,
     pub(super) fmu_dir: PathBuf,
+    /// The C plant at -O2 (the reference of target (1) since the first run).
     pub(super) c_lib: CPlantLibrary,
+    /// The same C at -O3.
+    pub(super) c_lib_o3: CPlantLibrary,
     pub(super) plant_params: PlantParams,
 }
 
@@ -43,11 +46,15 @@ impl Harness {
             fmu_dir.display()
         );
         package::package_all(&fmu_dir)?;
-        eprintln!("bench-compare: compiling perf/c/lugre_plant.c");
-        let c_path = build_c_library(&bench_dir)?;
-        let c_lib = CPlantLibrary::load(&c_path)?;
-        // The mapping stays valid; one library file per run would pile up.
-        let _ = std::fs::remove_file(&c_path);
+        eprintln!("bench-compare: compiling perf/c/lugre_plant.c at -O2 and -O3");
+        let load = |opt| {
+            let path = build_c_library(&bench_dir, opt)?;
+            let lib = CPlantLibrary::load(&path)?;
+            // The mapping stays valid; one library file per run would pile up.
+            let _ = std::fs::remove_file(&path);
+            Ok::<_, String>(lib)
+        };
+        let (c_lib, c_lib_o3) = (load(COpt::O2)?, load(COpt::O3)?);
         Ok(Harness {
             opts,
             h: 1e-3,
@@ -56,6 +63,7 @@ impl Harness {
             bench_dir,
             fmu_dir,
             c_lib,
+            c_lib_o3,
             plant_params: PlantParams::default(),
         })
     }

@@ -94,7 +94,7 @@ fn scenario_table(w: &mut String, r: &Report<'_>) {
     );
 }
 
-/// (1) the FMU against the C RODAS4 and (1') the FMI layer's share, (2) against the C
+/// (1) the FMU against the C RODAS4 at -O2 and at -O3 and (1') the FMI layer's share, (2) against the C
 /// first-order scheme at the accuracy target, (4) the closed loop through the C ABI against the
 /// same models in plain Rust; then scipy as a comparison (a retired target: it set a 1 ms
 /// co-simulation against a loose adaptive solve of a different problem).
@@ -112,7 +112,23 @@ fn targets(w: &mut String, r: &Report<'_>) {
         });
         let _ = writeln!(
             w,
-            "- (1) FMU doStep / C RODAS4 = {ratio:.3} on the medians, {fastest:.3} on the fastest rounds{by_chunk} (target <= 1.0): {}",
+            "- (1) FMU doStep / C RODAS4 (cc -O2) = {ratio:.3} on the medians, {fastest:.3} on the fastest rounds{by_chunk} (target <= 1.0): {}",
+            verdict(ratio <= 1.0)
+        );
+    }
+    // The same target against the C built as a C project's release build commonly is: the
+    // harness's reference was -O2 from its first run, and -O3 is not slower.
+    if let Some(c3) = r.plant.iter().find(|row| row.name.starts_with("(b, -O3)")) {
+        let ratio = fmu.ns_per_step / c3.ns_per_step;
+        let by_chunk = paired(fmu, c3, |a, b| a / b).map_or(String::new(), |q| {
+            format!(
+                "; chunk by chunk {:.3} (quartiles {:.3}-{:.3})",
+                q[1], q[0], q[2]
+            )
+        });
+        let _ = writeln!(
+            w,
+            "- (1) against the same C at cc -O3 = {ratio:.3} on the medians{by_chunk} (target <= 1.0): {}",
             verdict(ratio <= 1.0)
         );
     }
@@ -208,6 +224,57 @@ mod tests {
             max_err: 0.0,
             substeps: None,
         }
+    }
+
+    fn named(name: &str, ns: f64) -> PlantRow {
+        PlantRow {
+            name: name.into(),
+            ns_per_step: ns,
+            ns_min: ns,
+            chunks: vec![ns; 3],
+            max_err: 1e-9,
+            substeps: Some(1.0),
+        }
+    }
+
+    #[test]
+    fn target_one_is_judged_against_each_c_build_and_two_against_the_first_order_row() {
+        let plant = [
+            named("(a) fmu", 420.0),
+            named("(a') rust", 390.0),
+            named("(b) C RODAS4, same scheme (cc -O2)", 400.0),
+            named("(b, -O3) the same C, cc -O3", 350.0),
+            named("(b') C first-order scheme", 4200.0),
+        ];
+        let scenario = [ScenarioRow {
+            name: "(a) raw".into(),
+            cases: 1,
+            seconds: 1.0,
+            max_dx: 1e-4,
+        }];
+        let text = render(&Report {
+            plant: &plant,
+            scenario: &scenario,
+            notes: &[],
+            t_end: 1.0,
+            n_cases: 1,
+            n_first: 7,
+            n_steps: 1000,
+        });
+        let line = |start: &str| {
+            text.lines()
+                .find(|l| l.starts_with(start))
+                .unwrap_or_else(|| panic!("no line {start:?} in\n{text}"))
+                .to_owned()
+        };
+        let o2 = line("- (1) FMU doStep / C RODAS4 (cc -O2) = 1.050 ");
+        assert!(o2.ends_with("MISSED"), "{o2}");
+        let o3 = line("- (1) against the same C at cc -O3 = 1.200 ");
+        assert!(o3.ends_with("MISSED"), "{o3}");
+        // The -O3 row is not taken for the first-order one, whose prefix it shares a letter with.
+        let first_order = line("- (2) at 1e-6 m:");
+        assert!(first_order.contains("= 0.100 "), "{first_order}");
+        assert!(line("- (1') FMI layer").contains("7.7 %"));
     }
 
     #[test]
