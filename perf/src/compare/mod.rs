@@ -2,10 +2,10 @@
 //!
 //! 1. the plant's doStep at h = 1 ms under the thrust the paper's case V loop applies, for
 //!    (a) the packaged LuGreMover FMU through its C ABI, (a') the same plant in plain Rust (the
-//!    FMI layer's share), (b) the hand-written C RODAS4 of `perf/c/` (the project's own scheme),
-//!    (b, -O3) the same C compiled at -O3 instead of -O2, (b') a first-order scheme in C (exact exponential update of the bristle state for frozen
-//!    v, semi-implicit update of v and x, n equal substeps) with as many substeps as it needs
-//!    to reach 1e-6 m, all stepped by the same Rust driver loop, and (c) the plant exported with
+//!    FMI layer's share), (b) the hand-written C RODAS4 of `perf/c/` (the project's own scheme)
+//!    compiled at -O2, (b, -O3) the same C at -O3, (b') a first-order scheme in C (exact
+//!    exponential update of the bristle state for frozen v, semi-implicit update of v and x, n
+//!    equal substeps) with as many substeps as it needs to reach 1e-6 m, all stepped by the same Rust driver loop, and (c) the plant exported with
 //!    PythonFMU (`perf/pythonfmu/`), stepped by fmpy; accuracy against a tight DOPRI5
 //!    integration of the same open-loop problem ([`plant_rows`]);
 //! 2. the paper's scenario (5 cases, 30 s, h = 1 ms) co-simulated from both .fmu archives,

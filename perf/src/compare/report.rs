@@ -94,8 +94,8 @@ fn scenario_table(w: &mut String, r: &Report<'_>) {
     );
 }
 
-/// (1) the FMU against the C RODAS4 at -O2 and at -O3 and (1') the FMI layer's share, (2) against the C
-/// first-order scheme at the accuracy target, (4) the closed loop through the C ABI against the
+/// (1) the FMU against the C RODAS4 at -O2 and at -O3 and (1') the FMI layer's share, (2)
+/// against the C first-order scheme at the accuracy target, (4) the closed loop through the C ABI against the
 /// same models in plain Rust; then scipy as a comparison (a retired target: it set a 1 ms
 /// co-simulation against a loose adaptive solve of a different problem).
 fn targets(w: &mut String, r: &Report<'_>) {
@@ -104,12 +104,7 @@ fn targets(w: &mut String, r: &Report<'_>) {
     if let Some(c) = r.plant.iter().find(|row| row.name.starts_with("(b)")) {
         let ratio = fmu.ns_per_step / c.ns_per_step;
         let fastest = fmu.ns_min / c.ns_min;
-        let by_chunk = paired(fmu, c, |a, b| a / b).map_or(String::new(), |q| {
-            format!(
-                "; chunk by chunk {:.3} (quartiles {:.3}-{:.3})",
-                q[1], q[0], q[2]
-            )
-        });
+        let by_chunk = ratio_by_chunk(fmu, c);
         let _ = writeln!(
             w,
             "- (1) FMU doStep / C RODAS4 (cc -O2) = {ratio:.3} on the medians, {fastest:.3} on the fastest rounds{by_chunk} (target <= 1.0): {}",
@@ -120,12 +115,7 @@ fn targets(w: &mut String, r: &Report<'_>) {
     // harness's reference was -O2 from its first run, and -O3 is not slower.
     if let Some(c3) = r.plant.iter().find(|row| row.name.starts_with("(b, -O3)")) {
         let ratio = fmu.ns_per_step / c3.ns_per_step;
-        let by_chunk = paired(fmu, c3, |a, b| a / b).map_or(String::new(), |q| {
-            format!(
-                "; chunk by chunk {:.3} (quartiles {:.3}-{:.3})",
-                q[1], q[0], q[2]
-            )
-        });
+        let by_chunk = ratio_by_chunk(fmu, c3);
         let _ = writeln!(
             w,
             "- (1) against the same C at cc -O3 = {ratio:.3} on the medians{by_chunk} (target <= 1.0): {}",
@@ -191,6 +181,17 @@ fn targets(w: &mut String, r: &Report<'_>) {
             project.max_dx
         ),
     };
+}
+
+/// Target (1)'s ratio `a / b` taken chunk by chunk, as the report's clause (empty if the rows
+/// share no chunk).
+fn ratio_by_chunk(a: &PlantRow, b: &PlantRow) -> String {
+    paired(a, b, |x, y| x / y).map_or(String::new(), |q| {
+        format!(
+            "; chunk by chunk {:.3} (quartiles {:.3}-{:.3})",
+            q[1], q[0], q[2]
+        )
+    })
 }
 
 /// The lower quartile, median and upper quartile of `f(a_k, b_k)` over the chunks both rows
